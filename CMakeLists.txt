@@ -1,0 +1,29 @@
+cmake_minimum_required(VERSION 3.22)
+project(hybridloc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HYBRIDLOC_BUILD_TESTS "Build the CppUTest suites" ON)
+option(HYBRIDLOC_BUILD_HOST "Build host_sim and tools (host programs)" ON)
+option(HYBRIDLOC_EIGEN_CHECKS "Route Eigen asserts to a hook; enables EIGEN_RUNTIME_NO_MALLOC checks" OFF)
+
+include(cmake/warnings.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_subdirectory(base)
+add_subdirectory(algo)
+if(HYBRIDLOC_BUILD_HOST)
+  add_subdirectory(host_sim)
+  add_subdirectory(tools)
+endif()
+if(HYBRIDLOC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

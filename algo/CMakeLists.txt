@@ -1,0 +1,19 @@
+# algo: pure computation. Sees Eigen and base only: no hal, no OS headers.
+add_library(hybridloc_algo STATIC
+  src/eigen_hook.cpp
+  src/map_model.cpp
+  src/grid_image.cpp
+  src/recognition.cpp
+  src/spectral_matching.cpp
+  src/vicinity.cpp
+  src/rigid_fit.cpp
+  src/fine_pose.cpp
+  src/localizer.cpp
+)
+target_include_directories(hybridloc_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hybridloc_algo
+  PUBLIC hybridloc_base Eigen3::Eigen
+  PRIVATE hybridloc_warnings hybridloc_firmware_flags)
+if(HYBRIDLOC_EIGEN_CHECKS)
+  target_compile_definitions(hybridloc_algo PUBLIC HYBRIDLOC_EIGEN_CHECKS EIGEN_RUNTIME_NO_MALLOC)
+endif()

@@ -1,0 +1,72 @@
+// The three stages in one call: recognition -> coarse pose per candidate ->
+// fine pose over all candidates. A Localizer holds all its scratch memory
+// (about a few megabytes): keep it in static storage.
+#pragma once
+
+#include <cstdint>
+
+#include "hybridloc/algo/config.h"
+#include "hybridloc/algo/fine_pose.h"
+#include "hybridloc/algo/geometry.h"
+#include "hybridloc/algo/map_model.h"
+#include "hybridloc/algo/observation.h"
+#include "hybridloc/algo/recognition.h"
+#include "hybridloc/algo/rigid_fit.h"
+#include "hybridloc/base/span.h"
+#include "hybridloc/base/static_vector.h"
+#include "hybridloc/base/status.h"
+
+namespace hybridloc::algo {
+
+struct LocalizerConfig {
+  RecognitionConfig recognition;
+  FinePoseConfig fine;
+  float coarse_inlier_mm = 200.0f;  // trimmed refit of the coarse pose drops residuals above this
+};
+
+struct CandidateReport {
+  std::uint16_t node = 0;
+  StaticVector<std::uint16_t, kMaxObjectsPerNode> common_objects;  // map object indices
+  bool has_vicinity = false;
+  float vicinity_probability = 0.0f;
+  bool candidate = false;             // kept after the vicinity threshold
+  Status coarse_status = Status::kOk; // kOk when a coarse pose was fitted
+  Pose6 coarse;                       // {R} in {N}, 6-DOF
+  std::uint16_t matched_points = 0;
+};
+
+struct LocalizationResult {
+  Status status = Status::kOk;
+  std::uint16_t node = 0;
+  Pose2 pose;                          // {R} in the chosen node's frame
+  StaticVector<CandidateReport, kMaxNodes> candidates;  // every node with a common object
+  StaticVector<Label, kMaxObjects> recognized;
+  std::uint16_t iterations = 0;
+  bool converged = false;
+  float confidence = 0.0f;
+  std::uint16_t snapshots_written = 0;
+};
+
+class Localizer {
+ public:
+  Status localize(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                  Span<ParticleSnapshot> snapshots, LocalizationResult* out);
+
+  // The stages on their own (benchmarks, tests). Each validates its input.
+  Status recognize(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                   RecognitionResult* out);
+  Status coarse(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                const RecognitionResult& recognition, LocalizationResult* out);
+  Status fine(const Map& map, const Observation& obs, const LocalizerConfig& config,
+              Span<ParticleSnapshot> snapshots, LocalizationResult* out);
+
+ private:
+  Recognizer recognizer_;
+  FinePoseEstimator fine_;
+  RecognitionResult recognition_;
+  StaticVector<FineSeed, kMaxNodes> seeds_;
+  StaticVector<Point3, kMaxCorrespondences> from_;
+  StaticVector<Point3, kMaxCorrespondences> to_;
+};
+
+}  // namespace hybridloc::algo

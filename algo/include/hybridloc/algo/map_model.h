@@ -1,0 +1,78 @@
+// The hybrid map: a topological graph of nodes; each node keeps a spatial layout
+// (a 360° laser scan in the node frame) and the objects seen from it (features
+// with 3D positions in the node frame). All storage is static: a Map is several
+// megabytes and must live in static storage, never on the stack.
+#pragma once
+
+#include <cstdint>
+
+#include "hybridloc/algo/config.h"
+#include "hybridloc/algo/features.h"
+#include "hybridloc/algo/geometry.h"
+#include "hybridloc/algo/grid_image.h"
+#include "hybridloc/base/span.h"
+#include "hybridloc/base/static_vector.h"
+#include "hybridloc/base/status.h"
+
+namespace hybridloc::algo {
+
+struct MapObject {
+  Label label;
+  std::uint16_t node = 0;           // the node whose frame the features are in
+  std::uint16_t first_feature = 0;  // index into Map::features()
+  std::uint16_t feature_count = 0;
+  Point3 centroid_mm;               // mean of the object's feature positions, node frame
+};
+
+struct MapNode {
+  Label name;
+  StaticVector<Point2, kMaxScanPoints> scan_mm;              // spatial layout, node frame
+  StaticVector<std::uint16_t, kMaxObjectsPerNode> objects;  // indices into Map::objects()
+};
+
+// Relative pose of node `to` in the frame of node `from` (the topological arc).
+struct MapEdge {
+  std::uint16_t from = 0;
+  std::uint16_t to = 0;
+  Pose2 to_in_from;
+};
+
+class Map {
+ public:
+  void clear();
+
+  Status add_node(const char* name, Span<const Point2> scan_mm, std::uint16_t* index_out = nullptr);
+  Status add_object(std::uint16_t node, const char* label, Span<const Feature> features,
+                    std::uint16_t* index_out = nullptr);
+  Status add_edge(std::uint16_t from, std::uint16_t to, const Pose2& to_in_from);
+  // Validates the map and builds the grid images. Must be called before use.
+  Status finalize();
+  bool finalized() const { return finalized_; }
+
+  std::size_t node_count() const { return nodes_.size(); }
+  const MapNode& node(std::size_t i) const { return nodes_[i]; }
+  std::size_t object_count() const { return objects_.size(); }
+  const MapObject& object(std::size_t i) const { return objects_[i]; }
+  Span<const Feature> features() const { return features_.span(); }
+  Span<const Feature> features_of(std::size_t object) const {
+    const MapObject& o = objects_[object];
+    return Span<const Feature>(features_.data() + o.first_feature, o.feature_count);
+  }
+  Span<const MapEdge> edges() const { return edges_.span(); }
+  // Pose of node `to` in node `from`'s frame through the graph, if connected.
+  Status relative_pose(std::uint16_t from, std::uint16_t to, Pose2* to_in_from) const;
+  const NodeGrids& grids() const { return grids_; }
+  // Number of add_* calls refused because a capacity was reached.
+  std::uint32_t overflow_count() const { return overflow_count_; }
+
+ private:
+  StaticVector<MapNode, kMaxNodes> nodes_;
+  StaticVector<MapObject, kMaxObjects> objects_;
+  StaticVector<Feature, kMaxMapFeatures> features_;
+  StaticVector<MapEdge, kMaxEdges> edges_;
+  NodeGrids grids_;
+  std::uint32_t overflow_count_ = 0;
+  bool finalized_ = false;
+};
+
+}  // namespace hybridloc::algo

@@ -1,0 +1,136 @@
+#include "hybridloc/algo/map_model.h"
+
+#include <cmath>
+
+namespace hybridloc::algo {
+
+void Map::clear() {
+  nodes_.clear();
+  objects_.clear();
+  features_.clear();
+  edges_.clear();
+  grids_.clear();
+  overflow_count_ = 0;
+  finalized_ = false;
+}
+
+Status Map::add_node(const char* name, Span<const Point2> scan_mm, std::uint16_t* index_out) {
+  Label label;
+  HL_TRY(Label::make(name, &label));
+  if (scan_mm.empty()) return Status::kEmptyInput;
+  if (scan_mm.size() > kMaxScanPoints) {
+    ++overflow_count_;
+    return Status::kCapacityExceeded;
+  }
+  for (const Point2& p : scan_mm) {
+    if (!is_finite(p)) return Status::kNonFiniteInput;
+  }
+  MapNode* node = nodes_.emplace_default();
+  if (node == nullptr) {
+    ++overflow_count_;
+    return Status::kCapacityExceeded;
+  }
+  node->name = label;
+  (void)node->scan_mm.assign(scan_mm);  // size checked above
+  finalized_ = false;
+  if (index_out != nullptr) *index_out = static_cast<std::uint16_t>(nodes_.size() - 1);
+  return Status::kOk;
+}
+
+Status Map::add_object(std::uint16_t node, const char* label, Span<const Feature> features,
+                       std::uint16_t* index_out) {
+  if (node >= nodes_.size()) return Status::kOutOfRange;
+  Label l;
+  HL_TRY(Label::make(label, &l));
+  if (features.empty()) return Status::kEmptyInput;
+  for (const Feature& f : features) {
+    if (!is_finite(f.position_mm)) return Status::kNonFiniteInput;
+    for (float v : f.descriptor.v) {
+      if (!std::isfinite(v)) return Status::kNonFiniteInput;
+    }
+  }
+  if (features.size() > kMaxFeaturesPerObject || features_.size() + features.size() > kMaxMapFeatures ||
+      objects_.full() || nodes_[node].objects.full()) {
+    ++overflow_count_;
+    return Status::kCapacityExceeded;
+  }
+  MapObject o;
+  o.label = l;
+  o.node = node;
+  o.first_feature = static_cast<std::uint16_t>(features_.size());
+  o.feature_count = static_cast<std::uint16_t>(features.size());
+  double sx = 0.0, sy = 0.0, sz = 0.0;
+  for (const Feature& f : features) {
+    (void)features_.push_back(f);  // room checked above
+    sx += f.position_mm.x_mm;
+    sy += f.position_mm.y_mm;
+    sz += f.position_mm.z_mm;
+  }
+  const double n = static_cast<double>(features.size());
+  o.centroid_mm = Point3{static_cast<float>(sx / n), static_cast<float>(sy / n), static_cast<float>(sz / n)};
+  (void)objects_.push_back(o);
+  (void)nodes_[node].objects.push_back(static_cast<std::uint16_t>(objects_.size() - 1));
+  finalized_ = false;
+  if (index_out != nullptr) *index_out = static_cast<std::uint16_t>(objects_.size() - 1);
+  return Status::kOk;
+}
+
+Status Map::add_edge(std::uint16_t from, std::uint16_t to, const Pose2& to_in_from) {
+  if (from >= nodes_.size() || to >= nodes_.size() || from == to) return Status::kOutOfRange;
+  if (!is_finite(to_in_from)) return Status::kNonFiniteInput;
+  if (edges_.push_back(MapEdge{from, to, to_in_from}) != Status::kOk) {
+    ++overflow_count_;
+    return Status::kCapacityExceeded;
+  }
+  return Status::kOk;
+}
+
+Status Map::finalize() {
+  finalized_ = false;
+  if (nodes_.empty()) return Status::kNoNodes;
+  grids_.clear();
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    HL_TRY(grids_.build(static_cast<std::uint16_t>(i), nodes_[i].scan_mm.span()));
+  }
+  finalized_ = true;
+  return Status::kOk;
+}
+
+Status Map::relative_pose(std::uint16_t from, std::uint16_t to, Pose2* to_in_from) const {
+  if (from >= nodes_.size() || to >= nodes_.size() || to_in_from == nullptr) return Status::kOutOfRange;
+  // Breadth-first search over the arcs, composing poses along the way.
+  Pose2 pose_in_from[kMaxNodes];
+  bool seen[kMaxNodes] = {};
+  std::uint16_t queue[kMaxNodes];
+  std::size_t head = 0, tail = 0;
+  pose_in_from[from] = Pose2{};
+  seen[from] = true;
+  queue[tail++] = from;
+  while (head < tail) {
+    const std::uint16_t n = queue[head++];
+    if (n == to) {
+      *to_in_from = pose_in_from[n];
+      return Status::kOk;
+    }
+    for (const MapEdge& e : edges_) {
+      std::uint16_t next = 0;
+      Pose2 step;
+      if (e.from == n) {
+        next = e.to;
+        step = e.to_in_from;
+      } else if (e.to == n) {
+        next = e.from;
+        step = inverse(e.to_in_from);
+      } else {
+        continue;
+      }
+      if (seen[next]) continue;
+      seen[next] = true;
+      pose_in_from[next] = compose(pose_in_from[n], step);
+      queue[tail++] = next;
+    }
+  }
+  return Status::kNoCandidates;
+}
+
+}  // namespace hybridloc::algo

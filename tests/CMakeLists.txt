@@ -1,0 +1,26 @@
+# CppUTest suites. Every *.cpp under algo/ goes into the algo test binary (built
+# for aarch64 too); host_sim/ suites need the host programs.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
+
+set(HYBRIDLOC_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "The shared real data")
+
+add_library(hybridloc_test_support STATIC support/heap_guard.cpp)
+target_include_directories(hybridloc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hybridloc_test_support PUBLIC PkgConfig::CPPUTEST hybridloc_algo PRIVATE hybridloc_warnings)
+target_compile_definitions(hybridloc_test_support PUBLIC
+  HYBRIDLOC_SHARED_DATA_DIR="${HYBRIDLOC_SHARED_DATA_DIR}")
+
+file(GLOB ALGO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/algo/*.cpp)
+add_executable(hybridloc_algo_tests main.cpp ${ALGO_TEST_SOURCES})
+target_link_libraries(hybridloc_algo_tests PRIVATE hybridloc_test_support hybridloc_algo hybridloc_warnings)
+add_test(NAME algo COMMAND hybridloc_algo_tests)
+
+if(HYBRIDLOC_BUILD_HOST)
+  file(GLOB SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host_sim/*.cpp)
+  if(SIM_TEST_SOURCES)
+    add_executable(hybridloc_sim_tests main.cpp ${SIM_TEST_SOURCES})
+    target_link_libraries(hybridloc_sim_tests PRIVATE hybridloc_test_support hybridloc_host_sim hybridloc_warnings)
+    add_test(NAME host_sim COMMAND hybridloc_sim_tests)
+  endif()
+endif()
