@@ -1,1 +1,12 @@
-# host_sim
+# host_sim: the simulated world, its sensors, the map builder and the paper's
+# experiments. Host program code: the standard library is allowed.
+file(GLOB HOST_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(hybridloc_host_sim STATIC ${HOST_SIM_SOURCES})
+target_include_directories(hybridloc_host_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hybridloc_host_sim PUBLIC hybridloc_algo PRIVATE hybridloc_warnings)
+
+file(GLOB HOST_SIM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+if(HOST_SIM_APP_SOURCES)
+  add_executable(hybridloc-sim ${HOST_SIM_APP_SOURCES})
+  target_link_libraries(hybridloc-sim PRIVATE hybridloc_host_sim hybridloc_warnings)
+endif()

@@ -1,1 +1,2 @@
-# tools
+# tools: host programs (benchmarks, pan/tilt tool, map tools).
+add_subdirectory(bench)
