@@ -1,2 +1,3 @@
 # tools: host programs (benchmarks, pan/tilt tool, map tools).
 add_subdirectory(bench)
+add_subdirectory(carmen)

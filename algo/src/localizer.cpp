@@ -1,1 +1,135 @@
-// placeholder: being written
+#include "hybridloc/algo/localizer.h"
+
+#include <cmath>
+
+namespace hybridloc::algo {
+
+namespace {
+
+Status validate(const Map& map, const Observation& obs) {
+  if (map.node_count() == 0) return Status::kNoNodes;
+  if (!map.finalized()) return Status::kMapNotFinalized;
+  if (obs.features.overflow_count() > 0 || obs.scan_mm.overflow_count() > 0) return Status::kCapacityExceeded;
+  if (obs.features.empty() || obs.scan_mm.empty()) return Status::kEmptyInput;
+  for (const Point2& p : obs.scan_mm) {
+    if (!is_finite(p)) return Status::kNonFiniteInput;
+  }
+  for (const Feature& f : obs.features) {
+    if (!is_finite(f.position_mm)) return Status::kNonFiniteInput;
+    for (float v : f.descriptor.v) {
+      if (!std::isfinite(v)) return Status::kNonFiniteInput;
+    }
+  }
+  return Status::kOk;
+}
+
+void reset(LocalizationResult* out) {
+  out->status = Status::kOk;
+  out->node = 0;
+  out->pose = Pose2{};
+  out->candidates.clear();
+  out->recognized.clear();
+  out->iterations = 0;
+  out->converged = false;
+  out->confidence = 0.0f;
+  out->snapshots_written = 0;
+}
+
+}  // namespace
+
+Status Localizer::recognize(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                            RecognitionResult* out) {
+  if (out == nullptr) return Status::kInvalidArgument;
+  HL_TRY(validate(map, obs));
+  return recognizer_.recognize(map, obs, config.recognition, out);
+}
+
+Status Localizer::coarse(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                         const RecognitionResult& recognition, LocalizationResult* out) {
+  if (out == nullptr) return Status::kInvalidArgument;
+  seeds_.clear();
+  out->candidates.clear();
+  out->recognized.clear();
+  for (const Label& l : recognition.recognized_labels) (void)out->recognized.push_back(l);
+  for (const NodeRecognition& nr : recognition.nodes) {
+    CandidateReport* c = out->candidates.emplace_default();
+    if (c == nullptr) return Status::kCapacityExceeded;
+    c->node = nr.node;
+    (void)c->common_objects.assign(nr.common_objects.span());
+    c->has_vicinity = nr.has_vicinity;
+    c->vicinity_probability = nr.vicinity_probability;
+    c->candidate = nr.candidate;
+    c->matched_points = static_cast<std::uint16_t>(nr.matches.size());
+    if (!nr.candidate) {
+      c->coarse_status = Status::kNoCandidates;
+      continue;
+    }
+    // Least-squares rigid fit of the matched 3D points (eq. 3), then one trimmed
+    // refit without the matches whose residual exceeds coarse_inlier_mm.
+    from_.clear();
+    to_.clear();
+    const Span<const Feature> map_features = map.features();
+    for (const FeatureMatch& m : nr.matches) {
+      (void)from_.push_back(obs.features[m.scene_feature].position_mm);
+      (void)to_.push_back(map_features[m.map_feature].position_mm);
+    }
+    Result<RigidTransform> fit = fit_rigid(from_.span(), to_.span());
+    if (fit.ok()) {
+      std::size_t kept = 0;
+      const double limit2 = static_cast<double>(config.coarse_inlier_mm) * config.coarse_inlier_mm;
+      for (std::size_t i = 0; i < from_.size(); ++i) {
+        const Eigen::Vector3d p(from_[i].x_mm, from_[i].y_mm, from_[i].z_mm);
+        const Eigen::Vector3d v(to_[i].x_mm, to_[i].y_mm, to_[i].z_mm);
+        const Eigen::Vector3d r = fit.value().rotation * p + fit.value().translation_mm - v;
+        if (r.squaredNorm() <= limit2) {
+          from_[kept] = from_[i];
+          to_[kept] = to_[i];
+          ++kept;
+        }
+      }
+      if (kept < from_.size() && kept >= 3) {
+        (void)from_.resize_down(kept);
+        (void)to_.resize_down(kept);
+        Result<RigidTransform> refit = fit_rigid(from_.span(), to_.span());
+        if (refit.ok()) fit = refit;
+      }
+    }
+    c->coarse_status = fit.status();
+    if (!fit.ok()) continue;
+    c->coarse = pose6_from_transform(fit.value());
+    if (seeds_.push_back(FineSeed{nr.node, c->coarse.planar()}) != Status::kOk) return Status::kCapacityExceeded;
+  }
+  return seeds_.empty() ? Status::kNoCandidates : Status::kOk;
+}
+
+Status Localizer::fine(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                       Span<ParticleSnapshot> snapshots, LocalizationResult* out) {
+  if (out == nullptr) return Status::kInvalidArgument;
+  if (seeds_.empty()) return Status::kNoCandidates;
+  FinePoseResult fine;
+  HL_TRY(fine_.estimate(map, seeds_.span(), obs.scan_mm.span(), config.fine, snapshots, &fine));
+  out->node = fine.node;
+  out->pose = fine.pose;
+  out->iterations = fine.iterations;
+  out->converged = fine.converged;
+  out->confidence = fine.confidence;
+  out->snapshots_written = fine.snapshots_written;
+  return Status::kOk;
+}
+
+Status Localizer::localize(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                           Span<ParticleSnapshot> snapshots, LocalizationResult* out) {
+  if (out == nullptr) return Status::kInvalidArgument;
+  reset(out);
+  seeds_.clear();
+  out->status = validate(map, obs);
+  if (out->status != Status::kOk) return out->status;
+  out->status = recognizer_.recognize(map, obs, config.recognition, &recognition_);
+  if (out->status != Status::kOk) return out->status;
+  out->status = coarse(map, obs, config, recognition_, out);
+  if (out->status != Status::kOk) return out->status;
+  out->status = fine(map, obs, config, snapshots, out);
+  return out->status;
+}
+
+}  // namespace hybridloc::algo

@@ -20,11 +20,14 @@ Feature feature_at(float x, float y, float z) {
 }
 }  // namespace
 
-TEST_GROUP(MapModel) {
-  void setup() override { g_map.clear(); }
-};
+TEST_GROUP(MapModel){void setup() override{g_map.clear();
+}
+}
+;
 
-TEST(MapModel, EmptyMapDoesNotFinalize) { CHECK(g_map.finalize() == Status::kNoNodes); }
+TEST(MapModel, EmptyMapDoesNotFinalize) {
+  CHECK(g_map.finalize() == Status::kNoNodes);
+}
 
 TEST(MapModel, NodeWithoutScanIsRejected) {
   CHECK(g_map.add_node("n0", Span<const Point2>()) == Status::kEmptyInput);
@@ -55,7 +58,8 @@ TEST(MapModel, ObjectOnMissingNodeIsOutOfRange) {
 
 TEST(MapModel, TooManyNodesIsCountedOverflow) {
   Point2 scan[1] = {{1000.0f, 0.0f}};
-  for (std::size_t i = 0; i < kMaxNodes; ++i) CHECK(g_map.add_node("n", Span<const Point2>(scan, 1)) == Status::kOk);
+  for (std::size_t i = 0; i < kMaxNodes; ++i)
+    CHECK(g_map.add_node("n", Span<const Point2>(scan, 1)) == Status::kOk);
   CHECK(g_map.add_node("n", Span<const Point2>(scan, 1)) == Status::kCapacityExceeded);
   LONGS_EQUAL(1, g_map.overflow_count());
 }

@@ -29,6 +29,35 @@ inline constexpr std::size_t kMaxCorrespondences = 512;
 // Fine pose: samples of the SIR filter.
 inline constexpr std::size_t kMaxParticles = 1024;
 
+// ---- Fine pose: grid images and SIR filter (section owned by the fine-pose stage) ----
+// Binary grid image of eq. 8-9: a cell is occupied when a layout point falls in it. 100 mm measured
+// better than 50 mm for the paper variant (docs/fine_pose.md).
+inline constexpr float kGridCellMm = 100.0f;
+// Nearest-layout-point field on the same cells (kDefault weights and refinement): each cell holds the
+// index of the layout point nearest to its centre, "none" beyond kFieldRadiusMm; the distance itself is
+// computed exactly from that point.
+inline constexpr float kFieldRadiusMm = 1000.0f;
+// Layout points farther than this from the node are ignored (and counted).
+inline constexpr float kGridMaxRangeMm = 12000.0f;
+// Empty border around the layout's bounding box.
+inline constexpr float kGridMarginMm = 500.0f;
+// Pool of grid cells over all nodes: kMaxNodes home-scale nodes whose layout fits an 18 m x 18 m box
+// (an 8 m-radius scan, margins and some slack). A bigger node (a 12 m lab scan) takes a larger share.
+inline constexpr std::size_t kGridHomeNodeSideCells = 180;
+inline constexpr std::size_t kGridPoolCells = kMaxNodes * kGridHomeNodeSideCells * kGridHomeNodeSideCells;
+// Cells are allocated per node in 64-cell words (one bit each in the binary image).
+inline constexpr std::size_t kGridPoolWords = kGridPoolCells / 64 + kMaxNodes;
+// Layout points kept over all nodes (each node also keeps one far sentinel point).
+inline constexpr std::size_t kGridPointPool = kMaxNodes * (kMaxScanPoints + 1);
+// Fine-pose filter.
+inline constexpr std::size_t kMaxFineSeeds = kMaxNodes;     // candidate seeds per estimate() call
+inline constexpr std::size_t kMaxFilterPoints = 120;        // kDefault: robot points used inside the filter
+inline constexpr std::size_t kMaxRefineIterations = 30;     // kDefault: Gauss-Newton steps at the end
+
+static_assert(kMaxScanPoints < 65535, "layout point indices are 16-bit in the field");
+static_assert(kMaxFilterPoints <= kMaxScanPoints, "the filter subsample is part of the scan");
+// ---- end of fine-pose section ----
+
 static_assert(kMaxObjectsPerNode <= kMaxObjects, "a node cannot hold more objects than the map");
 static_assert(kMaxFeaturesPerObject <= kMaxMapFeatures, "an object cannot hold more features than the map");
 static_assert(kMaxNodes <= 255, "node indices are stored in 8 bits in particles");

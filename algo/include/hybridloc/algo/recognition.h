@@ -25,18 +25,22 @@
 namespace hybridloc::algo {
 
 struct RecognitionConfig {
-  float ratio_test = 0.8f;                 // nearest / second-nearest descriptor distance
-  float max_descriptor_distance = 0.6f;    // absolute gate on the nearest distance (unit descriptors)
-  float pair_sigma_mm = 60.0f;             // spectral matching: tolerance of pairwise 3D distances
-  float pair_max_diff_mm = 180.0f;         // pairs whose distances differ more have zero affinity
-  float min_pair_distance_mm = 30.0f;      // pairs closer than this carry no geometric evidence
-  int power_iterations = 30;               // principal eigenvector iterations
-  float min_eigen_fraction = 0.05f;        // greedy selection stops below this fraction of the max
-  std::uint16_t min_object_matches = 5;    // kept matches for an object to count as recognized
+  float ratio_test = 0.8f;               // nearest / second-nearest descriptor distance
+  float max_descriptor_distance = 0.6f;  // absolute gate on the nearest distance (unit descriptors)
+  float pair_sigma_mm = 60.0f;           // spectral matching: tolerance of pairwise 3D distances
+  float pair_max_diff_mm = 180.0f;       // pairs whose distances differ more have zero affinity
+  // Stereo depth noise grows with the square of the range: each point adds
+  // (depth_sigma_mm_at_1m * (range_mm / 1000)^2)^2 to the pair variance, and the
+  // gate pair_max_diff_mm widens in proportion (see docs/recognition.md).
+  float depth_sigma_mm_at_1m = 5.0f;
+  float min_pair_distance_mm = 30.0f;        // pairs closer than this carry no geometric evidence
+  int power_iterations = 30;                 // principal eigenvector iterations
+  float min_eigen_fraction = 0.05f;          // greedy selection stops below this fraction of the max
+  std::uint16_t min_object_matches = 5;      // kept matches for an object to count as recognized
   std::uint16_t landmark_min_features = 11;  // "more than 10 features" makes an object a landmark
-  float vicinity_threshold = 0.5f;         // eq. 1: candidates below are dropped
-  float alpha_per_mm = 0.01f;              // eq. 2: weight of distance differences
-  float beta_per_deg = 0.05f;              // eq. 2: weight of angle differences
+  float vicinity_threshold = 0.5f;           // eq. 1: candidates below are dropped
+  float alpha_per_mm = 0.01f;                // eq. 2: weight of distance differences
+  float beta_per_deg = 0.05f;                // eq. 2: weight of angle differences
 };
 
 struct FeatureMatch {
@@ -49,9 +53,9 @@ struct NodeRecognition {
   std::uint16_t node = 0;
   StaticVector<std::uint16_t, kMaxObjectsPerNode> common_objects;  // map object indices
   StaticVector<FeatureMatch, kMaxCorrespondences> matches;         // consistent matches of those objects
-  bool has_vicinity = false;         // false when fewer than two common objects
-  float vicinity_probability = 0.0f; // eq. 1, valid when has_vicinity
-  bool candidate = false;            // survives the vicinity threshold
+  bool has_vicinity = false;                                       // false when fewer than two common objects
+  float vicinity_probability = 0.0f;                               // eq. 1, valid when has_vicinity
+  bool candidate = false;                                          // survives the vicinity threshold
 };
 
 struct RecognitionResult {
@@ -84,9 +88,30 @@ class SpectralMatcher {
                VectorRef<std::uint16_t>& kept);
 
  private:
-  float affinity_[kMaxCorrespondences * kMaxCorrespondences];
+  enum class Pair : std::uint8_t { kNeutral, kAgree, kDisagree };
+  Pair relation(std::size_t i, std::size_t j, std::size_t n, float min_pair_mm2) const;
+  void build_affinity(std::size_t n, const RecognitionConfig& config);
+  void principal_eigenvector(std::size_t n, int iterations);
+  std::size_t greedy_select(std::size_t n, float min_eigen_fraction);
+  std::size_t consistency_pass(std::size_t accepted, std::size_t n, float min_pair_mm2);
+
+  float affinity_[kMaxCorrespondences * kMaxCorrespondences];  // n x n, row-major, stride n
   float eigen_[kMaxCorrespondences];
   float scratch_[kMaxCorrespondences];
+  // Candidate geometry, structure of arrays: scene point, model point, extra
+  // depth variance (mm^2), and the point indices.
+  float ax_[kMaxCorrespondences], ay_[kMaxCorrespondences], az_[kMaxCorrespondences];
+  float bx_[kMaxCorrespondences], by_[kMaxCorrespondences], bz_[kMaxCorrespondences];
+  float depth_var_mm2_[kMaxCorrespondences];
+  float row_a_mm2_[kMaxCorrespondences], row_b_mm2_[kMaxCorrespondences], row_w_[kMaxCorrespondences];
+  std::uint16_t ia_[kMaxCorrespondences], ib_[kMaxCorrespondences];
+  std::uint16_t order_[kMaxCorrespondences];     // candidate indices by descending eigenvector entry
+  std::uint16_t accepted_[kMaxCorrespondences];  // candidate indices, greedy order
+  std::uint16_t agree_[kMaxCorrespondences], informative_[kMaxCorrespondences];
+  std::uint8_t state_[kMaxCorrespondences];
+  // Scene and model points already used by an accepted candidate (16-bit indices).
+  std::uint64_t used_a_[65536 / 64] = {};
+  std::uint64_t used_b_[65536 / 64] = {};
 };
 
 // Eq. 1-2 for n >= 2 common objects: centroids of the recognized objects in {R}
@@ -95,16 +120,42 @@ class SpectralMatcher {
 Status vicinity_probability(Span<const Point3> scene_centroids_mm, Span<const Point3> node_centroids_mm,
                             const RecognitionConfig& config, float* probability);
 
+// Holds megabytes of scratch: keep it in static storage.
 class Recognizer {
  public:
+  // Fills `out` (cleared first). kNoCandidates when no node has a common object.
   Status recognize(const Map& map, const Observation& obs, const RecognitionConfig& config,
                    RecognitionResult* out);
 
+  // Scene features matched against a model object at once by the descriptor kernel.
+  static constexpr std::size_t kSceneBlock = 4;
+  // Model features per SIMD block of the descriptor kernel.
+  static constexpr std::size_t kLanes = 8;
+  static constexpr std::size_t kPaddedObjectFeatures = (kMaxFeaturesPerObject + kLanes - 1) / kLanes * kLanes;
+
  private:
+  Status recognize_node(const Map& map, const Observation& obs, std::uint16_t node,
+                        const RecognitionConfig& config, NodeRecognition* result, std::uint32_t* overflows);
+  void load_object(const Map& map, std::uint16_t object);
+  void match_object(const Map& map, const Observation& obs, std::uint16_t object,
+                    const RecognitionConfig& config, std::uint32_t* overflows);
+  void add_candidate(const Correspondence& c, const FeatureMatch& m, std::uint32_t* overflows);
+
   SpectralMatcher spectral_;
   StaticVector<Correspondence, kMaxCorrespondences> candidates_;
   StaticVector<FeatureMatch, kMaxCorrespondences> candidate_matches_;
   StaticVector<std::uint16_t, kMaxCorrespondences> kept_;
+  // Positions of every scene feature ({R}) and map feature ({N}) for the matcher.
+  Point3 scene_points_mm_[kMaxSceneFeatures];
+  Point3 map_points_mm_[kMaxMapFeatures];
+  float scene_norm2_[kMaxSceneFeatures];  // squared descriptor norms
+  // The current object's descriptors transposed (dimension-major, padded to
+  // kLanes with zero descriptors of huge norm) and their squared norms.
+  std::size_t object_padded_ = 0;
+  float object_t_[kDescriptorDim * kPaddedObjectFeatures];
+  float object_norm2_[kPaddedObjectFeatures];
+  // |m|^2 - 2 q.m for the kSceneBlock scene features of a block (|q - m|^2 - |q|^2).
+  float rows_[kSceneBlock * kPaddedObjectFeatures];
 };
 
 }  // namespace hybridloc::algo

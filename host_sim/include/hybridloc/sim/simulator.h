@@ -19,8 +19,8 @@ namespace hybridloc::sim {
 // World::objects, or -1 for clutter.
 struct FeatureTruth {
   int object = -1;
-  int feature = -1;  // index of the feature on its object
-  int direction = 0; // pan direction that saw it
+  int feature = -1;   // index of the feature on its object
+  int direction = 0;  // pan direction that saw it
 };
 
 class Simulator {
@@ -56,16 +56,40 @@ class Simulator {
   // The noise-free descriptor of object feature k.
   algo::Descriptor object_descriptor(std::size_t object, int k) const;
 
+  // Number of object surface features, then clutter features (fixed at construction).
+  std::size_t object_feature_total() const { return clutter_first_; }
+  std::size_t clutter_feature_count() const { return surface_.size() - clutter_first_; }
+
  private:
   struct SurfaceFeature {
     double pos_mm[3];
     double normal[3];
     algo::Descriptor descriptor;
-    int object;
-    int index;
+    int object;  // index into World::objects, -1 for clutter
+    int index;   // feature index on its object, or clutter index
   };
+  // One obstacle edge with the obstacle's height, for ray casting (world frame).
+  struct Segment {
+    double ax_mm, ay_mm, bx_mm, by_mm;
+    double height_mm;
+  };
+
+  void build_segments();
+  void build_object_features();
+  void build_clutter();
+  // Distance along the unit ray from (ox, oy) to the nearest obstacle taller than
+  // min_height_mm or person taller than it; INFINITY when nothing is hit.
+  double cast_ray(double ox_mm, double oy_mm, double dx, double dy, double min_height_mm) const;
+  // True when the straight 3D line from a to b passes through an obstacle or a
+  // person (2D crossing where the line is lower than the obstacle). Crossings
+  // within end_margin_mm of b are ignored (b lies on a surface).
+  bool occluded(const double a_mm[3], const double b_mm[3], double end_margin_mm) const;
+
   World world_;
-  std::vector<SurfaceFeature> surface_;  // object features then clutter, world frame
+  std::vector<SurfaceFeature> surface_;    // object features then clutter, world frame
+  std::vector<std::size_t> object_first_;  // index of object i's first feature in surface_
+  std::size_t clutter_first_ = 0;
+  std::vector<Segment> segments_;
 };
 
 }  // namespace hybridloc::sim

@@ -1,0 +1,51 @@
+# libFuzzer targets for the hal decoders. Needs clang (-fsanitize=fuzzer,address,undefined).
+#
+# Two ways in:
+#   - standalone (what scripts/fuzz.sh does):  cmake -S fuzz -B build/fuzz -DCMAKE_CXX_COMPILER=clang++-14
+#   - from the top level, once it has:  if(HYBRIDLOC_BUILD_FUZZERS) add_subdirectory(fuzz) endif()
+#     configured with -DHYBRIDLOC_BUILD_FUZZERS=ON and a clang compiler.
+# The hal sources are compiled again here, instrumented; the firmware build of hal is untouched.
+cmake_minimum_required(VERSION 3.22)
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  project(hybridloc_fuzz LANGUAGES CXX)
+  set(CMAKE_CXX_STANDARD 17)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  set(HYBRIDLOC_BUILD_FUZZERS ON CACHE BOOL "Build the libFuzzer targets (clang only)")
+endif()
+option(HYBRIDLOC_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
+if(NOT HYBRIDLOC_BUILD_FUZZERS)
+  return()
+endif()
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "HYBRIDLOC_BUILD_FUZZERS needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
+                      "configure with -DCMAKE_CXX_COMPILER=clang++-14")
+endif()
+
+get_filename_component(HYBRIDLOC_FUZZ_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/.." ABSOLUTE)
+file(GLOB HYBRIDLOC_FUZZ_HAL_SOURCES CONFIGURE_DEPENDS ${HYBRIDLOC_FUZZ_ROOT}/hal/src/*.cpp)
+
+set(HYBRIDLOC_FUZZ_FLAGS -g -O1 -fno-omit-frame-pointer -fno-sanitize-recover=all -fno-exceptions -fno-rtti
+                         -Wall -Wextra -Werror)
+
+add_library(hybridloc_hal_fuzz STATIC ${HYBRIDLOC_FUZZ_HAL_SOURCES})
+target_include_directories(hybridloc_hal_fuzz PUBLIC ${HYBRIDLOC_FUZZ_ROOT}/hal/include
+                                                     ${HYBRIDLOC_FUZZ_ROOT}/base/include)
+target_compile_options(hybridloc_hal_fuzz PRIVATE ${HYBRIDLOC_FUZZ_FLAGS}
+                                                  -fsanitize=fuzzer-no-link,address,undefined)
+
+set(HYBRIDLOC_FUZZ_TARGETS
+  fuzz_candump_parse
+  fuzz_can_record
+  fuzz_sdo_response
+  fuzz_emcy_heartbeat
+  fuzz_lms_parser
+  fuzz_lms_scan
+)
+foreach(t IN LISTS HYBRIDLOC_FUZZ_TARGETS)
+  add_executable(${t} ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)
+  target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${t} PRIVATE ${HYBRIDLOC_FUZZ_FLAGS} -fsanitize=fuzzer,address,undefined)
+  target_link_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${t} PRIVATE hybridloc_hal_fuzz)
+endforeach()

@@ -1,0 +1,69 @@
+// hybridloc-sim: the host simulation's command line.
+//   hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] [--fine paper|default] --out DIR
+#include <cstdlib>
+#include <iostream>
+#include <string>
+
+#include "hybridloc/sim/experiments.h"
+
+namespace {
+
+int usage(const char* why) {
+  if (why != nullptr) std::cerr << "hybridloc-sim: " << why << "\n";
+  std::cerr << "usage: hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] "
+               "[--fine paper|default] --out DIR\n";
+  return 2;
+}
+
+bool parse_u64(const std::string& s, std::uint64_t* v) {
+  if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 18) return false;
+  *v = std::stoull(s);
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return usage(nullptr);
+  const std::string cmd = argv[1];
+  if (cmd == "--help" || cmd == "-h") {
+    usage(nullptr);
+    return 0;
+  }
+  if (cmd != "experiments") return usage(("unknown command '" + cmd + "'").c_str());
+  hybridloc::sim::ExperimentOptions opt;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](std::string* out) {
+      if (i + 1 >= argc) return false;
+      *out = argv[++i];
+      return true;
+    };
+    std::string v;
+    if (a == "--world") {
+      if (!value(&opt.world_path)) return usage("--world needs a file");
+    } else if (a == "--seed") {
+      if (!value(&v) || !parse_u64(v, &opt.seed)) return usage("--seed needs a non-negative integer");
+    } else if (a == "--positions") {
+      std::uint64_t n = 0;
+      if (!value(&v) || !parse_u64(v, &n) || n == 0 || n > 100000) return usage("--positions needs 1..100000");
+      opt.positions = static_cast<int>(n);
+    } else if (a == "--fine") {
+      if (!value(&v)) return usage("--fine needs paper or default");
+      if (v == "paper") opt.variant = hybridloc::algo::FineVariant::kPaper;
+      else if (v == "default") opt.variant = hybridloc::algo::FineVariant::kDefault;
+      else return usage("--fine needs paper or default");
+    } else if (a == "--out") {
+      if (!value(&opt.out_dir)) return usage("--out needs a directory");
+    } else {
+      return usage(("unknown option '" + a + "'").c_str());
+    }
+  }
+  if (opt.out_dir.empty()) return usage("--out DIR is required");
+  std::string error;
+  if (!hybridloc::sim::run_experiments(opt, std::cout, &error)) {
+    std::cerr << "hybridloc-sim: " << error << "\n";
+    return 1;
+  }
+  return 0;
+}

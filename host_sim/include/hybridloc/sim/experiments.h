@@ -1,0 +1,63 @@
+// The paper's three experiments in the simulated home (§IV): the main job of
+// `hybridloc-sim experiments`. Host code.
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "hybridloc/algo/fine_pose.h"
+#include "hybridloc/algo/geometry.h"
+#include "hybridloc/algo/localizer.h"
+#include "hybridloc/base/status.h"
+
+namespace hybridloc::sim {
+
+struct ExperimentOptions {
+  std::string world_path;  // empty: the built-in home
+  std::uint64_t seed = 1;
+  int positions = 150;
+  algo::FineVariant variant = algo::FineVariant::kDefault;  // the variant results.json leads with
+  std::string out_dir;
+};
+
+// Signed error of an estimate, expressed in the true node's frame.
+struct PoseError {
+  double x_mm = 0.0;
+  double y_mm = 0.0;
+  double theta_deg = 0.0;
+};
+
+// One localization at one place with one fine-pose variant.
+struct Trial {
+  algo::Pose2 truth_world;
+  int true_node = -1;
+  algo::Pose2 truth_in_node;       // truth in the true node's frame
+  Status status = Status::kOk;
+  int estimated_node = -1;
+  algo::Pose2 estimate_in_node;    // in the estimated node's frame
+  PoseError error;                 // estimate minus truth, in the true node's frame
+  bool converged = false;
+  int iterations = 0;
+  float confidence = 0.0f;
+  double localize_ms = 0.0;
+  int recognized = 0;
+  int candidates = 0;
+  bool correct() const { return status == Status::kOk && estimated_node == true_node; }
+};
+
+struct ErrorStats {
+  PoseError median, mean, p95;  // of absolute errors
+};
+
+// Median / mean / 95th percentile of |error| over the trials that returned a pose.
+ErrorStats error_stats(const std::vector<Trial>& trials);
+double percentile(std::vector<double> values, double q);  // q in [0, 1], linear interpolation
+
+// Runs everything, writes DIR/report.md, DIR/results.json and the SVG figures,
+// and prints progress to `log`; the last line printed is the experiment 3 summary.
+// Returns false with *error set when the world, the map or the output fails.
+bool run_experiments(const ExperimentOptions& options, std::ostream& log, std::string* error);
+
+}  // namespace hybridloc::sim

@@ -1,0 +1,280 @@
+#include "hybridloc/sim/experiments.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "hybridloc/algo/rng.h"
+#include "hybridloc/sim/map_builder.h"
+#include "hybridloc/sim/report.h"
+#include "hybridloc/sim/simulator.h"
+#include "hybridloc/sim/world.h"
+
+namespace hybridloc::sim {
+
+using algo::Pose2;
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t j = std::min(i + 1, v.size() - 1);
+  return v[i] + (v[j] - v[i]) * (pos - static_cast<double>(i));
+}
+
+ErrorStats error_stats(const std::vector<Trial>& trials) {
+  std::vector<double> ex, ey, et;
+  for (const Trial& t : trials) {
+    if (t.status != Status::kOk) continue;
+    ex.push_back(std::fabs(t.error.x_mm));
+    ey.push_back(std::fabs(t.error.y_mm));
+    et.push_back(std::fabs(t.error.theta_deg));
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0.0;
+    for (double x : v) s += x;
+    return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+  };
+  ErrorStats s;
+  s.median = PoseError{percentile(ex, 0.5), percentile(ey, 0.5), percentile(et, 0.5)};
+  s.mean = PoseError{mean(ex), mean(ey), mean(et)};
+  s.p95 = PoseError{percentile(ex, 0.95), percentile(ey, 0.95), percentile(et, 0.95)};
+  return s;
+}
+
+namespace {
+
+// Everything one run shares; big algo objects on the heap (host program).
+struct Bench {
+  std::unique_ptr<algo::Map> map = std::make_unique<algo::Map>();
+  std::unique_ptr<algo::Localizer> localizer = std::make_unique<algo::Localizer>();
+  std::unique_ptr<algo::Observation> obs = std::make_unique<algo::Observation>();
+  std::vector<algo::ParticleSnapshot> snapshots;
+};
+
+algo::LocalizerConfig config_for(algo::FineVariant v, std::uint64_t seed) {
+  algo::LocalizerConfig c;
+  c.fine.variant = v;
+  c.fine.seed = seed;
+  return c;
+}
+
+Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, algo::FineVariant variant,
+                    std::uint64_t seed, algo::LocalizationResult* result_out, bool keep_snapshots) {
+  Trial t;
+  t.truth_world = truth_world;
+  t.true_node = sim.region_of(Vec2{truth_world.x_mm, truth_world.y_mm});
+  const World& w = sim.world();
+  if (t.true_node >= 0) {
+    t.truth_in_node = algo::compose(algo::inverse(w.nodes[static_cast<std::size_t>(t.true_node)].pose), truth_world);
+  }
+  static algo::LocalizationResult result;
+  Span<algo::ParticleSnapshot> snaps;
+  if (keep_snapshots) snaps = Span<algo::ParticleSnapshot>(b.snapshots.data(), b.snapshots.size());
+  const algo::LocalizerConfig cfg = config_for(variant, seed);
+  const auto t0 = std::chrono::steady_clock::now();
+  t.status = b.localizer->localize(*b.map, *b.obs, cfg, snaps, &result);
+  const auto t1 = std::chrono::steady_clock::now();
+  t.localize_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  t.recognized = static_cast<int>(result.recognized.size());
+  for (const auto& c : result.candidates) t.candidates += c.candidate ? 1 : 0;
+  if (t.status == Status::kOk) {
+    t.estimated_node = result.node;
+    t.estimate_in_node = result.pose;
+    t.converged = result.converged;
+    t.iterations = result.iterations;
+    t.confidence = result.confidence;
+    if (t.true_node >= 0) {
+      const Pose2 est_world = algo::compose(w.nodes[result.node].pose, result.pose);
+      const Pose2 est_in_true = algo::compose(algo::inverse(w.nodes[static_cast<std::size_t>(t.true_node)].pose),
+                                              est_world);
+      t.error.x_mm = est_in_true.x_mm - t.truth_in_node.x_mm;
+      t.error.y_mm = est_in_true.y_mm - t.truth_in_node.y_mm;
+      t.error.theta_deg = algo::rad_to_deg(algo::wrap_angle_rad(est_in_true.theta_rad - t.truth_in_node.theta_rad));
+    }
+  }
+  if (result_out != nullptr) *result_out = result;
+  return t;
+}
+
+Pose2 random_free_pose(const Simulator& sim, algo::Rng& rng) {
+  const World& w = sim.world();
+  for (int attempt = 0; attempt < 100000; ++attempt) {
+    const Vec2 p{rng.uniform(0.0, w.width_mm), rng.uniform(0.0, w.height_mm)};
+    if (!sim.is_free(p, 350.0) || sim.region_of(p) < 0) continue;
+    return Pose2{p.x_mm, p.y_mm, rng.uniform(-algo::kPi, algo::kPi)};
+  }
+  return Pose2{w.width_mm / 2, w.height_mm / 2, 0.0};
+}
+
+}  // namespace
+
+bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::string* error) {
+  World world;
+  if (opt.world_path.empty()) {
+    world = builtin_home();
+  } else if (!load_world(opt.world_path, &world, error)) {
+    return false;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(opt.out_dir, ec);
+  if (ec) {
+    *error = "cannot create output directory " + opt.out_dir + ": " + ec.message();
+    return false;
+  }
+  Simulator sim(world);
+  Bench b;
+  b.snapshots.resize(80);
+  MapBuildOptions mo;
+  mo.seed = opt.seed;
+  MapBuildReport map_report;
+  const Status ms = build_map(sim, mo, b.map.get(), &map_report);
+  if (ms != Status::kOk) {
+    *error = std::string("map building failed: ") + status_message(ms);
+    return false;
+  }
+  log << "world '" << world.name << "': " << world.nodes.size() << " nodes, " << world.objects.size()
+      << " objects; map built with " << b.map->object_count() << " node objects, " << b.map->features().size()
+      << " features\n";
+
+  const algo::FineVariant primary = opt.variant;
+  const algo::FineVariant other =
+      primary == algo::FineVariant::kDefault ? algo::FineVariant::kPaper : algo::FineVariant::kDefault;
+  ReportData rep;
+  rep.options = opt;
+  rep.world = world;
+  rep.map_report = map_report;
+  rep.map = b.map.get();
+  rep.primary = primary;
+  rep.other = other;
+
+  // Experiment 1: a random location; prefer one where several nodes are candidates (Table 1 has four).
+  algo::Rng pick(opt.seed * 7919u + 1u);
+  int best_candidates = -1;
+  for (int i = 0; i < 60 && best_candidates < 4; ++i) {
+    const Pose2 p = random_free_pose(sim, pick);
+    algo::Rng r(opt.seed * 104729u + static_cast<std::uint64_t>(i));
+    (void)sim.observe(p, r, b.obs.get());
+    algo::RecognitionResult rr;
+    const algo::LocalizerConfig cfg = config_for(primary, opt.seed);
+    if (b.localizer->recognize(*b.map, *b.obs, cfg, &rr) != Status::kOk) continue;
+    const int c = static_cast<int>(rr.candidate_count());
+    if (c > best_candidates) {
+      best_candidates = c;
+      rep.exp1_pose = p;
+      rep.exp1_obs_seed = opt.seed * 104729u + static_cast<std::uint64_t>(i);
+    }
+  }
+  {
+    algo::Rng r(rep.exp1_obs_seed);
+    std::vector<FeatureTruth> truth;
+    (void)sim.observe(rep.exp1_pose, r, b.obs.get(), &truth);
+    rep.exp1_scan.assign(b.obs->scan_mm.begin(), b.obs->scan_mm.end());
+    const algo::LocalizerConfig cfg = config_for(primary, opt.seed);
+    (void)b.localizer->recognize(*b.map, *b.obs, cfg, &rep.exp1_recognition);
+    rep.exp1_features.assign(b.obs->features.begin(), b.obs->features.end());
+    rep.exp1[0] = localize_once(b, sim, rep.exp1_pose, primary, opt.seed, &rep.exp1_result[0], true);
+    rep.exp1_snapshots.assign(b.snapshots.begin(), b.snapshots.begin() + rep.exp1_result[0].snapshots_written);
+    rep.exp1[1] = localize_once(b, sim, rep.exp1_pose, other, opt.seed, &rep.exp1_result[1], false);
+  }
+  log << "experiment 1: true node " << rep.exp1[0].true_node << ", estimated " << rep.exp1[0].estimated_node
+      << ", error " << rep.exp1[0].error.x_mm << " mm, " << rep.exp1[0].error.y_mm << " mm, "
+      << rep.exp1[0].error.theta_deg << " deg\n";
+
+  // Experiment 2: the same location, three people around the robot, objects removed
+  // until exactly one is recognized.
+  {
+    Simulator dyn(world);
+    algo::Rng pr(opt.seed * 15485863u + 3u);
+    std::vector<PersonSpec> people;
+    for (int attempt = 0; attempt < 2000 && people.size() < 3; ++attempt) {
+      const double bearing = pr.uniform(-algo::kPi, algo::kPi);
+      const double dist = pr.uniform(700.0, 1600.0);
+      PersonSpec ps;
+      ps.x_mm = rep.exp1_pose.x_mm + dist * std::cos(bearing);
+      ps.y_mm = rep.exp1_pose.y_mm + dist * std::sin(bearing);
+      bool ok = dyn.is_free(Vec2{ps.x_mm, ps.y_mm}, ps.radius_mm + 50.0);
+      for (const PersonSpec& q : people) ok = ok && std::hypot(q.x_mm - ps.x_mm, q.y_mm - ps.y_mm) > 700.0;
+      if (ok) people.push_back(ps);
+    }
+    dyn.set_people(people);
+    rep.exp2_people = people;
+    const algo::LocalizerConfig cfg = config_for(primary, opt.seed);
+    std::uint64_t obs_seed = opt.seed * 32452843u + 5u;
+    // Keep the recognized object that belongs to the true node and to the most nodes.
+    int keep = -1;
+    for (int round = 0; round < 64; ++round) {
+      algo::Rng r(obs_seed + static_cast<std::uint64_t>(round));
+      (void)dyn.observe(rep.exp1_pose, r, b.obs.get());
+      algo::RecognitionResult rr;
+      const Status st = b.localizer->recognize(*b.map, *b.obs, cfg, &rr);
+      std::vector<int> recognized;  // world object indices
+      if (st == Status::kOk) {
+        for (const algo::Label& l : rr.recognized_labels) {
+          for (std::size_t k = 0; k < world.objects.size(); ++k) {
+            if (world.objects[k].label == l.text) recognized.push_back(static_cast<int>(k));
+          }
+        }
+      }
+      if (keep < 0 && !recognized.empty()) {
+        int best_count = -1;
+        for (int k : recognized) {
+          int count = 0;
+          bool in_true = false;
+          for (std::size_t n = 0; n < map_report.nodes.size(); ++n) {
+            for (const std::string& lab : map_report.nodes[n].objects) {
+              if (lab == world.objects[static_cast<std::size_t>(k)].label) {
+                ++count;
+                in_true = in_true || static_cast<int>(n) == rep.exp1[0].true_node;
+              }
+            }
+          }
+          const int score = count + (in_true ? 100 : 0);
+          if (score > best_count) {
+            best_count = score;
+            keep = k;
+          }
+        }
+      }
+      if (recognized.size() == 1 && recognized[0] == keep) {
+        rep.exp2_obs_seed = obs_seed + static_cast<std::uint64_t>(round);
+        break;
+      }
+      for (int k : recognized) {
+        if (k != keep) {
+          dyn.set_object_present(static_cast<std::size_t>(k), false);
+          rep.exp2_removed.push_back(world.objects[static_cast<std::size_t>(k)].label);
+        }
+      }
+    }
+    rep.exp2_kept = keep >= 0 ? world.objects[static_cast<std::size_t>(keep)].label : "";
+    algo::Rng r(rep.exp2_obs_seed);
+    (void)dyn.observe(rep.exp1_pose, r, b.obs.get());
+    rep.exp2_scan.assign(b.obs->scan_mm.begin(), b.obs->scan_mm.end());
+    rep.exp2[0] = localize_once(b, dyn, rep.exp1_pose, primary, opt.seed, &rep.exp2_result[0], false);
+    rep.exp2[1] = localize_once(b, dyn, rep.exp1_pose, other, opt.seed, &rep.exp2_result[1], false);
+  }
+  log << "experiment 2: kept object " << rep.exp2_kept << ", removed " << rep.exp2_removed.size()
+      << ", estimated node " << rep.exp2[0].estimated_node << " (true " << rep.exp2[0].true_node << ")\n";
+
+  // Experiment 3: N random free positions, the same observations for both variants.
+  algo::Rng pos_rng(opt.seed * 49979687u + 11u);
+  for (int i = 0; i < opt.positions; ++i) {
+    const Pose2 p = random_free_pose(sim, pos_rng);
+    algo::Rng r(opt.seed * 86028121u + static_cast<std::uint64_t>(i));
+    (void)sim.observe(p, r, b.obs.get());
+    rep.exp3[0].push_back(localize_once(b, sim, p, primary, opt.seed + static_cast<std::uint64_t>(i), nullptr, false));
+    rep.exp3[1].push_back(localize_once(b, sim, p, other, opt.seed + static_cast<std::uint64_t>(i), nullptr, false));
+  }
+  if (!write_report(rep, error)) return false;
+  log << "wrote " << opt.out_dir << "/report.md, results.json and figures\n";
+  log << summary_line(rep) << "\n";
+  return true;
+}
+
+}  // namespace hybridloc::sim

@@ -1,0 +1,91 @@
+// The mapper: at every node point, one scan and one 8-direction observation;
+// objects seen with enough features become the node's landmarks.
+#include "hybridloc/sim/map_builder.h"
+
+#include <map>
+#include <vector>
+
+#include "geometry2d.h"
+
+namespace hybridloc::sim {
+namespace {
+
+// Each node gets its own random stream so that editing one node leaves the
+// others' recordings unchanged.
+std::uint64_t node_seed(std::uint64_t seed, std::size_t node) {
+  return seed ^ (0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(node) + 1));
+}
+
+// Regions sharing more than this length of boundary (a wall thickness) touch.
+constexpr double kMinSharedBoundaryMm = 100.0;
+
+}  // namespace
+
+Status build_map(const Simulator& sim, const MapBuildOptions& options, algo::Map* map,
+                 MapBuildReport* report) {
+  if (map == nullptr) return Status::kInvalidArgument;
+  map->clear();
+  if (report != nullptr) report->nodes.clear();
+  const World& w = sim.world();
+  if (w.nodes.empty()) return Status::kNoNodes;
+  if (w.nodes.size() > algo::kMaxNodes) return Status::kCapacityExceeded;
+
+  for (std::size_t n = 0; n < w.nodes.size(); ++n) {
+    const NodeSpec& node = w.nodes[n];
+    algo::Rng rng(node_seed(options.seed, n));
+    const std::vector<algo::Point2> scan = sim.scan(node.pose, rng);
+    std::vector<FeatureTruth> truth;
+    const std::vector<algo::Feature> features = sim.observe_features(node.pose, rng, &truth);
+
+    std::uint16_t node_index = 0;
+    HL_TRY(map->add_node(node.name.c_str(), Span<const algo::Point2>(scan.data(), scan.size()), &node_index));
+
+    // Group object features by truth object. A surface feature seen in two
+    // adjacent directions enters the model once (its first measurement), as a
+    // mapper keeps one model view of each part of an object.
+    std::map<int, std::vector<algo::Feature>> by_object;
+    std::map<int, std::vector<bool>> taken;
+    for (std::size_t i = 0; i < features.size(); ++i) {
+      const FeatureTruth& t = truth[i];
+      if (t.object < 0) continue;  // clutter is part of no model
+      std::vector<bool>& used = taken[t.object];
+      const std::size_t count =
+          static_cast<std::size_t>(w.objects[static_cast<std::size_t>(t.object)].feature_count);
+      if (used.size() < count) used.resize(count, false);
+      if (t.feature < 0 || static_cast<std::size_t>(t.feature) >= count ||
+          used[static_cast<std::size_t>(t.feature)]) {
+        continue;
+      }
+      used[static_cast<std::size_t>(t.feature)] = true;
+      by_object[t.object].push_back(features[i]);
+    }
+
+    MapBuildReport::NodeEntry entry;
+    entry.name = node.name;
+    entry.scan_points = scan.size();
+    for (const auto& [object, feats] : by_object) {
+      if (static_cast<int>(feats.size()) < options.landmark_min_features) continue;
+      const std::string& label = w.objects[static_cast<std::size_t>(object)].label;
+      HL_TRY(
+          map->add_object(node_index, label.c_str(), Span<const algo::Feature>(feats.data(), feats.size())));
+      entry.objects.push_back(label);
+      entry.object_feature_counts.push_back(static_cast<int>(feats.size()));
+    }
+    if (report != nullptr) report->nodes.push_back(entry);
+  }
+
+  for (std::size_t i = 0; i < w.nodes.size(); ++i) {
+    for (std::size_t j = i + 1; j < w.nodes.size(); ++j) {
+      const bool consecutive = j == i + 1;
+      if (!consecutive &&
+          !detail::polygons_touch(w.nodes[i].region, w.nodes[j].region, kMinSharedBoundaryMm)) {
+        continue;
+      }
+      const algo::Pose2 j_in_i = algo::compose(algo::inverse(w.nodes[i].pose), w.nodes[j].pose);
+      HL_TRY(map->add_edge(static_cast<std::uint16_t>(i), static_cast<std::uint16_t>(j), j_in_i));
+    }
+  }
+  return map->finalize();
+}
+
+}  // namespace hybridloc::sim

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Builds and runs the whole test suite on this machine (host build, preset `test`).
+# Usage: scripts/test.sh [CTEST ARGS...]   e.g. scripts/test.sh -R algo
+# Installs what the build needs first (scripts/deps.sh build). Exits non-zero on any failure.
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+cd "$HYBRIDLOC_ROOT"
+
+start=$(date +%s)
+step deps scripts/deps.sh build
+step configure cmake --preset test
+step build cmake --build --preset test --parallel "$HYBRIDLOC_JOBS"
+step test ctest --preset test --output-on-failure --parallel "$HYBRIDLOC_JOBS" "$@"
+echo "test.sh: host tests passed ($(build_dir test)), $(($(date +%s) - start)) s in all"

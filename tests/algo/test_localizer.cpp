@@ -1,0 +1,149 @@
+#include "hybridloc/algo/localizer.h"
+
+#include <cmath>
+#include <limits>
+
+#include "support/heap_guard.h"
+#include "support/synthetic_scene.h"
+
+// CppUTest last: its new/delete macros break standard headers included after it.
+#include <CppUTest/TestHarness.h>
+
+using namespace hybridloc;
+using namespace hybridloc::algo;
+
+namespace {
+Map g_map;
+Localizer g_localizer;
+Observation g_obs;
+LocalizationResult g_result;
+ParticleSnapshot g_snapshots[4];
+const Pose2 kTruth{500.0, 300.0, deg_to_rad(40.0)};
+}  // namespace
+
+TEST_GROUP(Localizer){void setup() override{CHECK(test::build_synthetic_map(&g_map, 11) == Status::kOk);
+test::make_synthetic_observation(g_map, 0, kTruth, 12, 150, &g_obs);
+}
+}
+;
+
+TEST(Localizer, FindsTheRightNodeAndPoseInTheSyntheticWorld) {
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
+  LONGS_EQUAL(0, g_result.node);
+  DOUBLES_EQUAL(kTruth.x_mm, g_result.pose.x_mm, 30.0);
+  DOUBLES_EQUAL(kTruth.y_mm, g_result.pose.y_mm, 30.0);
+  DOUBLES_EQUAL(0.0, rad_to_deg(wrap_angle_rad(g_result.pose.theta_rad - kTruth.theta_rad)), 1.0);
+  // Node 0 is a candidate with all four of its objects; its coarse pose is near the truth.
+  bool found = false;
+  for (const CandidateReport& c : g_result.candidates) {
+    if (c.node != 0) continue;
+    found = true;
+    CHECK(c.candidate);
+    LONGS_EQUAL(4, c.common_objects.size());
+    CHECK(c.coarse_status == Status::kOk);
+    DOUBLES_EQUAL(kTruth.x_mm, c.coarse.x_mm, 50.0);
+    DOUBLES_EQUAL(kTruth.y_mm, c.coarse.y_mm, 50.0);
+    DOUBLES_EQUAL(40.0, rad_to_deg(c.coarse.yaw_rad), 2.0);
+  }
+  CHECK(found);
+}
+
+TEST(Localizer, PaperVariantAlsoFindsTheNode) {
+  LocalizerConfig cfg;
+  cfg.fine.variant = FineVariant::kPaper;
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
+  LONGS_EQUAL(0, g_result.node);
+  DOUBLES_EQUAL(kTruth.x_mm, g_result.pose.x_mm, 100.0);
+  DOUBLES_EQUAL(kTruth.y_mm, g_result.pose.y_mm, 100.0);
+}
+
+TEST(Localizer, SameSeedSameResult) {
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
+  const Pose2 first = g_result.pose;
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
+  DOUBLES_EQUAL(first.x_mm, g_result.pose.x_mm, 0.0);
+  DOUBLES_EQUAL(first.theta_rad, g_result.pose.theta_rad, 0.0);
+}
+
+TEST(Localizer, FullLocalizationAllocatesNothing) {
+  LocalizerConfig cfg;
+  // Warm up once (nothing lazy should exist, but measure the steady state too).
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(g_snapshots, 4), &g_result) ==
+        Status::kOk);
+  for (FineVariant v : {FineVariant::kDefault, FineVariant::kPaper}) {
+    cfg.fine.variant = v;
+    test::HeapGuard guard;
+    const Status s =
+        g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(g_snapshots, 4), &g_result);
+    const std::size_t allocations = guard.stop();
+    CHECK(s == Status::kOk);
+    LONGS_EQUAL(0, allocations);
+  }
+  CHECK(g_result.snapshots_written >= 1);
+}
+
+TEST(Localizer, EmptyMapIsAnError) {
+  static Map empty;
+  empty.clear();
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(empty, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kNoNodes);
+  CHECK(g_result.status == Status::kNoNodes);
+}
+
+TEST(Localizer, UnfinalizedMapIsAnError) {
+  static Map m;
+  m.clear();
+  Point2 p{1000.0f, 0.0f};
+  CHECK(m.add_node("n", Span<const Point2>(&p, 1)) == Status::kOk);
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(m, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kMapNotFinalized);
+}
+
+TEST(Localizer, EmptyScanIsAnError) {
+  g_obs.scan_mm.clear();
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kEmptyInput);
+}
+
+TEST(Localizer, NoFeaturesIsAnError) {
+  g_obs.features.clear();
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kEmptyInput);
+}
+
+TEST(Localizer, NanInScanIsAnError) {
+  g_obs.scan_mm[3].x_mm = std::numeric_limits<float>::quiet_NaN();
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) ==
+        Status::kNonFiniteInput);
+}
+
+TEST(Localizer, NanInFeatureIsAnError) {
+  g_obs.features[0].position_mm.z_mm = std::numeric_limits<float>::infinity();
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) ==
+        Status::kNonFiniteInput);
+}
+
+TEST(Localizer, MoreFeaturesThanCapacityIsAnError) {
+  while (g_obs.features.push_back(g_obs.features[0]) == Status::kOk) {
+  }
+  CHECK(g_obs.features.overflow_count() > 0);
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) ==
+        Status::kCapacityExceeded);
+}
+
+TEST(Localizer, OnlyClutterGivesNoCandidates) {
+  static Observation clutter;
+  test::make_synthetic_observation(g_map, 0, kTruth, 99, 300, &clutter);
+  // Keep the scan and the clutter, drop every object feature.
+  const std::size_t object_features = clutter.features.size() - 300;
+  for (std::size_t i = 0; i < 300; ++i) clutter.features[i] = clutter.features[object_features + i];
+  CHECK(clutter.features.resize_down(300) == Status::kOk);
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(g_map, clutter, cfg, Span<ParticleSnapshot>(), &g_result) ==
+        Status::kNoCandidates);
+}

@@ -1,0 +1,74 @@
+// The main job on a few positions: files written, the JSON fields the issue
+// names, and the same output for the same seed (timings aside).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "hybridloc/sim/experiments.h"
+
+// CppUTest last: its new/delete macros break standard headers included after it.
+#include <CppUTest/TestHarness.h>
+
+using namespace hybridloc;
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// Drops the timing fields, which differ from run to run.
+std::string without_timings(const std::string& json) {
+  return std::regex_replace(json, std::regex("\"localize_ms\": \\{[^}]*\\}"), "\"localize_ms\": {}");
+}
+
+bool run(const std::string& dir, std::uint64_t seed) {
+  sim::ExperimentOptions opt;
+  opt.seed = seed;
+  opt.positions = 4;
+  opt.out_dir = dir;
+  std::ostringstream log;
+  std::string error;
+  const bool ok = sim::run_experiments(opt, log, &error);
+  if (!ok) std::fprintf(stderr, "run_experiments: %s\n", error.c_str());
+  return ok;
+}
+
+}  // namespace
+
+TEST_GROUP(Experiments){};
+
+TEST(Experiments, WritesTheReportTheJsonAndTheFiguresDeterministically) {
+  const std::string base = (std::filesystem::temp_directory_path() / "hybridloc_exp_test").string();
+  std::filesystem::remove_all(base);
+  CHECK(run(base + "/a", 3));
+  CHECK(run(base + "/b", 3));
+  for (const char* f : {"report.md", "results.json", "world.svg", "fig8_scan_objects.svg", "fig9_samples.svg",
+                        "fig12_estimates.svg", "fig12_errors.svg"}) {
+    CHECK_TRUE(std::filesystem::file_size(base + "/a/" + f) > 100);
+  }
+  const std::string ja = slurp(base + "/a/results.json"), jb = slurp(base + "/b/results.json");
+  for (const char* key : {"\"variant\"", "\"experiment1\"", "\"experiment2\"", "\"experiment3\"", "\"true_node\"",
+                          "\"estimated_node\"", "\"theta_deg\"", "\"correct_node_rate\"", "\"median_error\"",
+                          "\"mean_error\"", "\"p95_error\"", "\"localize_ms\"", "\"positions\": 4"}) {
+    CHECK_TRUE(ja.find(key) != std::string::npos);
+  }
+  STRCMP_EQUAL(without_timings(ja).c_str(), without_timings(jb).c_str());
+  std::filesystem::remove_all(base);
+}
+
+TEST(Experiments, AMissingWorldFileIsAClearError) {
+  sim::ExperimentOptions opt;
+  opt.world_path = "/nonexistent/world.txt";
+  opt.out_dir = (std::filesystem::temp_directory_path() / "hybridloc_exp_missing").string();
+  std::ostringstream log;
+  std::string error;
+  CHECK_FALSE(sim::run_experiments(opt, log, &error));
+  CHECK_TRUE(error.find("/nonexistent/world.txt") != std::string::npos);
+}

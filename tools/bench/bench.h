@@ -1,0 +1,8 @@
+// Benchmark entry points of hybridloc-bench.
+#pragma once
+
+namespace hybridloc::bench {
+
+int run_localize(int argc, char** argv);
+
+}  // namespace hybridloc::bench
