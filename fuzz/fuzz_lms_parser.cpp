@@ -86,8 +86,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::memcpy(g_stream, data, size);
   std::uint8_t tail_data[32];
   for (std::size_t i = 0; i < tail_len; ++i) tail_data[i] = static_cast<std::uint8_t>(chunk_seed + 7 * i);
-  const Result<std::size_t> tail = encode_reply(kReplyStatus, Span<const std::uint8_t>(tail_data, tail_len), 0x00,
-                                                Span<std::uint8_t>(g_stream + size, kLmsMaxTelegramBytes));
+  const Result<std::size_t> tail =
+      encode_reply(kReplyStatus, Span<const std::uint8_t>(tail_data, tail_len), 0x00,
+                   Span<std::uint8_t>(g_stream + size, kLmsMaxTelegramBytes));
   fuzz::require(tail.ok());
   g_stream_size = size + tail.value();
 

@@ -37,8 +37,8 @@ void check_reply(const Reply& reply) {
   }
   // Re-encode when the count word carries no extra bits (they are kept but not re-sent).
   if (g_scan.info_bits == 0) {
-    const Result<std::size_t> n =
-        encode_scan_reply(g_scan.unit, Span<const std::uint16_t>(g_words, g_scan.count), g_scan.status.raw, g_again);
+    const Result<std::size_t> n = encode_scan_reply(
+        g_scan.unit, Span<const std::uint16_t>(g_words, g_scan.count), g_scan.status.raw, g_again);
     fuzz::require(n.ok());
     fuzz::require(std::memcmp(g_again + 5, reply.data.data(), reply.data.size()) == 0);
   }

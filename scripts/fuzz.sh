@@ -5,12 +5,18 @@
 # in build/fuzz/artifacts/<target>/.
 #
 #   scripts/fuzz.sh                 # every target, 20 s each
+#   scripts/fuzz.sh --smoke         # every target, 3 s each (CI)
 #   FUZZ_SECONDS=60 scripts/fuzz.sh fuzz_lms_parser
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${FUZZ_BUILD_DIR:-$ROOT/build/fuzz}"
-SECONDS_PER_TARGET="${FUZZ_SECONDS:-20}"
+DEFAULT_SECONDS=20
+if [[ "${1:-}" == "--smoke" ]]; then
+  DEFAULT_SECONDS=3
+  shift
+fi
+SECONDS_PER_TARGET="${FUZZ_SECONDS:-$DEFAULT_SECONDS}"
 CXX_COMPILER="${FUZZ_CXX:-$(command -v clang++-14 || command -v clang++ || true)}"
 ALL_TARGETS=(fuzz_candump_parse fuzz_can_record fuzz_sdo_response fuzz_emcy_heartbeat fuzz_lms_parser fuzz_lms_scan)
 

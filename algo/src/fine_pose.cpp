@@ -19,7 +19,8 @@ constexpr float kMaxRobotRangeMm = 1.0e5f;
 // kDefault likelihood kernel (truncated quadratic, mm): its radius shrinks with the sample spread.
 constexpr float kKernelMaxMm = 300.0f;
 constexpr float kKernelMinMm = 40.0f;
-constexpr float kKernelPerSpread = 2.0f;  // kernel radius = this x sample spread (eq. 11 measure)
+constexpr float kKernelPerSpread = 2.0f;   // kernel radius = this x sample spread (eq. 11 measure)
+constexpr float kCoarseKernelMm = 150.0f;  // above it, the filter scores half of its points
 // kDefault annealed proposal: noise = this x the node's weighted sample std, within [floor, B].
 constexpr float kProposalPerStd = 0.7f;
 constexpr float kProposalFloorMm = 5.0f;
@@ -31,8 +32,6 @@ constexpr std::uint16_t kStallIterations = 8;
 // kDefault estimate: weighted mean of the chosen node's samples around its heaviest sample.
 constexpr double kModeRadiusMm = 100.0;
 constexpr double kModeRadiusRad = 5.0 * kPi / 180.0;
-// A layout point this far along its line from the query still counts as point-to-line.
-constexpr float kAlongLineSlackMm = 150.0f;
 // kDefault refinement: inlier radius schedule and stopping rule.
 constexpr float kRefineInlierMinMm = 50.0f;
 constexpr float kRefineInlierDecay = 0.7f;
@@ -74,17 +73,12 @@ inline float field_distance2(const NodeGridView& v, float qx, float qy, float fw
   float gy = (qy - v.origin_y_mm) * (1.0f / kGridCellMm);
   gx = clamp_f(gx, 0.25f, fw_max);  // truncation below gives field cell 0 for everything under 1
   gy = clamp_f(gy, 0.25f, fh_max);
-  const std::uint32_t idx =
-      static_cast<std::uint32_t>(gy) * v.width + static_cast<std::uint32_t>(gx);
+  const std::uint32_t idx = static_cast<std::uint32_t>(gy) * v.width + static_cast<std::uint32_t>(gx);
   const GridPoint& m = v.points[v.nearest[idx]];
   *nearest_out = &m;
   const float dx = qx - m.x_mm, dy = qy - m.y_mm;
   const float dn = m.nx * dx + m.ny * dy;
-  const float d2p = dx * dx + dy * dy;
-  const float nn = m.nx * m.nx + m.ny * m.ny;
-  const float line = dn * dn + (1.0f - nn) * d2p;
-  const float far = d2p - squared(kAlongLineSlackMm);
-  return max_f(line, far);
+  return max_f(dn * dn, dx * dx + dy * dy - m.slack2_mm2);
 }
 
 // kDefault score of one pose: Σ max(0, 1 - d² / c²) over the points.
@@ -206,11 +200,13 @@ void FinePoseEstimator::prepare_scan(Span<const Point2> robot_scan_mm) {
     scan_cells_[scan_count_] = Point2{p.x_mm / kGridCellMm, p.y_mm / kGridCellMm};
     ++scan_count_;
   }
-  // Evenly strided subsample for the kDefault filter (all points when they fit).
+  // Evenly strided subsample for the kDefault filter (all points when they fit), ordered so that
+  // its first half is itself an even subsample (used while the kernel is coarse).
   filter_count_ = scan_count_ < kMaxFilterPoints ? scan_count_ : static_cast<std::uint32_t>(kMaxFilterPoints);
+  const std::uint32_t half = (filter_count_ + 1) / 2;
   for (std::uint32_t i = 0; i < filter_count_; ++i) {
-    const std::uint64_t src = static_cast<std::uint64_t>(i) * scan_count_ / filter_count_;
-    filter_scan_[i] = scan_[src];
+    const std::uint32_t slot = (i % 2 == 0) ? i / 2 : half + i / 2;
+    filter_scan_[slot] = scan_[static_cast<std::uint64_t>(i) * scan_count_ / filter_count_];
   }
 }
 
@@ -294,9 +290,10 @@ void FinePoseEstimator::weigh(const FinePoseConfig& config, float kernel_mm) {
     (void)paper_weights(Span<const std::uint32_t>(overlap_, count_), config.K, Span<float>(score_, count_));
   } else {
     const float inv_kernel2 = 1.0f / squared(kernel_mm);
+    const std::uint32_t points = kernel_mm > kCoarseKernelMm ? (filter_count_ + 1) / 2 : filter_count_;
     for (std::uint32_t n = 0; n < count_; ++n) {
-      score_[n] = field_score(views_[p[n].node], filter_scan_, filter_count_, p[n].x_mm, p[n].y_mm,
-                              p[n].theta_rad, inv_kernel2);
+      score_[n] = field_score(views_[p[n].node], filter_scan_, points, p[n].x_mm, p[n].y_mm, p[n].theta_rad,
+                              inv_kernel2);
     }
     relative_weights(score_, count_, static_cast<float>(config.default_K), score_);
   }
@@ -475,9 +472,8 @@ Pose2 FinePoseEstimator::refine(const NodeGridView& v, const Pose2& start, float
       ++used;
       const double ax = -s * px - c * py, ay = c * px - s * py;  // d(R p)/dθ
       const double dx = qx - m->x_mm, dy = qy - m->y_mm;
-      const double nn = m->nx * m->nx + m->ny * m->ny;
       const double dn = m->nx * dx + m->ny * dy;
-      if (nn > 0.5 && dn * dn >= dx * dx + dy * dy - kAlongLineSlackMm * kAlongLineSlackMm) {
+      if (m->slack2_mm2 > 0.0f && dn * dn >= dx * dx + dy * dy - m->slack2_mm2) {
         const Eigen::Vector3d J(m->nx, m->ny, m->nx * ax + m->ny * ay);
         H += J * J.transpose();
         g += J * dn;

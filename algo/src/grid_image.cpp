@@ -134,9 +134,9 @@ Status NodeGrids::build(std::uint16_t node, Span<const Point2> scan_mm) {
   std::uint32_t k = 0;
   for (const Point2& p : scan_mm) {
     if (squared(p.x_mm) + squared(p.y_mm) > squared(kGridMaxRangeMm)) continue;
-    pts[k++] = GridPoint{p.x_mm, p.y_mm, 0.0f, 0.0f};
+    pts[k++] = GridPoint{p.x_mm, p.y_mm, 0.0f, 0.0f, 0.0f};
   }
-  pts[kept] = GridPoint{kSentinelMm, kSentinelMm, 0.0f, 0.0f};
+  pts[kept] = GridPoint{kSentinelMm, kSentinelMm, 0.0f, 0.0f, 0.0f};
   compute_normals(pts, kept);
 
   // Binary image and rank table.
@@ -185,6 +185,7 @@ void NodeGrids::compute_normals(GridPoint* points, std::uint32_t count) {
     }
     points[i].nx = 0.0f;
     points[i].ny = 0.0f;
+    points[i].slack2_mm2 = 0.0f;
     if (neighbours < kNormalMinNeighbours) continue;
     const float mx = sx / n, my = sy / n;
     const float a = sxx / n - mx * mx, b = sxy / n - mx * my, c = syy / n - my * my;
@@ -195,6 +196,7 @@ void NodeGrids::compute_normals(GridPoint* points, std::uint32_t count) {
     const float phi = 0.5f * std::atan2(2.0f * b, a - c);  // direction of the line
     points[i].nx = -std::sin(phi);
     points[i].ny = std::cos(phi);
+    points[i].slack2_mm2 = squared(kLineSlackMm);
   }
 }
 

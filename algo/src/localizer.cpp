@@ -108,6 +108,26 @@ Status Localizer::fine(const Map& map, const Observation& obs, const LocalizerCo
   if (seeds_.empty()) return Status::kNoCandidates;
   FinePoseResult fine;
   HL_TRY(fine_.estimate(map, seeds_.span(), obs.scan_mm.span(), config.fine, snapshots, &fine));
+  out->filter_node = fine.node;
+  out->handed_over = false;
+  if (config.region_handoff) {
+    // The samples converged into a node whose layout fits, but the pose may lie in
+    // the area another node stands for (open-plan rooms): refine it in that node.
+    std::uint16_t holder = fine.node;
+    Pose2 in_holder;
+    if (map.node_holding(fine.node, fine.pose, &holder, &in_holder) == Status::kOk && holder != fine.node) {
+      const FineSeed seed{holder, in_holder};
+      FinePoseResult refined;
+      if (fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine, Span<ParticleSnapshot>(),
+                         &refined) == Status::kOk &&
+          refined.node == holder) {
+        refined.iterations = static_cast<std::uint16_t>(refined.iterations + fine.iterations);
+        refined.snapshots_written = fine.snapshots_written;
+        fine = refined;
+        out->handed_over = true;
+      }
+    }
+  }
   out->node = fine.node;
   out->pose = fine.pose;
   out->iterations = fine.iterations;

@@ -85,6 +85,46 @@ Status Map::add_edge(std::uint16_t from, std::uint16_t to, const Pose2& to_in_fr
   return Status::kOk;
 }
 
+Status Map::set_node_region(std::uint16_t node, Span<const Point2> polygon_mm) {
+  if (node >= nodes_.size()) return Status::kOutOfRange;
+  if (polygon_mm.size() < 3) return Status::kTooFewPoints;
+  if (polygon_mm.size() > kMaxRegionVertices) {
+    ++overflow_count_;
+    return Status::kCapacityExceeded;
+  }
+  for (const Point2& p : polygon_mm) {
+    if (!is_finite(p)) return Status::kNonFiniteInput;
+  }
+  (void)nodes_[node].region_mm.assign(polygon_mm);
+  return Status::kOk;
+}
+
+Status Map::node_holding(std::uint16_t from, const Pose2& pose_in_from, std::uint16_t* node,
+                         Pose2* pose_in_node) const {
+  if (from >= nodes_.size() || node == nullptr || pose_in_node == nullptr) return Status::kOutOfRange;
+  const MapNode& own = nodes_[from];
+  const Point2 here{static_cast<float>(pose_in_from.x_mm), static_cast<float>(pose_in_from.y_mm)};
+  if (own.region_mm.size() >= 3 && polygon_contains(own.region_mm.data(), own.region_mm.size(), here)) {
+    *node = from;
+    *pose_in_node = pose_in_from;
+    return Status::kOk;
+  }
+  for (std::size_t j = 0; j < nodes_.size(); ++j) {
+    const MapNode& other = nodes_[j];
+    if (j == from || other.region_mm.size() < 3) continue;
+    Pose2 from_in_j;
+    if (relative_pose(static_cast<std::uint16_t>(j), from, &from_in_j) != Status::kOk) continue;
+    const Pose2 p = compose(from_in_j, pose_in_from);
+    const Point2 q{static_cast<float>(p.x_mm), static_cast<float>(p.y_mm)};
+    if (polygon_contains(other.region_mm.data(), other.region_mm.size(), q)) {
+      *node = static_cast<std::uint16_t>(j);
+      *pose_in_node = p;
+      return Status::kOk;
+    }
+  }
+  return Status::kNoCandidates;
+}
+
 Status Map::finalize() {
   finalized_ = false;
   if (nodes_.empty()) return Status::kNoNodes;

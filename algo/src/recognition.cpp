@@ -21,13 +21,6 @@ static_assert(Recognizer::kSceneBlock == 4, "match_object's kernel keeps four do
 // A descriptor of zeros for the unused slots of the last scene block.
 const Descriptor kZeroDescriptor{};
 
-bool valid(const RecognitionConfig& c) {
-  const bool finite = std::isfinite(c.ratio_test) && std::isfinite(c.max_descriptor_distance) &&
-                      std::isfinite(c.vicinity_threshold);
-  return finite && c.ratio_test > 0.0f && c.ratio_test <= 1.0f && c.max_descriptor_distance > 0.0f &&
-         c.min_object_matches >= 1 && c.landmark_min_features >= 1;
-}
-
 bool finite_feature(const Feature& f) {
   if (!is_finite(f.position_mm)) return false;
   for (float v : f.descriptor.v) {
@@ -54,6 +47,22 @@ void two_smallest(const float* v, std::size_t n, float* first, float* second) {
 
 }  // namespace
 
+Status validate_recognition_config(const RecognitionConfig& c) {
+  const float values[] = {c.ratio_test,         c.max_descriptor_distance, c.pair_sigma_mm,
+                          c.pair_max_diff_mm,   c.depth_sigma_mm_at_1m,    c.min_pair_distance_mm,
+                          c.min_eigen_fraction, c.vicinity_threshold,      c.alpha_per_mm,
+                          c.beta_per_deg};
+  for (float v : values) {
+    if (!std::isfinite(v)) return Status::kInvalidArgument;
+  }
+  const bool ok = c.ratio_test > 0.0f && c.ratio_test <= 1.0f && c.max_descriptor_distance > 0.0f &&
+                  c.pair_sigma_mm > 0.0f && c.pair_max_diff_mm > 0.0f && c.depth_sigma_mm_at_1m >= 0.0f &&
+                  c.min_pair_distance_mm >= 0.0f && c.power_iterations >= 1 && c.min_eigen_fraction >= 0.0f &&
+                  c.min_eigen_fraction <= 1.0f && c.min_object_matches >= 1 && c.landmark_min_features >= 1 &&
+                  c.alpha_per_mm >= 0.0f && c.beta_per_deg >= 0.0f;
+  return ok ? Status::kOk : Status::kInvalidArgument;
+}
+
 Status Recognizer::recognize(const Map& map, const Observation& obs, const RecognitionConfig& config,
                              RecognitionResult* out) {
   if (out == nullptr) return Status::kInvalidArgument;
@@ -62,7 +71,7 @@ Status Recognizer::recognize(const Map& map, const Observation& obs, const Recog
   out->correspondence_overflows = 0;
   if (map.node_count() == 0) return Status::kNoNodes;
   if (!map.finalized()) return Status::kMapNotFinalized;
-  if (!valid(config)) return Status::kInvalidArgument;
+  HL_TRY(validate_recognition_config(config));
   if (obs.features.empty()) return Status::kEmptyInput;
   for (std::size_t i = 0; i < obs.features.size(); ++i) {
     const Feature& f = obs.features[i];
@@ -79,7 +88,12 @@ Status Recognizer::recognize(const Map& map, const Observation& obs, const Recog
     NodeRecognition* result = out->nodes.emplace_default();
     if (result == nullptr) return Status::kCapacityExceeded;  // cannot happen: kMaxNodes slots
     result->node = static_cast<std::uint16_t>(node);
-    HL_TRY(recognize_node(map, obs, result->node, config, result, &out->correspondence_overflows));
+    const Status s = recognize_node(map, obs, result->node, config, result, &out->correspondence_overflows);
+    if (s != Status::kOk) {  // not expected with a validated config; leave no partial result
+      out->nodes.clear();
+      out->recognized_labels.clear();
+      return s;
+    }
     if (result->common_objects.empty()) {
       out->nodes.pop_back();
       continue;
@@ -205,6 +219,7 @@ void Recognizer::match_object(const Map& map, const Observation& obs, std::uint1
     for (std::size_t jb = 0; jb < padded; jb += kLanes) {
       Lane dot0 = Lane::Zero(), dot1 = Lane::Zero(), dot2 = Lane::Zero(), dot3 = Lane::Zero();
       const float* column = object_t_ + jb;
+#pragma GCC unroll 4
       for (std::size_t d = 0; d < kDescriptorDim; ++d) {
         const ConstLaneMap t(column + d * padded);
         dot0 += t * q[0][d];
@@ -222,17 +237,18 @@ void Recognizer::match_object(const Map& map, const Observation& obs, std::uint1
       }
     }
     for (std::size_t k = 0; k < kSceneBlock && s0 + k < scene_count; ++k) {
+      const std::size_t s = s0 + k;
+      // Absolute gate first, on the lane minimum: most scene features stop here.
+      if (best1[k].minCoeff() + scene_norm2_[s] > max2) continue;
       float lanes[2 * kLanes];
       LaneMap first(lanes), second(lanes + kLanes);
       first = best1[k];
       second = best2[k];
       float e1 = 0.0f, e2 = 0.0f;
       two_smallest(lanes, 2 * kLanes, &e1, &e2);
-      const std::size_t s = s0 + k;
-      const float d1_2 =
-          e1 + scene_norm2_[s] > 0.0f ? e1 + scene_norm2_[s] : 0.0f;  // rounding can go below 0
+      // Rounding of |q|^2 + |m|^2 - 2 q.m can go slightly below zero.
+      const float d1_2 = e1 + scene_norm2_[s] > 0.0f ? e1 + scene_norm2_[s] : 0.0f;
       const float d2_2 = e2 + scene_norm2_[s] > 0.0f ? e2 + scene_norm2_[s] : 0.0f;
-      if (d1_2 > max2) continue;                        // absolute gate
       if (m >= 2 && !(d1_2 < ratio2 * d2_2)) continue;  // Lowe's ratio test, per object
       const float* row = rows_ + k * kPaddedObjectFeatures;
       std::size_t j = 0;

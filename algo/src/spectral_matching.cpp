@@ -14,27 +14,18 @@ namespace {
 // Power iteration stops when the normalized vector moves less than this (L2).
 constexpr float kPowerTolerance = 1e-5f;
 
-bool test_bit(const std::uint64_t* bits, std::uint16_t i) {
+bool test_bit(const std::uint64_t* bits, std::size_t i) {
   return ((bits[i >> 6] >> (i & 63u)) & 1u) != 0;
 }
-void set_bit(std::uint64_t* bits, std::uint16_t i) {
+void set_bit(std::uint64_t* bits, std::size_t i) {
   bits[i >> 6] |= std::uint64_t{1} << (i & 63u);
 }
-void clear_bit(std::uint64_t* bits, std::uint16_t i) {
+void clear_bit(std::uint64_t* bits, std::size_t i) {
   bits[i >> 6] &= ~(std::uint64_t{1} << (i & 63u));
 }
 
 using ArrayMap = Eigen::Map<Eigen::ArrayXf>;
 using ConstArrayMap = Eigen::Map<const Eigen::ArrayXf>;
-
-bool valid(const RecognitionConfig& c) {
-  const bool finite = std::isfinite(c.pair_sigma_mm) && std::isfinite(c.pair_max_diff_mm) &&
-                      std::isfinite(c.min_pair_distance_mm) && std::isfinite(c.min_eigen_fraction) &&
-                      std::isfinite(c.depth_sigma_mm_at_1m);
-  return finite && c.pair_sigma_mm > 0.0f && c.pair_max_diff_mm > 0.0f && c.min_pair_distance_mm >= 0.0f &&
-         c.depth_sigma_mm_at_1m >= 0.0f && c.min_eigen_fraction >= 0.0f && c.min_eigen_fraction <= 1.0f &&
-         c.power_iterations >= 1;
-}
 
 // Depth noise of one stereo point at range r: sigma = k * (r / 1 m)^2; returns sigma^2.
 float depth_variance_mm2(float x, float y, float z, float sigma_at_1m_mm) {
@@ -49,7 +40,7 @@ Status SpectralMatcher::match(Span<const Point3> points_a, Span<const Point3> po
                               Span<const Correspondence> candidates, const RecognitionConfig& config,
                               VectorRef<std::uint16_t>& kept) {
   kept.clear();
-  if (!valid(config)) return Status::kInvalidArgument;
+  HL_TRY(validate_recognition_config(config));
   if (candidates.empty()) return Status::kEmptyInput;
   if (candidates.size() > kMaxCorrespondences) return Status::kCapacityExceeded;
   const std::size_t n = candidates.size();
@@ -76,9 +67,8 @@ Status SpectralMatcher::match(Span<const Point3> points_a, Span<const Point3> po
 
   build_affinity(n, config);
   principal_eigenvector(n, config.power_iterations);
-  const float min_pair_mm2 = config.min_pair_distance_mm * config.min_pair_distance_mm;
   std::size_t accepted = greedy_select(n, config.min_eigen_fraction);
-  accepted = consistency_pass(accepted, n, min_pair_mm2);
+  accepted = consistency_pass(accepted, n);
 
   // Kept candidates in ascending index order.
   for (std::size_t i = 0; i < n; ++i) state_[i] = 0;
@@ -104,6 +94,7 @@ void SpectralMatcher::build_affinity(std::size_t n, const RecognitionConfig& con
   const float gate_sigmas = config.pair_max_diff_mm / config.pair_sigma_mm;
   const float min_weight = std::exp(-0.5f * gate_sigmas * gate_sigmas);
   const float min_pair_mm2 = config.min_pair_distance_mm * config.min_pair_distance_mm;
+  for (std::size_t w = 0; w < (n * n + 63) / 64; ++w) close_[w] = 0;
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const std::size_t count = n - 1 - i;
     const float axi = ax_[i], ayi = ay_[i], azi = az_[i];
@@ -134,11 +125,26 @@ void SpectralMatcher::build_affinity(std::size_t n, const RecognitionConfig& con
     for (std::size_t k = 0; k < count; ++k) {
       const std::size_t j = i + 1 + k;
       float v = row_w_[k];
-      if (ia_[j] == a || ib_[j] == b) v = 0.0f;                                    // conflict: not one-to-one
-      if (row_a_mm2_[k] < min_pair_mm2 && row_b_mm2_[k] < min_pair_mm2) v = 0.0f;  // no evidence
-      if (v < min_weight) v = 0.0f;                                                // outside the gate
+      if (ia_[j] == a || ib_[j] == b) v = 0.0f;  // conflict: not one-to-one
+      if (v < min_weight) v = 0.0f;              // outside the gate
+      if (row_a_mm2_[k] < min_pair_mm2 && row_b_mm2_[k] < min_pair_mm2) {
+        v = 0.0f;  // no evidence either way
+        set_bit(close_, i * n + j);
+        set_bit(close_, j * n + i);
+      }
       row[j] = v;
-      affinity_[j * n + i] = v;
+    }
+  }
+  // Mirror the upper triangle in 16 x 16 tiles (column writes stay in cache).
+  constexpr std::size_t kTile = 16;
+  for (std::size_t ib = 0; ib < n; ib += kTile) {
+    const std::size_t ie = ib + kTile < n ? ib + kTile : n;
+    for (std::size_t jb = ib; jb < n; jb += kTile) {
+      const std::size_t je = jb + kTile < n ? jb + kTile : n;
+      for (std::size_t i = ib; i < ie; ++i) {
+        for (std::size_t j = (jb > i + 1 ? jb : i + 1); j < je; ++j)
+          affinity_[j * n + i] = affinity_[i * n + j];
+      }
     }
   }
 }
@@ -190,13 +196,8 @@ std::size_t SpectralMatcher::greedy_select(std::size_t n, float min_eigen_fracti
   return accepted;
 }
 
-SpectralMatcher::Pair SpectralMatcher::relation(std::size_t i, std::size_t j, std::size_t n,
-                                                float min_pair_mm2) const {
-  const float dxa = ax_[i] - ax_[j], dya = ay_[i] - ay_[j], dza = az_[i] - az_[j];
-  const float dxb = bx_[i] - bx_[j], dyb = by_[i] - by_[j], dzb = bz_[i] - bz_[j];
-  const float da2 = dxa * dxa + dya * dya + dza * dza;
-  const float db2 = dxb * dxb + dyb * dyb + dzb * dzb;
-  if (da2 < min_pair_mm2 && db2 < min_pair_mm2) return Pair::kNeutral;
+SpectralMatcher::Pair SpectralMatcher::relation(std::size_t i, std::size_t j, std::size_t n) const {
+  if (test_bit(close_, i * n + j)) return Pair::kNeutral;
   return affinity_[i * n + j] > 0.0f ? Pair::kAgree : Pair::kDisagree;
 }
 
@@ -206,14 +207,14 @@ SpectralMatcher::Pair SpectralMatcher::relation(std::size_t i, std::size_t j, st
 // candidate with the smallest fraction of agreeing informative pairs (ties: the
 // smaller eigenvector entry) while that fraction is below one half. Candidates
 // with no informative pair stay. Compacts accepted_ and returns the new count.
-std::size_t SpectralMatcher::consistency_pass(std::size_t accepted, std::size_t n, float min_pair_mm2) {
+std::size_t SpectralMatcher::consistency_pass(std::size_t accepted, std::size_t n) {
   for (std::size_t p = 0; p < accepted; ++p) {
     agree_[p] = 0;
     informative_[p] = 0;
   }
   for (std::size_t p = 0; p < accepted; ++p) {
     for (std::size_t q = p + 1; q < accepted; ++q) {
-      const Pair r = relation(accepted_[p], accepted_[q], n, min_pair_mm2);
+      const Pair r = relation(accepted_[p], accepted_[q], n);
       if (r == Pair::kNeutral) continue;
       ++informative_[p];
       ++informative_[q];
@@ -241,7 +242,7 @@ std::size_t SpectralMatcher::consistency_pass(std::size_t accepted, std::size_t 
     // Remove `worst`: update the others' counts, then close the gap.
     for (std::size_t q = 0; q < alive; ++q) {
       if (q == worst) continue;
-      const Pair r = relation(accepted_[worst], accepted_[q], n, min_pair_mm2);
+      const Pair r = relation(accepted_[worst], accepted_[q], n);
       if (r == Pair::kNeutral) continue;
       --informative_[q];
       if (r == Pair::kAgree) --agree_[q];

@@ -44,10 +44,7 @@ Status vicinity_probability(Span<const Point3> scene_centroids_mm, Span<const Po
   const std::size_t n = scene_centroids_mm.size();
   if (n < 2) return Status::kTooFewPoints;
   if (n > kMaxObjectsPerNode) return Status::kCapacityExceeded;
-  if (!std::isfinite(config.alpha_per_mm) || !std::isfinite(config.beta_per_deg) ||
-      config.alpha_per_mm < 0.0f || config.beta_per_deg < 0.0f) {
-    return Status::kInvalidArgument;
-  }
+  HL_TRY(validate_recognition_config(config));
   for (std::size_t i = 0; i < n; ++i) {
     if (!is_finite(scene_centroids_mm[i]) || !is_finite(node_centroids_mm[i])) return Status::kNonFiniteInput;
   }

@@ -18,7 +18,8 @@ std::uint32_t id_mask(const CanFrame& f) {
 }  // namespace
 
 bool operator==(const CanFrame& a, const CanFrame& b) {
-  if (a.id != b.id || a.dlc != b.dlc || a.extended != b.extended || a.remote != b.remote || a.error != b.error) {
+  if (a.id != b.id || a.dlc != b.dlc || a.extended != b.extended || a.remote != b.remote ||
+      a.error != b.error) {
     return false;
   }
   if (a.remote) return true;

@@ -80,10 +80,14 @@ int hex_value(char c) {
   return -1;
 }
 
-bool is_digit(char c) { return c >= '0' && c <= '9'; }
+bool is_digit(char c) {
+  return c >= '0' && c <= '9';
+}
 
 // Interface names: printable ASCII without spaces, as Linux allows for a name that candump prints.
-bool is_iface_char(char c) { return c > ' ' && c <= '~'; }
+bool is_iface_char(char c) {
+  return c > ' ' && c <= '~';
+}
 
 Result<CanFrame> parse_frame(Span<const char> t) {
   std::size_t hash = 0;
@@ -170,7 +174,9 @@ Result<std::size_t> format_candump_line(const CandumpRecord& record, Span<char> 
   return w.finish();
 }
 
-Result<CanFrame> parse_can_frame_text(Span<const char> text) { return parse_frame(trimmed(text)); }
+Result<CanFrame> parse_can_frame_text(Span<const char> text) {
+  return parse_frame(trimmed(text));
+}
 
 Result<CandumpRecord> parse_candump_line(Span<const char> line) {
   const Span<const char> t = trimmed(line);

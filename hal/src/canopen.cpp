@@ -29,7 +29,9 @@ bool known_nmt_state(std::uint8_t s) {
   return false;
 }
 
-bool is_data_frame(const CanFrame& f) { return !f.extended && !f.remote && !f.error; }
+bool is_data_frame(const CanFrame& f) {
+  return !f.extended && !f.remote && !f.error;
+}
 
 }  // namespace
 
@@ -90,10 +92,14 @@ Result<NmtRequest> decode_nmt(const CanFrame& frame) {
 
 const char* nmt_state_name(NmtState state) {
   switch (state) {
-    case NmtState::kBootUp: return "boot-up";
-    case NmtState::kStopped: return "stopped";
-    case NmtState::kOperational: return "operational";
-    case NmtState::kPreOperational: return "pre-operational";
+    case NmtState::kBootUp:
+      return "boot-up";
+    case NmtState::kStopped:
+      return "stopped";
+    case NmtState::kOperational:
+      return "operational";
+    case NmtState::kPreOperational:
+      return "pre-operational";
   }
   return "unknown";
 }
@@ -112,34 +118,53 @@ Result<Heartbeat> decode_heartbeat(const CanFrame& frame) {
 }
 
 Result<CanFrame> heartbeat_frame(std::uint8_t node, NmtState state, bool toggle) {
-  if (!valid_node_id(node) || !known_nmt_state(static_cast<std::uint8_t>(state))) return Status::kInvalidArgument;
-  const std::uint8_t data[1] = {static_cast<std::uint8_t>(static_cast<std::uint8_t>(state) | (toggle ? 0x80 : 0))};
+  if (!valid_node_id(node) || !known_nmt_state(static_cast<std::uint8_t>(state)))
+    return Status::kInvalidArgument;
+  const std::uint8_t data[1] = {
+      static_cast<std::uint8_t>(static_cast<std::uint8_t>(state) | (toggle ? 0x80 : 0))};
   return make_can_frame(heartbeat_cob_id(node), data);
 }
 
 const char* emcy_code_name(std::uint16_t code) {
   switch (code) {
-    case kEmcyNoError: return "error reset or no error";
-    case kEmcyCanOverrun: return "CAN overrun (objects lost)";
-    case kEmcyCanErrorPassive: return "CAN in error passive mode";
-    case kEmcyHeartbeat: return "life guard or heartbeat error";
-    case kEmcyBusOffRecovered: return "recovered from bus-off";
-    default: break;
+    case kEmcyNoError:
+      return "error reset or no error";
+    case kEmcyCanOverrun:
+      return "CAN overrun (objects lost)";
+    case kEmcyCanErrorPassive:
+      return "CAN in error passive mode";
+    case kEmcyHeartbeat:
+      return "life guard or heartbeat error";
+    case kEmcyBusOffRecovered:
+      return "recovered from bus-off";
+    default:
+      break;
   }
   // CiA 301 error code classes.
   if ((code & 0xFF00) == 0xFF00) return "device specific";
   switch (code & 0xF000) {
-    case 0x1000: return "generic error";
-    case 0x2000: return "current";
-    case 0x3000: return "voltage";
-    case 0x4000: return "temperature";
-    case 0x5000: return "device hardware";
-    case 0x6000: return "device software";
-    case 0x7000: return "additional modules";
-    case 0x8000: return "monitoring";
-    case 0x9000: return "external error";
-    case 0xF000: return "additional functions";
-    default: break;
+    case 0x1000:
+      return "generic error";
+    case 0x2000:
+      return "current";
+    case 0x3000:
+      return "voltage";
+    case 0x4000:
+      return "temperature";
+    case 0x5000:
+      return "device hardware";
+    case 0x6000:
+      return "device software";
+    case 0x7000:
+      return "additional modules";
+    case 0x8000:
+      return "monitoring";
+    case 0x9000:
+      return "external error";
+    case 0xF000:
+      return "additional functions";
+    default:
+      break;
   }
   return "unknown error code";
 }

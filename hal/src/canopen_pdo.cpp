@@ -30,7 +30,8 @@ Result<CanFrame> pdo_frame(std::uint16_t cob_id, Span<const std::uint8_t> field_
   return f;
 }
 
-Status parse_pdo(const CanFrame& frame, Span<const std::uint8_t> field_sizes_bytes, Span<std::uint32_t> values_out) {
+Status parse_pdo(const CanFrame& frame, Span<const std::uint8_t> field_sizes_bytes,
+                 Span<std::uint32_t> values_out) {
   HL_TRY(validate_pdo_mapping(field_sizes_bytes));
   if (values_out.size() < field_sizes_bytes.size()) return Status::kBufferTooSmall;
   if (frame.remote || frame.extended || frame.error) return Status::kProtocolError;

@@ -54,17 +54,28 @@ std::uint8_t expedited_size(const CanFrame& f) {
 
 const char* sdo_abort_text(std::uint32_t code) {
   switch (code) {
-    case kSdoAbortTimeout: return "SDO protocol timed out";
-    case kSdoAbortReadOnly: return "attempt to write a read-only object";
-    case kSdoAbortNoObject: return "object does not exist in the object dictionary";
-    case kSdoAbortLengthMismatch: return "data type does not match, length of service parameter does not match";
-    case kSdoAbortNoSubindex: return "subindex does not exist";
-    case kSdoAbortInvalidValue: return "invalid value for parameter";
-    case kSdoAbortValueTooHigh: return "value of parameter written too high";
-    case kSdoAbortValueTooLow: return "value of parameter written too low";
-    case kSdoAbortGeneral: return "general error";
-    case kSdoAbortDeviceState: return "data cannot be transferred or stored because of the present device state";
-    default: break;
+    case kSdoAbortTimeout:
+      return "SDO protocol timed out";
+    case kSdoAbortReadOnly:
+      return "attempt to write a read-only object";
+    case kSdoAbortNoObject:
+      return "object does not exist in the object dictionary";
+    case kSdoAbortLengthMismatch:
+      return "data type does not match, length of service parameter does not match";
+    case kSdoAbortNoSubindex:
+      return "subindex does not exist";
+    case kSdoAbortInvalidValue:
+      return "invalid value for parameter";
+    case kSdoAbortValueTooHigh:
+      return "value of parameter written too high";
+    case kSdoAbortValueTooLow:
+      return "value of parameter written too low";
+    case kSdoAbortGeneral:
+      return "general error";
+    case kSdoAbortDeviceState:
+      return "data cannot be transferred or stored because of the present device state";
+    default:
+      break;
   }
   return "unknown abort code";
 }
@@ -110,7 +121,8 @@ Result<SdoResponse> decode_sdo_response(const CanFrame& frame, std::uint8_t node
 Result<CanFrame> sdo_abort_frame(std::uint8_t node, SdoAddress address, std::uint32_t code,
                                  SdoDirection direction) {
   if (!valid_node_id(node)) return Status::kInvalidArgument;
-  const std::uint16_t cob = direction == SdoDirection::kServerToClient ? sdo_tx_cob_id(node) : sdo_rx_cob_id(node);
+  const std::uint16_t cob =
+      direction == SdoDirection::kServerToClient ? sdo_tx_cob_id(node) : sdo_rx_cob_id(node);
   CanFrame f = sdo_frame(cob, kSdoAbort, address);
   put_u32_le(&f.data[kHeaderBytes], code);
   return f;

@@ -7,7 +7,9 @@ namespace hybridloc::hal::canopen {
 SdoClient::SdoClient(std::uint8_t node, std::uint32_t timeout_ms, std::uint8_t retries)
     : node_(node), timeout_ms_(timeout_ms), retries_(retries) {}
 
-Status SdoClient::start_upload(SdoAddress address) { return start(address, true, 0, 0); }
+Status SdoClient::start_upload(SdoAddress address) {
+  return start(address, true, 0, 0);
+}
 
 Status SdoClient::start_download(SdoAddress address, std::uint32_t value, std::uint8_t size_bytes) {
   return start(address, false, value, size_bytes);
@@ -60,7 +62,8 @@ void SdoClient::finish(SdoClientState state) {
 }
 
 void SdoClient::on_frame(const CanFrame& frame) {
-  if (frame.extended || frame.remote || frame.error || !valid_node_id(node_) || frame.id != sdo_tx_cob_id(node_)) {
+  if (frame.extended || frame.remote || frame.error || !valid_node_id(node_) ||
+      frame.id != sdo_tx_cob_id(node_)) {
     return;  // not from our server
   }
   if (state_ != SdoClientState::kBusy || !sent_) {
@@ -111,7 +114,8 @@ void SdoClient::on_time_passed(std::uint32_t elapsed_ms) {
     return;
   }
   ++counters_.timeouts;
-  const Result<CanFrame> abort = sdo_abort_frame(node_, address_, kSdoAbortTimeout, SdoDirection::kClientToServer);
+  const Result<CanFrame> abort =
+      sdo_abort_frame(node_, address_, kSdoAbortTimeout, SdoDirection::kClientToServer);
   if (abort.ok()) {
     pending_ = abort.value();
     has_pending_ = true;
@@ -121,12 +125,17 @@ void SdoClient::on_time_passed(std::uint32_t elapsed_ms) {
 
 Status SdoClient::status() const {
   switch (state_) {
-    case SdoClientState::kDone: return Status::kOk;
-    case SdoClientState::kTimedOut: return Status::kTimeout;
-    case SdoClientState::kAborted: return Status::kDeviceFault;
-    case SdoClientState::kFailed: return Status::kProtocolError;
+    case SdoClientState::kDone:
+      return Status::kOk;
+    case SdoClientState::kTimedOut:
+      return Status::kTimeout;
+    case SdoClientState::kAborted:
+      return Status::kDeviceFault;
+    case SdoClientState::kFailed:
+      return Status::kProtocolError;
     case SdoClientState::kIdle:
-    case SdoClientState::kBusy: break;
+    case SdoClientState::kBusy:
+      break;
   }
   return Status::kInvalidArgument;
 }

@@ -4,13 +4,17 @@ namespace hybridloc::hal::cia402 {
 
 namespace {
 
-std::uint32_t add_saturating(std::uint32_t a, std::uint32_t b) { return a > UINT32_MAX - b ? UINT32_MAX : a + b; }
+std::uint32_t add_saturating(std::uint32_t a, std::uint32_t b) {
+  return a > UINT32_MAX - b ? UINT32_MAX : a + b;
+}
 
 }  // namespace
 
 DriveBringUp::DriveBringUp(std::uint32_t state_timeout_ms) : state_timeout_ms_(state_timeout_ms) {}
 
-void DriveBringUp::reset() { *this = DriveBringUp(state_timeout_ms_); }
+void DriveBringUp::reset() {
+  *this = DriveBringUp(state_timeout_ms_);
+}
 
 void DriveBringUp::fail(Status why) {
   if (failure_ == Status::kOk) failure_ = why;
@@ -36,10 +40,18 @@ BringUpCommand DriveBringUp::on_statusword(std::uint16_t statusword) {
   }
   cmd.action = BringUpAction::kSendControlword;
   switch (s) {
-    case DriveState::kSwitchOnDisabled: cmd.controlword = kCwShutdown; break;
-    case DriveState::kReadyToSwitchOn: cmd.controlword = kCwSwitchOn; break;
-    case DriveState::kSwitchedOn: cmd.controlword = kCwEnableOperation; break;
-    case DriveState::kQuickStopActive: cmd.controlword = kCwDisableVoltage; break;
+    case DriveState::kSwitchOnDisabled:
+      cmd.controlword = kCwShutdown;
+      break;
+    case DriveState::kReadyToSwitchOn:
+      cmd.controlword = kCwSwitchOn;
+      break;
+    case DriveState::kSwitchedOn:
+      cmd.controlword = kCwEnableOperation;
+      break;
+    case DriveState::kQuickStopActive:
+      cmd.controlword = kCwDisableVoltage;
+      break;
     case DriveState::kOperationEnabled:
       cmd.action = BringUpAction::kDone;
       cmd.controlword = kCwEnableOperation;

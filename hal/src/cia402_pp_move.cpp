@@ -4,24 +4,33 @@ namespace hybridloc::hal::cia402 {
 
 namespace {
 
-std::uint32_t add_saturating(std::uint32_t a, std::uint32_t b) { return a > UINT32_MAX - b ? UINT32_MAX : a + b; }
+std::uint32_t add_saturating(std::uint32_t a, std::uint32_t b) {
+  return a > UINT32_MAX - b ? UINT32_MAX : a + b;
+}
 
 }  // namespace
 
 const char* pp_failure_name(PpFailure f) {
   switch (f) {
-    case PpFailure::kNone: return "none";
-    case PpFailure::kAckTimeout: return "no set-point acknowledge (statusword bit 12)";
-    case PpFailure::kMoveTimeout: return "target not reached in time";
-    case PpFailure::kFollowingError: return "following error (statusword bit 13)";
-    case PpFailure::kFault: return "drive fault";
-    case PpFailure::kNotEnabled: return "drive left operation enabled";
+    case PpFailure::kNone:
+      return "none";
+    case PpFailure::kAckTimeout:
+      return "no set-point acknowledge (statusword bit 12)";
+    case PpFailure::kMoveTimeout:
+      return "target not reached in time";
+    case PpFailure::kFollowingError:
+      return "following error (statusword bit 13)";
+    case PpFailure::kFault:
+      return "drive fault";
+    case PpFailure::kNotEnabled:
+      return "drive left operation enabled";
   }
   return "unknown";
 }
 
 Status ProfilePositionMove::start(const PpMoveRequest& request) {
-  if (running() || request.ack_timeout_ms == 0 || request.move_timeout_ms == 0) return Status::kInvalidArgument;
+  if (running() || request.ack_timeout_ms == 0 || request.move_timeout_ms == 0)
+    return Status::kInvalidArgument;
   request_ = request;
   phase_ = Phase::kWriteTarget;
   failure_ = PpFailure::kNone;
@@ -51,30 +60,47 @@ PpCommand ProfilePositionMove::command() const {
   c.target_position = request_.target_position;
   c.controlword = base_controlword();
   switch (phase_) {
-    case Phase::kIdle: c.action = PpAction::kIdle; break;
-    case Phase::kWriteTarget: c.action = PpAction::kWriteTarget; break;
+    case Phase::kIdle:
+      c.action = PpAction::kIdle;
+      break;
+    case Phase::kWriteTarget:
+      c.action = PpAction::kWriteTarget;
+      break;
     case Phase::kSetNewSetPoint:
       c.action = PpAction::kWriteControlword;
       c.controlword = static_cast<std::uint16_t>(c.controlword | kCwNewSetPoint);
       break;
-    case Phase::kClearSetPoint: c.action = PpAction::kWriteControlword; break;
+    case Phase::kClearSetPoint:
+      c.action = PpAction::kWriteControlword;
+      break;
     case Phase::kWaitAck:
-    case Phase::kWaitTargetReached: c.action = PpAction::kWaitStatusword; break;
-    case Phase::kDone: c.action = PpAction::kDone; break;
-    case Phase::kFailed: c.action = PpAction::kFailed; break;
+    case Phase::kWaitTargetReached:
+      c.action = PpAction::kWaitStatusword;
+      break;
+    case Phase::kDone:
+      c.action = PpAction::kDone;
+      break;
+    case Phase::kFailed:
+      c.action = PpAction::kFailed;
+      break;
   }
   return c;
 }
 
 void ProfilePositionMove::on_written() {
   switch (phase_) {
-    case Phase::kWriteTarget: phase_ = Phase::kSetNewSetPoint; break;
+    case Phase::kWriteTarget:
+      phase_ = Phase::kSetNewSetPoint;
+      break;
     case Phase::kSetNewSetPoint:
       phase_ = Phase::kWaitAck;
       ack_wait_ms_ = 0;
       break;
-    case Phase::kClearSetPoint: phase_ = Phase::kWaitTargetReached; break;
-    default: break;  // nothing was asked to be written
+    case Phase::kClearSetPoint:
+      phase_ = Phase::kWaitTargetReached;
+      break;
+    default:
+      break;  // nothing was asked to be written
   }
 }
 
@@ -110,12 +136,15 @@ void ProfilePositionMove::on_time_passed(std::uint32_t elapsed_ms) {
 Status ProfilePositionMove::status() const {
   if (phase_ == Phase::kDone) return Status::kOk;
   switch (failure_) {
-    case PpFailure::kNone: break;
+    case PpFailure::kNone:
+      break;
     case PpFailure::kAckTimeout:
-    case PpFailure::kMoveTimeout: return Status::kTimeout;
+    case PpFailure::kMoveTimeout:
+      return Status::kTimeout;
     case PpFailure::kFollowingError:
     case PpFailure::kFault:
-    case PpFailure::kNotEnabled: return Status::kDeviceFault;
+    case PpFailure::kNotEnabled:
+      return Status::kDeviceFault;
   }
   return Status::kNotConverged;
 }

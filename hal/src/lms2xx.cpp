@@ -28,12 +28,17 @@ bool is_known_mode(std::uint8_t code) {
 
 std::uint32_t mode_baud(Mode mode) {
   switch (mode) {
-    case Mode::kBaud38400: return 38400;
-    case Mode::kBaud19200: return 19200;
-    case Mode::kBaud9600: return 9600;
-    case Mode::kBaud500000: return 500000;
+    case Mode::kBaud38400:
+      return 38400;
+    case Mode::kBaud19200:
+      return 19200;
+    case Mode::kBaud9600:
+      return 9600;
+    case Mode::kBaud500000:
+      return 500000;
     case Mode::kStreamAllValues:
-    case Mode::kValuesOnRequest: break;
+    case Mode::kValuesOnRequest:
+      break;
   }
   return 0;
 }
@@ -76,7 +81,8 @@ Result<Telegram> decode_telegram(Span<const std::uint8_t> bytes) {
     return Status::kProtocolError;
   }
   const std::size_t crc_at = bytes.size() - kLmsCrcBytes;
-  if (crc16(Span<const std::uint8_t>(bytes.data(), crc_at)) != get_u16_le(&bytes[crc_at])) return Status::kCrcError;
+  if (crc16(Span<const std::uint8_t>(bytes.data(), crc_at)) != get_u16_le(&bytes[crc_at]))
+    return Status::kCrcError;
   Telegram t;
   t.address = bytes[1];
   t.command = bytes[4];
@@ -100,8 +106,12 @@ Result<std::size_t> encode_request(const Request& request, Span<std::uint8_t> ou
   std::size_t n = 0;
   std::uint8_t command = 0;
   switch (request.kind) {
-    case RequestKind::kReset: command = kCmdReset; break;
-    case RequestKind::kRequestStatus: command = kCmdRequestStatus; break;
+    case RequestKind::kReset:
+      command = kCmdReset;
+      break;
+    case RequestKind::kRequestStatus:
+      command = kCmdRequestStatus;
+      break;
     case RequestKind::kRequestScan:
       command = kCmdRequestScan;
       data[n++] = kScanAllValues;
@@ -118,7 +128,8 @@ Result<std::size_t> encode_request(const Request& request, Span<std::uint8_t> ou
       put_u16_le(&data[2], request.resolution_cdeg);
       n = 4;
       break;
-    default: return Status::kInvalidArgument;
+    default:
+      return Status::kInvalidArgument;
   }
   return encode_telegram(kAddressToScanner, command, Span<const std::uint8_t>(data, n), out);
 }
@@ -151,7 +162,8 @@ Result<Request> decode_request(const Telegram& telegram) {
       r.angle_deg = get_u16_le(&d[0]);
       r.resolution_cdeg = get_u16_le(&d[2]);
       return r;
-    default: break;
+    default:
+      break;
   }
   return Status::kProtocolError;
 }
@@ -167,7 +179,8 @@ DeviceStatus decode_status_byte(std::uint8_t status) {
 }
 
 Result<Reply> split_reply(const Telegram& telegram) {
-  if (telegram.address != kAddressFromScanner || (telegram.command & kReplyBit) == 0 || telegram.data.empty()) {
+  if (telegram.address != kAddressFromScanner || (telegram.command & kReplyBit) == 0 ||
+      telegram.data.empty()) {
     return Status::kProtocolError;
   }
   Reply r;
@@ -204,7 +217,8 @@ Result<ModeChangeReply> decode_mode_change_reply(const Reply& reply) {
 }
 
 Result<VariantReply> decode_variant_reply(const Reply& reply) {
-  if (reply.command != kReplyVariant || reply.data.size() != kVariantReplyBytes) return Status::kProtocolError;
+  if (reply.command != kReplyVariant || reply.data.size() != kVariantReplyBytes)
+    return Status::kProtocolError;
   if (reply.data[0] != kVariantSwitched && reply.data[0] != 0x00) return Status::kProtocolError;
   VariantReply v;
   v.accepted = reply.data[0] == kVariantSwitched;
@@ -213,7 +227,8 @@ Result<VariantReply> decode_variant_reply(const Reply& reply) {
   return v;
 }
 
-Result<std::size_t> encode_variant_reply(const VariantReply& reply, std::uint8_t status, Span<std::uint8_t> out) {
+Result<std::size_t> encode_variant_reply(const VariantReply& reply, std::uint8_t status,
+                                         Span<std::uint8_t> out) {
   std::uint8_t data[kVariantReplyBytes];
   data[0] = reply.accepted ? kVariantSwitched : 0x00;
   put_u16_le(&data[1], reply.angle_deg);

@@ -124,6 +124,8 @@ Step StreamParser::feed(Span<const std::uint8_t> in) {
   }
 }
 
-void StreamParser::end_of_burst() { draining_ = true; }
+void StreamParser::end_of_burst() {
+  draining_ = true;
+}
 
 }  // namespace hybridloc::hal::lms2xx

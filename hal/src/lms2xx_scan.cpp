@@ -13,7 +13,9 @@ constexpr unsigned kUnitShift = 14;
 constexpr unsigned kFlagsShift = 13;
 constexpr std::size_t kCountWordBytes = 2;
 
-std::uint32_t mm_per_unit(RangeUnit unit) { return unit == RangeUnit::kCentimetre ? 10u : 1u; }
+std::uint32_t mm_per_unit(RangeUnit unit) {
+  return unit == RangeUnit::kCentimetre ? 10u : 1u;
+}
 
 }  // namespace
 
@@ -62,7 +64,8 @@ Result<std::size_t> encode_scan_reply(RangeUnit unit, Span<const std::uint16_t> 
       static_cast<std::uint16_t>(words.size() | (static_cast<std::uint16_t>(unit) << kUnitShift));
   put_u16_le(&data[0], word);
   for (std::size_t i = 0; i < words.size(); ++i) put_u16_le(&data[kCountWordBytes + 2 * i], words[i]);
-  return encode_reply(kReplyScan, Span<const std::uint8_t>(data, kCountWordBytes + 2 * words.size()), status, out);
+  return encode_reply(kReplyScan, Span<const std::uint8_t>(data, kCountWordBytes + 2 * words.size()), status,
+                      out);
 }
 
 }  // namespace hybridloc::hal::lms2xx

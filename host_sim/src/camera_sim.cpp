@@ -97,7 +97,9 @@ void Simulator::build_object_features() {
     object_first_.push_back(surface_.size());
     algo::Rng rng(kObjectSalt ^ o.appearance_seed);
     const double c = std::cos(o.yaw_rad), s = std::sin(o.yaw_rad);
-    for (int k = 0; k < o.feature_count; ++k) {
+    // Clamped to what a map object can hold, whatever a world built in code says.
+    const int count = std::clamp(o.feature_count, 0, static_cast<int>(algo::kMaxFeaturesPerObject));
+    for (int k = 0; k < count; ++k) {
       const LocalFeature lf = random_local_feature(o, rng);
       SurfaceFeature f{};
       f.pos_mm[0] = o.x_mm + c * lf.pos[0] - s * lf.pos[1];

@@ -61,6 +61,7 @@ algo::LocalizerConfig config_for(algo::FineVariant v, std::uint64_t seed) {
   algo::LocalizerConfig c;
   c.fine.variant = v;
   c.fine.seed = seed;
+  c.region_handoff = v == algo::FineVariant::kDefault;  // the paper variant stays as printed
   return c;
 }
 

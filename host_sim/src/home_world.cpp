@@ -1,21 +1,33 @@
 // The built-in world "home" (paper Fig. 5b): 10 m x 5 m, five areas, 14 objects.
+// One character is 125 mm across and 250 mm up; '#' walls (2.5 m), '=' furniture
+// the lasers see, '.' a pouf below the lasers, A-N objects, 0-4 node points
+// (0 bedroom1, 1 hall, 2 living, 3 kitchen, 4 bedroom2).
 //
-//  y=5000 +-------------------+-------------------+-----------------------------+
-//         | bedroom1          | bedroom2          | kitchen    counter   fridge |
-//         | bed   nightstand  | bed   nightstand  |                          H  |
-//         | K     L  wardrobe | M     N  wardrobe | J     I                     |
-//         |   *n0             |   *n4             |            *n3              |
-//  y=2800 +----+ door +-------+----+ door +-------+---+  opening  +-------------+
-//         |    hall           |     sofa               dining table  E    G  F |
-//         | A                 door          *n2                         shelves |
-//         | bench  *n1        |      D (TV)    pouf                             |
-//  y=0    +--------B----------+---------------------------------------------------+
-//        x=0                x=3000              x=6000                      x=10000
+// y=5000 ########K#######################################################################
+//        #=================L=   ##================N==   #========I===========H==========#
+//        #===================   ##===================   #===============================#
+//        #===============       ##===============       #                         ======#
+//        #===============   ====#M===============   ====#J                              #
+//        #                  ====##                  ====#                               #
+//        #          0       ====##         4        ====#              3                #
+//        #                  ====##                  ====#                               #
+//        #########      ##################     #################            #############
+//        #===                   ##                                               G      #
+//        #===                   C#                                                   ===#
+//        #===                   ##    ==============                                 ===#
+//        #===                         ==============                                 ===#
+//        #           1                ==============               ==========        ===#
+//        #                                              2          =====E====        F==#
+//        A                                                         ==========        ===#
+//        #                      ##                         .....   ==========        ===#
+//        #                      ##                         .....                     ===#
+//        #            ========= ##      =====D====         .....                     ===#
+// y=0    #################B##############################################################
+//        x=0                     x=3000                  x=6000                    x=10000
 //
 // The two bedrooms are translated copies (same size, door, furniture and node
 // pose relative to the room): their layouts alone are alike. C and J are two
 // copies of one poster (same appearance seed and size, different labels).
-#include <cmath>
 #include <string>
 #include <utility>
 
@@ -26,16 +38,6 @@ namespace {
 
 Polygon rect(double x0, double y0, double x1, double y1) {
   return Polygon{{Vec2{x0, y0}, Vec2{x1, y0}, Vec2{x1, y1}, Vec2{x0, y1}}};
-}
-
-// A regular octagon of circumradius r around (cx, cy), for round furniture.
-Polygon octagon(double cx, double cy, double r) {
-  Polygon p;
-  for (int k = 0; k < 8; ++k) {
-    const double a = algo::kPi / 8.0 + k * algo::kPi / 4.0;
-    p.vertices_mm.push_back(Vec2{cx + r * std::cos(a), cy + r * std::sin(a)});
-  }
-  return p;
 }
 
 Obstacle obstacle(const char* name, double height_mm, Polygon shape) {
@@ -127,7 +129,7 @@ World builtin_home() {
   w.obstacles.push_back(obstacle("bench", 450, rect(100, 1900, 500, 2600)));
   w.obstacles.push_back(obstacle("tv_stand", 500, rect(3900, 100, 5100, 450)));
   w.obstacles.push_back(obstacle("sofa", 800, rect(3700, 1500, 5300, 2150)));
-  w.obstacles.push_back(obstacle("pouf", 250, octagon(6600, 700, 250)));  // below the lasers
+  w.obstacles.push_back(obstacle("pouf", 250, rect(6350, 450, 6850, 950)));  // below the lasers
   w.obstacles.push_back(obstacle("dining_table", 750, rect(7300, 900, 8500, 1700)));
   w.obstacles.push_back(obstacle("shelves", 1800, rect(9550, 300, 9900, 2300)));
   w.obstacles.push_back(obstacle("counter", 900, rect(6000, 4300, 9200, 4900)));

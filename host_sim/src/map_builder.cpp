@@ -3,6 +3,8 @@
 #include "hybridloc/sim/map_builder.h"
 
 #include <map>
+#include <set>
+#include <utility>
 #include <vector>
 
 #include "geometry2d.h"
@@ -39,24 +41,23 @@ Status build_map(const Simulator& sim, const MapBuildOptions& options, algo::Map
 
     std::uint16_t node_index = 0;
     HL_TRY(map->add_node(node.name.c_str(), Span<const algo::Point2>(scan.data(), scan.size()), &node_index));
+    // The mapper's drawing of the area this node stands for, in the node frame.
+    std::vector<algo::Point2> region;
+    const algo::Pose2 world_in_node = algo::inverse(node.pose);
+    for (const Vec2& v : node.region.vertices_mm) {
+      region.push_back(algo::transform(world_in_node, algo::Point2{static_cast<float>(v.x_mm), static_cast<float>(v.y_mm)}));
+    }
+    HL_TRY(map->set_node_region(node_index, Span<const algo::Point2>(region.data(), region.size())));
 
     // Group object features by truth object. A surface feature seen in two
     // adjacent directions enters the model once (its first measurement), as a
     // mapper keeps one model view of each part of an object.
     std::map<int, std::vector<algo::Feature>> by_object;
-    std::map<int, std::vector<bool>> taken;
+    std::set<std::pair<int, int>> taken;  // (object, feature on the object)
     for (std::size_t i = 0; i < features.size(); ++i) {
       const FeatureTruth& t = truth[i];
       if (t.object < 0) continue;  // clutter is part of no model
-      std::vector<bool>& used = taken[t.object];
-      const std::size_t count =
-          static_cast<std::size_t>(w.objects[static_cast<std::size_t>(t.object)].feature_count);
-      if (used.size() < count) used.resize(count, false);
-      if (t.feature < 0 || static_cast<std::size_t>(t.feature) >= count ||
-          used[static_cast<std::size_t>(t.feature)]) {
-        continue;
-      }
-      used[static_cast<std::size_t>(t.feature)] = true;
+      if (!taken.insert({t.object, t.feature}).second) continue;
       by_object[t.object].push_back(features[i]);
     }
 

@@ -8,6 +8,13 @@
 #include "geometry2d.h"
 
 namespace hybridloc::sim {
+namespace {
+
+// A laser with more beams than this (a world built in code with a tiny step) is
+// ignored rather than left to run for ever; the world file refuses it.
+constexpr double kMaxBeamsPerLaser = 3600.0;
+
+}  // namespace
 
 Simulator::Simulator(World world) : world_(std::move(world)) {
   build_segments();
@@ -26,8 +33,10 @@ void Simulator::set_object_present(std::size_t object, bool present) {
 std::vector<algo::Point2> Simulator::scan(const algo::Pose2& robot_in_world, algo::Rng& rng) const {
   std::vector<algo::Point2> out;
   for (const LaserSpec& l : world_.lasers) {
-    if (!(l.step_deg > 0.0) || !(l.fov_deg > 0.0)) continue;
+    if (!(l.step_deg > 0.0) || !(l.fov_deg > 0.0) || l.fov_deg / l.step_deg + 1.0 > kMaxBeamsPerLaser)
+      continue;
     const algo::Pose2 laser_in_world = algo::compose(robot_in_world, l.mount);
+    const double mount_c = std::cos(l.mount.theta_rad), mount_s = std::sin(l.mount.theta_rad);
     const int beams = static_cast<int>(std::floor(l.fov_deg / l.step_deg + 1e-9)) + 1;
     const double first_deg = -0.5 * (beams - 1) * l.step_deg;
     for (int b = 0; b < beams; ++b) {
@@ -45,9 +54,8 @@ std::vector<algo::Point2> Simulator::scan(const algo::Pose2& robot_in_world, alg
       if (!(r > 0.0) || r > l.max_range_mm) continue;
       // Point in the laser frame, then in the robot frame through the mount.
       const double lx = r * std::cos(beam_rad), ly = r * std::sin(beam_rad);
-      const double c = std::cos(l.mount.theta_rad), s = std::sin(l.mount.theta_rad);
-      out.push_back(algo::Point2{static_cast<float>(l.mount.x_mm + c * lx - s * ly),
-                                 static_cast<float>(l.mount.y_mm + s * lx + c * ly)});
+      out.push_back(algo::Point2{static_cast<float>(l.mount.x_mm + mount_c * lx - mount_s * ly),
+                                 static_cast<float>(l.mount.y_mm + mount_s * lx + mount_c * ly)});
     }
   }
   return out;

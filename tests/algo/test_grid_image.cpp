@@ -34,12 +34,11 @@ void ring(float radius_mm, std::size_t count, Point2* out) {
 
 }  // namespace
 
-TEST_GROUP(GridImage) {
-  void setup() override {
-    g_grids.clear();
-    g_grid_map.clear();
-  }
-};
+TEST_GROUP(GridImage){void setup() override{g_grids.clear();
+g_grid_map.clear();
+}
+}
+;
 
 TEST(GridImage, OccupiedCellsAreTheCellsHoldingScanPoints) {
   // Two points share one 100 mm cell; a third is alone.
@@ -66,8 +65,8 @@ TEST(GridImage, GridCoversTheBoundingBoxPlusMargin) {
 }
 
 TEST(GridImage, PointsBeyondMaxRangeAreIgnoredAndCounted) {
-  const Point2 scan[4] = {{1000.0f, 0.0f}, {kGridMaxRangeMm + 10.0f, 0.0f}, {0.0f, -kGridMaxRangeMm - 500.0f},
-                          {0.0f, 2000.0f}};
+  const Point2 scan[4] = {
+      {1000.0f, 0.0f}, {kGridMaxRangeMm + 10.0f, 0.0f}, {0.0f, -kGridMaxRangeMm - 500.0f}, {0.0f, 2000.0f}};
   CHECK(g_grids.build(0, Span<const Point2>(scan, 4)) == Status::kOk);
   LONGS_EQUAL(2, g_grids.ignored_points());
   LONGS_EQUAL(2, g_grids.view(0).point_count);
@@ -106,7 +105,8 @@ TEST(GridImage, NearestPointIsTheLayoutPointClosestToTheCellCentre) {
   static Point2 scan[300];
   Rng rng(7);
   for (Point2& p : scan) {
-    p = Point2{static_cast<float>(rng.uniform(-3000.0, 3000.0)), static_cast<float>(rng.uniform(-2000.0, 2000.0))};
+    p = Point2{static_cast<float>(rng.uniform(-3000.0, 3000.0)),
+               static_cast<float>(rng.uniform(-2000.0, 2000.0))};
   }
   CHECK(g_grids.build(0, Span<const Point2>(scan, 300)) == Status::kOk);
   const NodeGridView v = g_grids.view(0);

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <cstdio>
 
 #include "hybridloc/algo/rng.h"
 #include "support/heap_guard.h"
@@ -182,15 +181,6 @@ void make_scene(Rng& rng) {
   add_clutter(300, rng);
 }
 
-void dump() {
-  for (const NodeRecognition& r : g_result.nodes) {
-    std::printf("node %d common %zu matches %zu vic %d p %.3f cand %d true %.3f objs:", r.node, r.common_objects.size(), r.matches.size(), r.has_vicinity, r.vicinity_probability, r.candidate, 0.0);
-    for (auto o : r.common_objects) std::printf(" %s(w%d)", g_map.object(o).label.text, g_map_world_object[o]);
-    std::printf("\n");
-  }
-  std::printf("overflows %u\n", g_result.correspondence_overflows);
-}
-
 const NodeRecognition* find_node(std::uint16_t node) {
   for (const NodeRecognition& r : g_result.nodes) {
     if (r.node == node) return &r;
@@ -276,7 +266,6 @@ TEST(Recognition, WrongConfigurationIsNotACandidateWithBothObjects) {
   // n3 holds A and a B 400 mm further from A than the real one. With the
   // default gates the two cannot both be matched with a high vicinity.
   CHECK(g_recognizer.recognize(g_map, g_obs, RecognitionConfig(), &g_result) == Status::kOk);
-  dump();
   const NodeRecognition* n3 = find_node(3);
   CHECK(n3 != nullptr);
   const bool both = n3->common_objects.size() == 2;
@@ -292,7 +281,6 @@ TEST(Recognition, WrongConfigurationGetsALowVicinityProbability) {
   lenient.pair_max_diff_mm = 750.0f;
   lenient.depth_sigma_mm_at_1m = 0.0f;
   CHECK(g_recognizer.recognize(g_map, g_obs, lenient, &g_result) == Status::kOk);
-  dump();
   const NodeRecognition* n3 = find_node(3);
   CHECK(n3 != nullptr);
   LONGS_EQUAL((1u << kA) | (1u << kBDisplaced), common_set(*n3));

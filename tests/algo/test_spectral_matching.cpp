@@ -1,6 +1,5 @@
 #include <cmath>
 #include <limits>
-#include <cstdio>
 
 #include "hybridloc/algo/recognition.h"
 #include "hybridloc/algo/rigid_fit.h"
@@ -118,7 +117,6 @@ TEST(SpectralMatching, KeepsInliersAndRejectsOutliers) {
       ++outliers;
     }
   }
-  std::printf("inliers %zu outliers %zu\n", inliers, outliers);
   CHECK_TEXT(inliers >= 36, "at least 90 % of the inliers are kept");
   CHECK_TEXT(outliers <= 2, "at most two outliers survive");
   CHECK(kept_is_one_to_one());
@@ -167,7 +165,6 @@ TEST(SpectralMatching, LargerConsistentGroupWinsOverASmallerOne) {
   CHECK(run_matcher() == Status::kOk);
   std::size_t group1 = 0, group2 = 0;
   for (std::uint16_t k : g_kept) (k < 32 ? group1 : group2) += 1;
-  std::printf("g1 %zu g2 %zu\n", group1, group2);
   CHECK(group1 >= 30);
   LONGS_EQUAL(0, group2);
 }

@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "hybridloc/hal/codec_counters.h"
+
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>
 
@@ -31,7 +33,8 @@ TEST(CanFrame, StandardFrameRecordLayoutIsLinuxCanFrame) {
   CHECK(f.ok());
   std::uint8_t rec[kCanRecordBytes];
   CHECK(encode_can_record(f.value(), rec) == Status::kOk);
-  const std::uint8_t expected[16] = {0x23, 0x01, 0x00, 0x00, 0x04, 0, 0, 0, 0xDE, 0xAD, 0xBE, 0xEF, 0, 0, 0, 0};
+  const std::uint8_t expected[16] = {0x23, 0x01, 0x00, 0x00, 0x04, 0, 0, 0,
+                                     0xDE, 0xAD, 0xBE, 0xEF, 0,    0, 0, 0};
   check_bytes(expected, rec, 16);
 }
 
@@ -140,4 +143,14 @@ TEST(CanFrame, EqualityLooksOnlyAtBytesWithinLength) {
   CHECK(a == b);
   b.data[0] = 8;
   CHECK(a != b);
+}
+
+TEST(CanFrame, CodecCountersCountAndPassResultsThrough) {
+  CodecCounters c;
+  CHECK(c.note(decode_can_record(Span<const std::uint8_t>()).status()) == Status::kProtocolError);
+  const std::uint8_t rec[16] = {0x23, 0x01};
+  CHECK(c.note(decode_can_record(rec).status()) == Status::kOk);
+  LONGS_EQUAL(1, c.ok);
+  LONGS_EQUAL(1, c.rejected);
+  CHECK(c.last_error == Status::kProtocolError);
 }

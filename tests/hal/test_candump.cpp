@@ -10,7 +10,9 @@ using namespace hybridloc::hal;
 
 namespace {
 
-Span<const char> text(const char* s) { return Span<const char>(s, std::strlen(s)); }
+Span<const char> text(const char* s) {
+  return Span<const char>(s, std::strlen(s));
+}
 
 // Parses `s`, formats the frame again and expects the same text.
 void check_round_trip(const char* s) {
@@ -106,19 +108,23 @@ TEST(Candump, TextEndsAtTheFirstZeroByte) {
 
 TEST(Candump, MalformedTextIsAParseError) {
   const char* bad[] = {
-      "",           "123",         "12#00",       "1234#00",          "800#00",     "123#0",
-      "123#0G",     "123##100",    "123#R9",      "123#RX",           "123#R55",    "123#..00",
-      "123#00.",    "E0000000#00", "40000123#00", "123#001122334455667788", "123#00 x", " 123#00",
-      "2000000G#00", "20000040#R",
+      "",         "123",         "12#00",       "1234#00",
+      "800#00",   "123#0",       "123#0G",      "123##100",
+      "123#R9",   "123#RX",      "123#R55",     "123#..00",
+      "123#00.",  "E0000000#00", "40000123#00", "123#001122334455667788",
+      "123#00 x", " 123#00",     "2000000G#00", "20000040#R",
   };
   for (const char* s : bad) CHECK_TEXT(parse_can_frame_text(text(s)).status() == Status::kParseError, s);
 }
 
 TEST(Candump, MalformedLinesAreAParseError) {
   const char* bad[] = {
-      "1436509052.249713 can0 123#00",        "(1436509052.24971) can0 123#00",
-      "(1436509052.249713)can0 123#00",       "(1436509052.249713) can0",
-      "(1436509052.249713)  123#00",          "(.249713) can0 123#00",
+      "1436509052.249713 can0 123#00",
+      "(1436509052.24971) can0 123#00",
+      "(1436509052.249713)can0 123#00",
+      "(1436509052.249713) can0",
+      "(1436509052.249713)  123#00",
+      "(.249713) can0 123#00",
       "(1436509052.249713) abcdefghijklmnop 123#00",  // 16 characters: too long
       "(99999999999999999999.000000) can0 123#00",    // overflows 64-bit microseconds
       "(1.000000) e\r 514#",                          // control character in the name (found by fuzzing)

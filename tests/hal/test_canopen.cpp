@@ -76,9 +76,9 @@ TEST(Canopen, HeartbeatRejects) {
   CHECK(decode_heartbeat(frame("705#03")).status() == Status::kProtocolError);    // unknown state
   CHECK(decode_heartbeat(frame("705#0500")).status() == Status::kProtocolError);  // two bytes
   CHECK(decode_heartbeat(frame("705#")).status() == Status::kProtocolError);
-  CHECK(decode_heartbeat(frame("185#05")).status() == Status::kProtocolError);    // a TPDO
-  CHECK(decode_heartbeat(frame("700#05")).status() == Status::kProtocolError);    // node 0
-  CHECK(decode_heartbeat(frame("705#R1")).status() == Status::kProtocolError);    // remote
+  CHECK(decode_heartbeat(frame("185#05")).status() == Status::kProtocolError);  // a TPDO
+  CHECK(decode_heartbeat(frame("700#05")).status() == Status::kProtocolError);  // node 0
+  CHECK(decode_heartbeat(frame("705#R1")).status() == Status::kProtocolError);  // remote
 }
 
 TEST(Canopen, HeartbeatEncode) {

@@ -82,10 +82,11 @@ TEST(CanopenPdo, BadMappingsAndFramesAreRejected) {
   const std::uint32_t two[2] = {0, 0};
   CHECK(pdo_frame(0x800, kMapping, two).status() == Status::kInvalidArgument);
   std::uint32_t out[2];
-  CHECK(parse_pdo(frame("185#3706"), kMapping, out) == Status::kProtocolError);              // short
-  CHECK(parse_pdo(frame("185#370640E2010000"), kMapping, out) == Status::kProtocolError);    // long
+  CHECK(parse_pdo(frame("185#3706"), kMapping, out) == Status::kProtocolError);            // short
+  CHECK(parse_pdo(frame("185#370640E2010000"), kMapping, out) == Status::kProtocolError);  // long
   CHECK(parse_pdo(frame("185#R6"), kMapping, out) == Status::kProtocolError);
-  CHECK(parse_pdo(frame("185#370640E20100"), kMapping, Span<std::uint32_t>(out, 1)) == Status::kBufferTooSmall);
+  CHECK(parse_pdo(frame("185#370640E20100"), kMapping, Span<std::uint32_t>(out, 1)) ==
+        Status::kBufferTooSmall);
 }
 
 TEST(CanopenPdo, SignExtendOfEachWidth) {

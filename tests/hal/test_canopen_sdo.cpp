@@ -98,18 +98,24 @@ TEST(CanopenSdo, ShortRepliesCarryingTheNeededBytesAreAccepted) {
 }
 
 TEST(CanopenSdo, ShortRepliesMissingBytesAreRejected) {
-  CHECK(decode_sdo_response(frame("585#4B41600037"), kNode).status() == Status::kProtocolError);  // 2 bytes, 1 sent
+  CHECK(decode_sdo_response(frame("585#4B41600037"), kNode).status() ==
+        Status::kProtocolError);  // 2 bytes, 1 sent
   CHECK(decode_sdo_response(frame("585#606060"), kNode).status() == Status::kProtocolError);
-  CHECK(decode_sdo_response(frame("585#80996000000002"), kNode).status() == Status::kProtocolError);  // abort DLC 7
+  CHECK(decode_sdo_response(frame("585#80996000000002"), kNode).status() ==
+        Status::kProtocolError);                                                                // abort DLC 7
   CHECK(decode_sdo_response(frame("585#42416000"), kNode).status() == Status::kProtocolError);  // e, no data
 }
 
 TEST(CanopenSdo, OtherFramesAreNotResponses) {
-  CHECK(decode_sdo_response(frame("586#4B41600037060000"), kNode).status() == Status::kProtocolError);  // node 6
-  CHECK(decode_sdo_response(frame("605#4B41600037060000"), kNode).status() == Status::kProtocolError);  // request
-  CHECK(decode_sdo_response(frame("585#4141600004000000"), kNode).status() == Status::kProtocolError);  // segmented
+  CHECK(decode_sdo_response(frame("586#4B41600037060000"), kNode).status() ==
+        Status::kProtocolError);  // node 6
+  CHECK(decode_sdo_response(frame("605#4B41600037060000"), kNode).status() ==
+        Status::kProtocolError);  // request
+  CHECK(decode_sdo_response(frame("585#4141600004000000"), kNode).status() ==
+        Status::kProtocolError);  // segmented
   CHECK(decode_sdo_response(frame("585#2041600000000000"), kNode).status() == Status::kProtocolError);
-  CHECK(decode_sdo_response(frame("585#5B41600037060000"), kNode).status() == Status::kProtocolError);  // bit 4
+  CHECK(decode_sdo_response(frame("585#5B41600037060000"), kNode).status() ==
+        Status::kProtocolError);  // bit 4
   CHECK(decode_sdo_response(frame("00000585#4B41600037060000"), kNode).status() == Status::kProtocolError);
 }
 
@@ -130,14 +136,15 @@ TEST(CanopenSdo, AbortVectorDecodesWithText) {
   STRCMP_EQUAL("object does not exist in the object dictionary", sdo_abort_text(r->abort_code));
   STRCMP_EQUAL("585#8099600000000206",
                notation(sdo_abort_frame(kNode, {0x6099, 0}, 0x06020000, SdoDirection::kServerToClient)));
-  STRCMP_EQUAL("605#8041600000000405",
-               notation(sdo_abort_frame(kNode, kStatusword, kSdoAbortTimeout, SdoDirection::kClientToServer)));
+  STRCMP_EQUAL("605#8041600000000405", notation(sdo_abort_frame(kNode, kStatusword, kSdoAbortTimeout,
+                                                                SdoDirection::kClientToServer)));
 }
 
 TEST(CanopenSdo, AbortTexts) {
   STRCMP_EQUAL("SDO protocol timed out", sdo_abort_text(0x05040000));
   STRCMP_EQUAL("attempt to write a read-only object", sdo_abort_text(0x06010002));
-  STRCMP_EQUAL("data type does not match, length of service parameter does not match", sdo_abort_text(0x06070010));
+  STRCMP_EQUAL("data type does not match, length of service parameter does not match",
+               sdo_abort_text(0x06070010));
   STRCMP_EQUAL("subindex does not exist", sdo_abort_text(0x06090011));
   STRCMP_EQUAL("invalid value for parameter", sdo_abort_text(0x06090030));
   STRCMP_EQUAL("value of parameter written too high", sdo_abort_text(0x06090031));
@@ -172,7 +179,8 @@ TEST(CanopenSdo, ServerSideDecodesRequestsAndAnswers) {
   CHECK(a->kind == SdoRequestKind::kAbort);
   LONGS_EQUAL(kSdoAbortTimeout, a->abort_code);
   CHECK(decode_sdo_request(frame("585#4041600000000000"), kNode).status() == Status::kProtocolError);
-  CHECK(decode_sdo_request(frame("605#2160600004000000"), kNode).status() == Status::kProtocolError);  // segmented
+  CHECK(decode_sdo_request(frame("605#2160600004000000"), kNode).status() ==
+        Status::kProtocolError);  // segmented
 
   STRCMP_EQUAL("585#6060600000000000", notation(sdo_download_ack(kNode, kModes)));
   STRCMP_EQUAL("585#4B41600037060000", notation(sdo_upload_response(kNode, kStatusword, 0x0637, 2)));

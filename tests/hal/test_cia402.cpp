@@ -25,7 +25,7 @@ TEST(Cia402, StatuswordOfTheSdoVectorIsOperationEnabledAndTargetReached) {
 }
 
 TEST(Cia402, BitsOutsideTheMasksDoNotChangeTheState) {
-  CHECK(decode_statusword(0xFF90) == DriveState::kNotReadyToSwitchOn);  // bits 4, 7, 8-15 set
+  CHECK(decode_statusword(0xFF90) == DriveState::kNotReadyToSwitchOn);                  // bits 4, 7, 8-15 set
   CHECK(decode_statusword(0x0040 | 0x0020 | 0x0010) == DriveState::kSwitchOnDisabled);  // bit 5 ignored here
   CHECK(decode_statusword(0x0027 | 0x0010 | 0x0080 | 0x3C00) == DriveState::kOperationEnabled);
   CHECK(decode_statusword(0x0008 | 0x0020) == DriveState::kFault);  // bit 5 is outside fault's mask

@@ -17,15 +17,24 @@ struct ModelDrive {
 
   std::uint16_t statusword() const {
     switch (state) {
-      case DriveState::kNotReadyToSwitchOn: return 0x0200;
-      case DriveState::kSwitchOnDisabled: return 0x0250;
-      case DriveState::kReadyToSwitchOn: return 0x0231;
-      case DriveState::kSwitchedOn: return 0x0233;
-      case DriveState::kOperationEnabled: return 0x0237;
-      case DriveState::kQuickStopActive: return 0x0217;
-      case DriveState::kFaultReactionActive: return 0x021F;
-      case DriveState::kFault: return 0x0218;
-      case DriveState::kUnknown: break;
+      case DriveState::kNotReadyToSwitchOn:
+        return 0x0200;
+      case DriveState::kSwitchOnDisabled:
+        return 0x0250;
+      case DriveState::kReadyToSwitchOn:
+        return 0x0231;
+      case DriveState::kSwitchedOn:
+        return 0x0233;
+      case DriveState::kOperationEnabled:
+        return 0x0237;
+      case DriveState::kQuickStopActive:
+        return 0x0217;
+      case DriveState::kFaultReactionActive:
+        return 0x021F;
+      case DriveState::kFault:
+        return 0x0218;
+      case DriveState::kUnknown:
+        break;
     }
     return 0x0001;
   }

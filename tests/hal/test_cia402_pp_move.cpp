@@ -8,10 +8,10 @@ using namespace hybridloc::hal::cia402;
 
 namespace {
 
-constexpr std::uint16_t kEnabled = 0x0237;         // operation enabled, target not reached
-constexpr std::uint16_t kEnabledAck = 0x1237;      // + set-point acknowledge
-constexpr std::uint16_t kAckAndReached = 0x1637;   // + target reached, ack still high
-constexpr std::uint16_t kReached = 0x0637;         // target reached, ack cleared
+constexpr std::uint16_t kEnabled = 0x0237;        // operation enabled, target not reached
+constexpr std::uint16_t kEnabledAck = 0x1237;     // + set-point acknowledge
+constexpr std::uint16_t kAckAndReached = 0x1637;  // + target reached, ack still high
+constexpr std::uint16_t kReached = 0x0637;        // target reached, ack cleared
 
 // Runs the move up to the wait for the acknowledge.
 void to_wait_for_ack(ProfilePositionMove& m, const PpMoveRequest& req) {

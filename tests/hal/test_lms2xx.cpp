@@ -124,7 +124,8 @@ TEST(Lms2xx, RequestsWithWrongDataAreRejectedOnTheScannerSide) {
   const std::size_t m = encode_telegram(kAddressToScanner, kCmdRequestScan, scan_arg, out).value();
   CHECK(decode_request(decode_telegram(Span<const std::uint8_t>(out, m)).value()).status() ==
         Status::kProtocolError);
-  const std::size_t k = encode_telegram(kAddressFromScanner, kCmdReset, Span<const std::uint8_t>(), out).value();
+  const std::size_t k =
+      encode_telegram(kAddressFromScanner, kCmdReset, Span<const std::uint8_t>(), out).value();
   CHECK(decode_request(decode_telegram(Span<const std::uint8_t>(out, k)).value()).status() ==
         Status::kProtocolError);
 }
@@ -230,7 +231,8 @@ TEST(Lms2xx, ModeChangeReply) {
 TEST(Lms2xx, LongestTelegramFitsAndLongerIsRefused) {
   static std::uint8_t data[kLmsMaxLengthField];
   static std::uint8_t out[kLmsMaxTelegramBytes + 8];
-  const Result<std::size_t> n = encode_telegram(0x80, 0xB0, Span<const std::uint8_t>(data, kLmsMaxLengthField - 1), out);
+  const Result<std::size_t> n =
+      encode_telegram(0x80, 0xB0, Span<const std::uint8_t>(data, kLmsMaxLengthField - 1), out);
   CHECK(n.ok());
   LONGS_EQUAL(kLmsMaxTelegramBytes, n.value());
   CHECK(decode_telegram(Span<const std::uint8_t>(out, n.value())).ok());

@@ -80,13 +80,12 @@ void drain(StreamParser& p, Log& log) {
 
 }  // namespace
 
-TEST_GROUP(Lms2xxParser) {
-  void setup() override {
-    g_stream = Stream();
-    g_log = Log();
-    g_parser.reset();
-  }
-};
+TEST_GROUP(Lms2xxParser){void setup() override{g_stream = Stream();
+g_log = Log();
+g_parser.reset();
+}
+}
+;
 
 TEST(Lms2xxParser, TelegramFedOneByteAtATime) {
   g_stream.reply(kReplyStatus, 20);
@@ -143,7 +142,7 @@ TEST(Lms2xxParser, BadCrcIsCountedAndTheNextGoodTelegramKept) {
 
 TEST(Lms2xxParser, TruncatedTelegramInAStreamIsFollowedByTheGoodOnes) {
   const std::size_t cut = g_stream.reply(kReplyScan, 724);  // a 361-value scan, 732 bytes
-  g_stream.size = cut + 100;                                 // only its first 100 bytes arrive
+  g_stream.size = cut + 100;                                // only its first 100 bytes arrive
   const std::size_t a = g_stream.reply(kReplyStatus, 8);
   const std::size_t b = g_stream.reply(kReplyScan, 724);
   feed_in_chunks(g_parser, g_stream.bytes, g_stream.size, 32, g_log);
@@ -206,7 +205,8 @@ TEST(Lms2xxParser, ScanSplitInChunksDecodes) {
   static Scan scan;
   for (std::uint16_t i = 0; i < 361; ++i) words[i] = static_cast<std::uint16_t>(1000 + i);
   g_stream.size =
-      encode_scan_reply(RangeUnit::kMillimetre, words, 0x00, Span<std::uint8_t>(g_stream.bytes, kStreamBytes)).value();
+      encode_scan_reply(RangeUnit::kMillimetre, words, 0x00, Span<std::uint8_t>(g_stream.bytes, kStreamBytes))
+          .value();
   LONGS_EQUAL(732, g_stream.size);
   std::size_t at = 0;
   std::size_t chunk = 1;

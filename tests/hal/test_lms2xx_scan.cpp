@@ -23,14 +23,15 @@ Status decode_buffer(std::size_t n) {
 
 }  // namespace
 
-TEST_GROUP(Lms2xxScan) {
-  void setup() override { g_scan = Scan(); }
-};
+TEST_GROUP(Lms2xxScan){void setup() override{g_scan = Scan();
+}
+}
+;
 
 TEST(Lms2xxScan, A361ValueTelegramIs732BytesAndRoundTrips) {
   for (std::uint16_t i = 0; i < 361; ++i) g_words[i] = static_cast<std::uint16_t>(500 + 20 * i);
-  const Result<std::size_t> n = encode_scan_reply(RangeUnit::kMillimetre, Span<const std::uint16_t>(g_words, 361),
-                                                  0x00, g_buf);
+  const Result<std::size_t> n =
+      encode_scan_reply(RangeUnit::kMillimetre, Span<const std::uint16_t>(g_words, 361), 0x00, g_buf);
   CHECK(n.ok());
   LONGS_EQUAL(732, n.value());
   LONGS_EQUAL(726, g_buf[2] | (g_buf[3] << 8));  // command + count word + 722 + status
@@ -69,8 +70,8 @@ TEST(Lms2xxScan, FlagBitsAreSeparatedFromTheRange) {
 }
 
 TEST(Lms2xxScan, InvalidAndBeyondRangeCodes) {
-  const std::uint16_t codes[] = {0x1FF6, 0x1FF7, 0x1FF8, 0x1FF9, 0x1FFA, 0x1FFB, 0x1FFC, 0x1FFD, 0x1FFE, 0x1FFF,
-                                 0x3FF7};
+  const std::uint16_t codes[] = {0x1FF6, 0x1FF7, 0x1FF8, 0x1FF9, 0x1FFA, 0x1FFB,
+                                 0x1FFC, 0x1FFD, 0x1FFE, 0x1FFF, 0x3FF7};
   const std::size_t count = sizeof(codes) / sizeof(codes[0]);
   const std::size_t n = encode_scan_reply(RangeUnit::kMillimetre, codes, 0x00, g_buf).value();
   CHECK(decode_buffer(n) == Status::kOk);
@@ -121,8 +122,8 @@ TEST(Lms2xxScan, MoreValuesThanTheCapacityAreCountedAsOverflow) {
   data[1] = static_cast<std::uint8_t>(0x40 | (count >> 8));
   const std::size_t n = encode_reply(kReplyScan, data, 0, g_buf).value();
   CHECK(decode_buffer(n) == Status::kCapacityExceeded);
-  CHECK(encode_scan_reply(RangeUnit::kMillimetre, Span<const std::uint16_t>(g_words, kLmsMaxScanValues + 1), 0,
-                          g_buf)
+  CHECK(encode_scan_reply(RangeUnit::kMillimetre, Span<const std::uint16_t>(g_words, kLmsMaxScanValues + 1),
+                          0, g_buf)
             .status() == Status::kInvalidArgument);
 }
 

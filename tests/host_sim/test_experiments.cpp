@@ -28,7 +28,7 @@ std::string without_timings(const std::string& json) {
   return std::regex_replace(json, std::regex("\"localize_ms\": \\{[^}]*\\}"), "\"localize_ms\": {}");
 }
 
-bool run(const std::string& dir, std::uint64_t seed) {
+bool run_main_job(const std::string& dir, std::uint64_t seed) {
   sim::ExperimentOptions opt;
   opt.seed = seed;
   opt.positions = 4;
@@ -47,8 +47,8 @@ TEST_GROUP(Experiments){};
 TEST(Experiments, WritesTheReportTheJsonAndTheFiguresDeterministically) {
   const std::string base = (std::filesystem::temp_directory_path() / "hybridloc_exp_test").string();
   std::filesystem::remove_all(base);
-  CHECK(run(base + "/a", 3));
-  CHECK(run(base + "/b", 3));
+  CHECK(run_main_job(base + "/a", 3));
+  CHECK(run_main_job(base + "/b", 3));
   for (const char* f : {"report.md", "results.json", "world.svg", "fig8_scan_objects.svg", "fig9_samples.svg",
                         "fig12_estimates.svg", "fig12_errors.svg"}) {
     CHECK_TRUE(std::filesystem::file_size(base + "/a/" + f) > 100);

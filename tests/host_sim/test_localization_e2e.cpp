@@ -25,9 +25,11 @@ algo::Localizer g_localizer;
 algo::Observation g_obs;
 algo::LocalizationResult g_result;
 bool g_map_built = false;
+// Built before main(): CppUTest's leak detector would count a lazily built simulator.
+const sim::Simulator g_home(sim::builtin_home());
 
 const sim::Simulator& home() {
-  static sim::Simulator s(sim::builtin_home());
+  const sim::Simulator& s = g_home;
   if (!g_map_built) {
     sim::MapBuildOptions mo;
     mo.seed = 1;
@@ -73,20 +75,26 @@ TEST(LocalizationE2E, DefaultVariantLocalizesAtRandomPlacesOfTheHome) {
   }
 }
 
-TEST(LocalizationE2E, PaperVariantFindsTheNodeNearTheTruth) {
+TEST(LocalizationE2E, PaperVariantLandsNearTheTruthInSomeNode) {
+  // As printed, the paper picks the node the samples converge into; in the open-plan
+  // home that may be a neighbour of the labelled one, so judge the pose in the world.
   const sim::Simulator& s = home();
   Rng pick(77);
   LocalizerConfig cfg;
   cfg.fine.variant = FineVariant::kPaper;
-  int correct = 0;
+  cfg.region_handoff = false;
+  int near = 0;
   for (int i = 0; i < 6; ++i) {
     const Pose2 truth = random_free(s, pick);
     Rng r(900 + static_cast<std::uint64_t>(i));
     CHECK(s.observe(truth, r, &g_obs) == Status::kOk);
     if (g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) != Status::kOk) continue;
-    correct += g_result.node == s.region_of(sim::Vec2{truth.x_mm, truth.y_mm}) ? 1 : 0;
+    const Pose2 est = compose(s.world().nodes[g_result.node].pose, g_result.pose);
+    const double d = std::hypot(est.x_mm - truth.x_mm, est.y_mm - truth.y_mm);
+    const double dth = std::fabs(rad_to_deg(wrap_angle_rad(est.theta_rad - truth.theta_rad)));
+    near += (d < 100.0 && dth < 3.0) ? 1 : 0;
   }
-  CHECK(correct >= 5);
+  CHECK(near >= 5);
 }
 
 TEST(LocalizationE2E, WithPeopleAndOneObjectLeftTheNodeIsStillFound) {

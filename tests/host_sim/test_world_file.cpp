@@ -1,6 +1,8 @@
 // The world file: the formatted home parses back to the same world, and every
 // kind of malformed line is reported with its file name and line number.
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -239,4 +241,34 @@ TEST(WorldFile, LoadWorldReportsAMissingFile) {
   CHECK_FALSE(load_world("/nonexistent/dir/home.world", &w, &error));
   STRCMP_CONTAINS("/nonexistent/dir/home.world", error.c_str());
   STRCMP_CONTAINS("cannot open", error.c_str());
+}
+
+TEST(WorldFile, TheDocumentedHomeExcerptParsesAndMatchesTheBuiltinHome) {
+  // docs/world-format.md, relative to this file (tests/host_sim/).
+  const std::string here = __FILE__;
+  const std::string doc_path = here.substr(0, here.rfind('/')) + "/../../docs/world-format.md";
+  std::ifstream f(doc_path);
+  CHECK_TRUE(static_cast<bool>(f));
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string doc = ss.str();
+  const std::size_t intro = doc.find("The home as a world file");
+  CHECK(intro != std::string::npos);
+  const std::size_t start = doc.find("```\n", intro) + 4;
+  const std::size_t end = doc.find("```", start);
+  CHECK(end != std::string::npos);
+  World excerpt;
+  std::string error;
+  CHECK_TRUE(parse_world(doc.substr(start, end - start), "world-format.md", &excerpt, &error));
+  STRCMP_EQUAL("", error.c_str());
+  const World home = builtin_home();
+  World expected = home;
+  expected.obstacles = excerpt.obstacles;  // the excerpt leaves some out
+  STRCMP_EQUAL("", first_difference(expected, excerpt, 0.0).c_str());
+  for (const Obstacle& o : excerpt.obstacles) {
+    bool found = false;
+    for (const Obstacle& h : home.obstacles)
+      found = found || (h.name == o.name && same_polygon(h.shape, o.shape));
+    CHECK_TRUE(found);
+  }
 }

@@ -56,7 +56,7 @@ double cast(const Room& room, const Room& box, double ox, double oy, double a) {
   return best;
 }
 
-void scan_from(int node, const Pose2& pose, algo::Rng& rng, algo::VectorRef<Point2>& out) {
+void scan_from(int node, const Pose2& pose, algo::Rng& rng, VectorRef<Point2>& out) {
   out.clear();
   for (int i = 0; i < 720; ++i) {
     const double a_local = algo::deg_to_rad(-180.0 + 0.5 * i);
@@ -83,7 +83,7 @@ algo::Descriptor random_descriptor(algo::Rng& rng) {
 Status build_synthetic_map(algo::Map* map, std::uint64_t seed) {
   map->clear();
   algo::Rng rng(seed);
-  static algo::StaticVector<Point2, algo::kMaxScanPoints> scan;
+  static StaticVector<Point2, algo::kMaxScanPoints> scan;
   static algo::Descriptor shared[SyntheticWorld::kFeaturesPerObject];
   for (auto& d : shared) d = random_descriptor(rng);
   for (int n = 0; n < SyntheticWorld::kNodes; ++n) {

@@ -98,6 +98,7 @@ int run_localize(int argc, char** argv) {
   for (algo::FineVariant v : {algo::FineVariant::kDefault, algo::FineVariant::kPaper}) {
     algo::LocalizerConfig cfg;
     cfg.fine.variant = v;
+    cfg.region_handoff = v == algo::FineVariant::kDefault;
     std::vector<double> t_rec, t_coarse, t_fine, t_all;
     for (int i = 0; i < reps; ++i) {
       cfg.fine.seed = seed + static_cast<std::uint64_t>(i);

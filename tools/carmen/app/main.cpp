@@ -3,4 +3,6 @@
 
 #include "hybridloc/carmen/eval_cli.h"
 
-int main(int argc, char** argv) { return hybridloc::carmen::carmen_main(argc, argv, std::cout, std::cerr); }
+int main(int argc, char** argv) {
+  return hybridloc::carmen::carmen_main(argc, argv, std::cout, std::cerr);
+}

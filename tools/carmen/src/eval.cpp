@@ -26,8 +26,8 @@ struct Clock {
 
 }  // namespace
 
-std::vector<PairCase> make_cases(const Log& log, const MatchResult& match, const Sigma& sigma, std::uint64_t seed,
-                                 std::size_t max_pairs, const PointOptions& points) {
+std::vector<PairCase> make_cases(const Log& log, const MatchResult& match, const Sigma& sigma,
+                                 std::uint64_t seed, std::size_t max_pairs, const PointOptions& points) {
   const std::size_t n = max_pairs == 0 ? match.pairs.size() : std::min(max_pairs, match.pairs.size());
   algo::Rng rng(seed);
   std::vector<PairCase> cases;

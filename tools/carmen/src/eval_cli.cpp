@@ -24,7 +24,8 @@ bool parse_number(const std::string& flag, const std::string& text, double* out,
   return true;
 }
 
-bool parse_unsigned(const std::string& flag, const std::string& text, std::uint64_t* out, std::string* error) {
+bool parse_unsigned(const std::string& flag, const std::string& text, std::uint64_t* out,
+                    std::string* error) {
   std::size_t v = 0;
   if (!detail::parse_count(text, static_cast<std::size_t>(1e12), &v)) {
     *error = flag + ": not a non-negative whole number: '" + text + "'";
@@ -101,7 +102,8 @@ int run_info(const std::vector<std::string>& args, std::ostream& out, std::ostre
   if (!load(c.log_path, c.relations_path, c.match, &log, &relations, &m, err)) return 1;
   std::size_t beams[2] = {0, 0};
   std::size_t points = 0;
-  const PointOptions po{c.max_range_m > 0.0 ? c.max_range_m : declared_max_range_m(log), kDefaultNoReturnMarginM};
+  const PointOptions po{c.max_range_m > 0.0 ? c.max_range_m : declared_max_range_m(log),
+                        kDefaultNoReturnMarginM};
   std::vector<algo::Point2> pts;
   for (const LaserScan& s : log.scans) {
     beams[0] = beams[0] == 0 ? s.ranges_m.size() : std::min(beams[0], s.ranges_m.size());
@@ -119,8 +121,8 @@ int run_info(const std::vector<std::string>& args, std::ostream& out, std::ostre
       << (log.scans.empty() ? 0.0 : static_cast<double>(points) / static_cast<double>(log.scans.size()))
       << " returns per scan on average\n";
   if (!c.relations_path.empty()) {
-    out << c.relations_path << ": " << m.relations << " relations, " << m.matched << " matched, " << m.same_scan
-        << " on the same scan, " << m.pairs.size() << " pairs\n";
+    out << c.relations_path << ": " << m.relations << " relations, " << m.matched << " matched, "
+        << m.same_scan << " on the same scan, " << m.pairs.size() << " pairs\n";
   }
   return 0;
 }
@@ -132,12 +134,13 @@ std::string usage() {
          "  hybridloc-carmen eval --log FILE --relations FILE [--time-offset S] [--match-tolerance S]\n"
          "      [--sigma X_MM,Y_MM,DEG] [--seed N] [--max-pairs N] [--peer pcl-icp] [--json FILE]\n"
          "      [--out FILE.tsv] [--report DIR] [--variant default|paper|both] [--fine KEY=VALUE,...]\n"
-         "      [--max-range M] [--quiet]\n"
+         "      [--max-range M] [--ablation] [--quiet]\n"
          "  hybridloc-carmen info --log FILE [--relations FILE] [--time-offset S] [--match-tolerance S]\n"
          "defaults: time offset 0 s, tolerance 0.006 s, sigma 100,100,5, seed 1, all pairs, both variants,\n"
          "max range from the log's PARAM robot_front_laser_max or 81.91 m (use --max-range 50 for ACES).\n"
          "--fine keys: samples max_iterations e_x_mm e_y_mm e_theta_deg rho K d_threshold_mm default_rho\n"
-         "  default_K default_d_threshold_mm (applied to every variant).\n";
+         "  default_K default_d_threshold_mm (applied to every variant).\n"
+         "--ablation adds default-filter: the default variant's filter estimate before its refinement.\n";
 }
 
 bool parse_sigma(const std::string& text, Sigma* out, std::string* error) {
@@ -203,6 +206,10 @@ bool parse_eval_args(const std::vector<std::string>& args, EvalCommand* c, std::
     const std::string& flag = args[i];
     if (flag == "--quiet") {
       c->quiet = true;
+      continue;
+    }
+    if (flag == "--ablation") {
+      c->ablation = true;
       continue;
     }
     if (i + 1 >= args.size()) {
@@ -278,15 +285,17 @@ int run_eval(const EvalCommand& c, std::ostream& out, std::ostream& err) {
   std::vector<Relation> relations;
   MatchResult match;
   if (!load(c.log_path, c.relations_path, c.match, &log, &relations, &match, err)) return 1;
-  const PointOptions points{c.max_range_m > 0.0 ? c.max_range_m : declared_max_range_m(log), kDefaultNoReturnMarginM};
+  const PointOptions points{c.max_range_m > 0.0 ? c.max_range_m : declared_max_range_m(log),
+                            kDefaultNoReturnMarginM};
   const std::vector<PairCase> cases = make_cases(log, match, c.sigma, c.seed, c.max_pairs, points);
   char buf[256];
-  std::snprintf(buf, sizeof(buf),
-                "%zu scans, %zu relations: %zu matched (offset %.3f s, tolerance %.4f s), %zu on the same scan "
-                "skipped, %zu pairs; evaluating %zu at sigma (%.0f mm, %.0f mm, %.1f deg), seed %llu\n",
-                log.scans.size(), match.relations, match.matched, c.match.time_offset_s, c.match.tolerance_s,
-                match.same_scan, match.pairs.size(), cases.size(), c.sigma.x_mm, c.sigma.y_mm, c.sigma.theta_deg,
-                static_cast<unsigned long long>(c.seed));
+  std::snprintf(
+      buf, sizeof(buf),
+      "%zu scans, %zu relations: %zu matched (offset %.3f s, tolerance %.4f s), %zu on the same scan "
+      "skipped, %zu pairs; evaluating %zu at sigma (%.0f mm, %.0f mm, %.1f deg), seed %llu\n",
+      log.scans.size(), match.relations, match.matched, c.match.time_offset_s, c.match.tolerance_s,
+      match.same_scan, match.pairs.size(), cases.size(), c.sigma.x_mm, c.sigma.y_mm, c.sigma.theta_deg,
+      static_cast<unsigned long long>(c.seed));
   out << buf;
 
   // Aligners: the non-primary variants, then the peer, then the primary (printed last).
@@ -301,13 +310,21 @@ int run_eval(const EvalCommand& c, std::ostream& out, std::ostream& err) {
     aligners.push_back(owned.back().get());
   };
   for (std::size_t i = 0; i + 1 < c.variants.size(); ++i) add_variant(c.variants[i]);
+  if (c.ablation) {
+    algo::FinePoseConfig config = c.fine;
+    config.variant = algo::FineVariant::kDefault;
+    config.seed = c.seed;
+    owned.push_back(std::make_unique<FinePoseAligner>(config, FinePoseAligner::Output::kFilterPose));
+    aligners.push_back(owned.back().get());
+  }
   std::string peer_note;
   if (c.peer_pcl_icp) {
     std::string reason;
     PclIcpOptions options;
     std::unique_ptr<Aligner> icp = make_pcl_icp_aligner(options, &reason);
     if (icp) {
-      std::snprintf(buf, sizeof(buf), "%s IterativeClosestPoint (%.0f mm correspondence distance, %d iterations)",
+      std::snprintf(buf, sizeof(buf),
+                    "%s IterativeClosestPoint (%.0f mm correspondence distance, %d iterations)",
                     pcl_version().c_str(), options.max_correspondence_mm, options.max_iterations);
       peer_note = buf;
       owned.push_back(std::move(icp));
@@ -325,9 +342,10 @@ int run_eval(const EvalCommand& c, std::ostream& out, std::ostream& err) {
   std::vector<std::string> names;
   for (Aligner* a : aligners) names.push_back(a->name());
   if (!c.quiet) out << pair_table_header(names) << "   (* = not a success)\n";
-  std::vector<MethodRun> runs = evaluate(cases, aligners, [&](std::size_t i, const std::vector<const PairOutcome*>& o) {
-    if (!c.quiet) out << pair_table_line(i, cases[i], o) << "\n";
-  });
+  std::vector<MethodRun> runs =
+      evaluate(cases, aligners, [&](std::size_t i, const std::vector<const PairOutcome*>& o) {
+        if (!c.quiet) out << pair_table_line(i, cases[i], o) << "\n";
+      });
   // Unavailable peers go before the primary, which stays last.
   runs.insert(runs.end() - 1, unavailable.begin(), unavailable.end());
   if (!peer_note.empty()) out << "peer: " << peer_note << "\n";

@@ -54,13 +54,15 @@ std::string summary_line(const MethodRun& run) {
   if (!run.available) return run.name + ": unavailable (" + run.unavailable_reason + ")";
   const Summary& s = run.summary;
   std::ostringstream o;
-  o << run.name << ": " << s.pairs << " pairs, success " << detail::strprintf("%.1f", 100.0 * s.success_rate) << " % ("
-    << s.successes << ")";
+  o << run.name << ": " << s.pairs << " pairs, success " << detail::strprintf("%.1f", 100.0 * s.success_rate)
+    << " % (" << s.successes << ")";
   if (s.estimated != s.pairs) o << ", " << (s.pairs - s.estimated) << " without estimate";
-  o << ", trans_mm median " << detail::strprintf("%.1f", s.trans_mm.median) << " mean " << detail::strprintf("%.1f", s.trans_mm.mean)
-    << " p95 " << detail::strprintf("%.1f", s.trans_mm.p95) << ", rot_deg median " << detail::strprintf("%.2f", s.rot_deg.median) << " mean "
-    << detail::strprintf("%.2f", s.rot_deg.mean) << " p95 " << detail::strprintf("%.2f", s.rot_deg.p95) << ", ms median "
-    << detail::strprintf("%.2f", s.ms.median) << " (wall " << detail::strprintf("%.2f", s.wall_ms.median) << ", setup "
+  o << ", trans_mm median " << detail::strprintf("%.1f", s.trans_mm.median) << " mean "
+    << detail::strprintf("%.1f", s.trans_mm.mean) << " p95 " << detail::strprintf("%.1f", s.trans_mm.p95)
+    << ", rot_deg median " << detail::strprintf("%.2f", s.rot_deg.median) << " mean "
+    << detail::strprintf("%.2f", s.rot_deg.mean) << " p95 " << detail::strprintf("%.2f", s.rot_deg.p95)
+    << ", ms median " << detail::strprintf("%.2f", s.ms.median) << " (wall "
+    << detail::strprintf("%.2f", s.wall_ms.median) << ", setup "
     << detail::strprintf("%.2f", s.setup_ms.median) << ")";
   return o.str();
 }
@@ -71,11 +73,13 @@ std::string pair_table_header(const std::vector<std::string>& method_names) {
   return h;
 }
 
-std::string pair_table_line(std::size_t index, const PairCase& c, const std::vector<const PairOutcome*>& outcomes) {
+std::string pair_table_line(std::size_t index, const PairCase& c,
+                            const std::vector<const PairOutcome*>& outcomes) {
   char buf[160];
-  std::snprintf(buf, sizeof(buf), "%4zu  %4zu->%-4zu  %7.0f %7.0f %7.2f  %6.0f %5.2f", index, c.pair.reference_scan,
-                c.pair.query_scan, c.pair.truth.x_mm, c.pair.truth.y_mm, algo::rad_to_deg(c.pair.truth.theta_rad),
-                translation_error_mm(c.guess, c.pair.truth), rotation_error_deg(c.guess, c.pair.truth));
+  std::snprintf(buf, sizeof(buf), "%4zu  %4zu->%-4zu  %7.0f %7.0f %7.2f  %6.0f %5.2f", index,
+                c.pair.reference_scan, c.pair.query_scan, c.pair.truth.x_mm, c.pair.truth.y_mm,
+                algo::rad_to_deg(c.pair.truth.theta_rad), translation_error_mm(c.guess, c.pair.truth),
+                rotation_error_deg(c.guess, c.pair.truth));
   std::string line = buf;
   for (const PairOutcome* o : outcomes) {
     if (o == nullptr) continue;
@@ -117,8 +121,10 @@ bool write_tsv(const std::string& path, const Log& log, const std::vector<Relati
                const std::vector<PairCase>& cases, const std::vector<MethodRun>& runs, std::string* error) {
   std::ostringstream o;
   o << "method\tpair\trelation_line\tt1_s\tt2_s\tref_scan\tquery_scan\tref_log_line\tquery_log_line\t"
-       "ref_points\tquery_points\ttrue_x_mm\ttrue_y_mm\ttrue_theta_deg\tguess_x_mm\tguess_y_mm\tguess_theta_deg\t"
-       "est_x_mm\test_y_mm\test_theta_deg\ttrans_err_mm\trot_err_deg\tms\twall_ms\tsetup_ms\tsuccess\tstatus\n";
+       "ref_points\tquery_points\ttrue_x_mm\ttrue_y_mm\ttrue_theta_deg\tguess_x_mm\tguess_y_mm\tguess_theta_"
+       "deg\t"
+       "log_vs_truth_mm\tlog_vs_truth_deg\test_x_mm\test_y_mm\test_theta_deg\ttrans_err_mm\trot_err_"
+       "deg\tms\twall_ms\tsetup_ms\tsuccess\tstatus\n";
   char buf[512];
   for (const MethodRun& r : runs) {
     if (!r.available) continue;
@@ -126,19 +132,25 @@ bool write_tsv(const std::string& path, const Log& log, const std::vector<Relati
       const PairCase& c = cases[i];
       const PairOutcome& e = r.outcomes[i];
       const Relation& rel = relations[c.pair.relation];
-      std::snprintf(buf, sizeof(buf),
-                    "%s\t%zu\t%zu\t%.6f\t%.6f\t%zu\t%zu\t%zu\t%zu\t%zu\t%zu\t%.2f\t%.2f\t%.4f\t%.2f\t%.2f\t%.4f\t", r.name.c_str(),
-                    i, rel.line, rel.t1_s, rel.t2_s, c.pair.reference_scan, c.pair.query_scan,
-                    log.scans[c.pair.reference_scan].line, log.scans[c.pair.query_scan].line, c.reference_mm.size(),
-                    c.query_mm.size(), c.pair.truth.x_mm, c.pair.truth.y_mm, algo::rad_to_deg(c.pair.truth.theta_rad),
-                    c.guess.x_mm, c.guess.y_mm, algo::rad_to_deg(c.guess.theta_rad));
+      std::snprintf(
+          buf, sizeof(buf),
+          "%s\t%zu\t%zu\t%.6f\t%.6f\t%zu\t%zu\t%zu\t%zu\t%zu\t%zu\t%.2f\t%.2f\t%.4f\t%.2f\t%.2f\t%.4f\t",
+          r.name.c_str(), i, rel.line, rel.t1_s, rel.t2_s, c.pair.reference_scan, c.pair.query_scan,
+          log.scans[c.pair.reference_scan].line, log.scans[c.pair.query_scan].line, c.reference_mm.size(),
+          c.query_mm.size(), c.pair.truth.x_mm, c.pair.truth.y_mm, algo::rad_to_deg(c.pair.truth.theta_rad),
+          c.guess.x_mm, c.guess.y_mm, algo::rad_to_deg(c.guess.theta_rad));
+      o << buf;
+      const algo::Pose2 lp = log_relative_pose(log.scans, c.pair);
+      std::snprintf(buf, sizeof(buf), "%.2f\t%.4f\t", translation_error_mm(lp, c.pair.truth),
+                    rotation_error_deg(lp, c.pair.truth));
       o << buf;
       if (e.estimated) {
-        std::snprintf(buf, sizeof(buf), "%.2f\t%.2f\t%.4f\t%.3f\t%.4f\t%.4f\t%.4f\t%.4f\t%d\tok\n", e.estimate.x_mm,
-                      e.estimate.y_mm, algo::rad_to_deg(e.estimate.theta_rad), e.trans_err_mm, e.rot_err_deg, e.ms,
-                      e.wall_ms, e.setup_ms, e.success ? 1 : 0);
+        std::snprintf(buf, sizeof(buf), "%.2f\t%.2f\t%.4f\t%.3f\t%.4f\t%.4f\t%.4f\t%.4f\t%d\tok\n",
+                      e.estimate.x_mm, e.estimate.y_mm, algo::rad_to_deg(e.estimate.theta_rad),
+                      e.trans_err_mm, e.rot_err_deg, e.ms, e.wall_ms, e.setup_ms, e.success ? 1 : 0);
       } else {
-        std::snprintf(buf, sizeof(buf), "\t\t\t\t\t%.4f\t%.4f\t%.4f\t0\t%s\n", e.ms, e.wall_ms, e.setup_ms, e.error.c_str());
+        std::snprintf(buf, sizeof(buf), "\t\t\t\t\t%.4f\t%.4f\t%.4f\t0\t%s\n", e.ms, e.wall_ms, e.setup_ms,
+                      e.error.c_str());
       }
       o << buf;
     }

@@ -2,14 +2,18 @@
 
 namespace hybridloc::carmen {
 
-FinePoseAligner::FinePoseAligner(const algo::FinePoseConfig& config)
+FinePoseAligner::FinePoseAligner(const algo::FinePoseConfig& config, Output output)
     : config_(config),
+      output_(output),
       map_(std::make_unique<algo::Map>()),
       estimator_(std::make_unique<algo::FinePoseEstimator>()) {}
 
 FinePoseAligner::~FinePoseAligner() = default;
 
-std::string FinePoseAligner::name() const { return algo::fine_variant_name(config_.variant); }
+std::string FinePoseAligner::name() const {
+  return std::string(algo::fine_variant_name(config_.variant)) +
+         (output_ == Output::kFilterPose ? "-filter" : "");
+}
 
 bool FinePoseAligner::set_reference(const std::vector<algo::Point2>& reference_mm, std::string* error) {
   map_->clear();
@@ -34,7 +38,7 @@ bool FinePoseAligner::align(const std::vector<algo::Point2>& query_mm, const alg
     *error = std::string("fine pose: ") + status_message(s);
     return false;
   }
-  *estimate = result_.pose;
+  *estimate = output_ == Output::kFilterPose ? result_.filter_pose : result_.pose;
   return true;
 }
 

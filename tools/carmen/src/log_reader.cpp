@@ -12,9 +12,12 @@ namespace {
 
 using Fields = std::vector<std::string_view>;
 
-// Fields after the beams of a laser line: x y theta odom_x odom_y odom_theta ipc_timestamp host logger_timestamp.
+// Fields after the beams of a laser line: x y theta odom_x odom_y odom_theta ipc_timestamp host
+// logger_timestamp.
 constexpr std::size_t kLaserTrailingFields = 9;
 constexpr std::size_t kOdomFields = 9;
+// Larger beam counts are "not a whole number" rather than "unsupported" (no overflow).
+constexpr std::size_t kMaxCountValue = 1000000000;
 
 std::string quoted(std::string_view s) {
   constexpr std::size_t kMaxShown = 24;
@@ -30,8 +33,8 @@ bool read_numbers(const Fields& f, std::size_t first, const char* const* names, 
                   std::size_t count, const char* tag, std::string* error) {
   for (std::size_t i = 0; i < count; ++i) {
     if (!detail::parse_double(f[first + i], out[i])) {
-      *error = std::string(tag) + ": " + names[i] + " (field " + std::to_string(first + i) + ") is not a number: " +
-               quoted(f[first + i]);
+      *error = std::string(tag) + ": " + names[i] + " (field " + std::to_string(first + i) +
+               ") is not a number: " + quoted(f[first + i]);
       return false;
     }
   }
@@ -44,7 +47,7 @@ bool parse_laser(const Fields& f, const char* tag, LaserScan* scan, std::string*
     return false;
   }
   std::size_t n = 0;
-  if (!detail::parse_count(f[1], kMaxBeams * 1000, &n)) {
+  if (!detail::parse_count(f[1], kMaxCountValue, &n)) {
     *error = std::string(tag) + ": beam count " + quoted(f[1]) + " is not a whole number";
     return false;
   }
@@ -58,7 +61,8 @@ bool parse_laser(const Fields& f, const char* tag, LaserScan* scan, std::string*
   if (f.size() - 1 != expected) {
     *error = std::string(tag) + ": " + std::to_string(n) + " beams need " + std::to_string(expected) +
              " fields after the tag (count, ranges, x y theta odom_x odom_y odom_theta ipc_timestamp host "
-             "logger_timestamp), found " + std::to_string(f.size() - 1) +
+             "logger_timestamp), found " +
+             std::to_string(f.size() - 1) +
              (f.size() - 1 < expected ? " (truncated line or wrong beam count)" : " (wrong beam count)");
     return false;
   }
@@ -74,8 +78,13 @@ bool parse_laser(const Fields& f, const char* tag, LaserScan* scan, std::string*
   }
   const std::size_t p = 2 + n;
   static const char* const kNames[] = {"x", "y", "theta", "odom_x", "odom_y", "odom_theta", "ipc_timestamp"};
-  double* const values[] = {&scan->x_m,     &scan->y_m,          &scan->theta_rad,      &scan->odom_x_m,
-                            &scan->odom_y_m, &scan->odom_theta_rad, &scan->ipc_timestamp_s};
+  double* const values[] = {&scan->x_m,
+                            &scan->y_m,
+                            &scan->theta_rad,
+                            &scan->odom_x_m,
+                            &scan->odom_y_m,
+                            &scan->odom_theta_rad,
+                            &scan->ipc_timestamp_s};
   if (!read_numbers(f, p, kNames, values, 7, tag, error)) return false;
   scan->host = std::string(f[p + 7]);
   static const char* const kLogger[] = {"logger_timestamp"};
@@ -91,8 +100,8 @@ bool parse_odom(const Fields& f, Odometry* o, std::string* error) {
     return false;
   }
   static const char* const kNames[] = {"x", "y", "theta", "tv", "rv", "accel", "ipc_timestamp"};
-  double* const values[] = {&o->x_m, &o->y_m, &o->theta_rad, &o->tv_m_s, &o->rv_rad_s, &o->accel_m_s2,
-                            &o->ipc_timestamp_s};
+  double* const values[] = {&o->x_m,      &o->y_m,        &o->theta_rad,      &o->tv_m_s,
+                            &o->rv_rad_s, &o->accel_m_s2, &o->ipc_timestamp_s};
   if (!read_numbers(f, 1, kNames, values, 7, "ODOM", error)) return false;
   o->host = std::string(f[8]);
   static const char* const kLogger[] = {"logger_timestamp"};

@@ -20,7 +20,8 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 Cloud::Ptr to_cloud_m(const std::vector<algo::Point2>& points_mm) {
   Cloud::Ptr cloud(new Cloud);
   cloud->reserve(points_mm.size());
-  for (const algo::Point2& p : points_mm) cloud->push_back(pcl::PointXYZ(p.x_mm * 1e-3f, p.y_mm * 1e-3f, 0.0f));
+  for (const algo::Point2& p : points_mm)
+    cloud->push_back(pcl::PointXYZ(p.x_mm * 1e-3f, p.y_mm * 1e-3f, 0.0f));
   return cloud;
 }
 
@@ -87,10 +88,13 @@ class PclIcpAligner : public Aligner {
 
 }  // namespace
 
-std::unique_ptr<Aligner> make_pcl_icp_aligner(const PclIcpOptions& options, std::string* /*unavailable_reason*/) {
+std::unique_ptr<Aligner> make_pcl_icp_aligner(const PclIcpOptions& options,
+                                              std::string* /*unavailable_reason*/) {
   return std::make_unique<PclIcpAligner>(options);
 }
 
-std::string pcl_version() { return std::string("PCL ") + PCL_VERSION_PRETTY; }
+std::string pcl_version() {
+  return std::string("PCL ") + PCL_VERSION_PRETTY;
+}
 
 }  // namespace hybridloc::carmen

@@ -40,7 +40,8 @@ long nearest_scan(const std::vector<std::pair<double, std::size_t>>& sorted, dou
 
 }  // namespace
 
-bool parse_relations(std::istream& in, const std::string& source, std::vector<Relation>* out, ParseError* error) {
+bool parse_relations(std::istream& in, const std::string& source, std::vector<Relation>* out,
+                     ParseError* error) {
   out->clear();
   std::string line;
   std::vector<std::string_view> f;
@@ -51,14 +52,15 @@ bool parse_relations(std::istream& in, const std::string& source, std::vector<Re
     detail::split_fields(line, &f);
     if (f.empty() || f[0][0] == '#') continue;
     if (f.size() != kRelationFields) {
-      *error = ParseError{source, number,
-                          "relation: expected 8 fields (t1 t2 x y z roll pitch yaw), found " +
-                              std::to_string(f.size())};
+      *error = ParseError{
+          source, number,
+          "relation: expected 8 fields (t1 t2 x y z roll pitch yaw), found " + std::to_string(f.size())};
       return false;
     }
     Relation r;
     r.line = number;
-    double* const values[] = {&r.t1_s, &r.t2_s, &r.x_m, &r.y_m, &r.z_m, &r.roll_rad, &r.pitch_rad, &r.yaw_rad};
+    double* const values[] = {&r.t1_s, &r.t2_s,     &r.x_m,       &r.y_m,
+                              &r.z_m,  &r.roll_rad, &r.pitch_rad, &r.yaw_rad};
     for (std::size_t i = 0; i < kRelationFields; ++i) {
       if (!detail::parse_double(f[i], values[i])) {
         *error = ParseError{source, number,
@@ -88,6 +90,14 @@ bool read_relations(const std::string& path, std::vector<Relation>* out, ParseEr
   return parse_relations(in, path, out, error);
 }
 
+algo::Pose2 log_relative_pose(const std::vector<LaserScan>& scans, const ScanPair& pair) {
+  const LaserScan& a = scans[pair.reference_scan];
+  const LaserScan& b = scans[pair.query_scan];
+  const algo::Pose2 pa{1000.0 * a.x_m, 1000.0 * a.y_m, a.theta_rad};
+  const algo::Pose2 pb{1000.0 * b.x_m, 1000.0 * b.y_m, b.theta_rad};
+  return algo::compose(algo::inverse(pa), pb);
+}
+
 MatchResult match_relations(const std::vector<LaserScan>& scans, const std::vector<Relation>& relations,
                             const MatchOptions& options) {
   std::vector<std::pair<double, std::size_t>> sorted;
@@ -107,7 +117,8 @@ MatchResult match_relations(const std::vector<LaserScan>& scans, const std::vect
       ++m.same_scan;
       continue;
     }
-    m.pairs.push_back(ScanPair{i, static_cast<std::size_t>(a), static_cast<std::size_t>(b), relations[i].planar()});
+    m.pairs.push_back(
+        ScanPair{i, static_cast<std::size_t>(a), static_cast<std::size_t>(b), relations[i].planar()});
   }
   return m;
 }

@@ -10,10 +10,15 @@ bool beam_geometry(std::size_t beam_count, BeamGeometry* out) {
   double step_deg = 0.0;
   switch (beam_count) {
     case 181:
-    case 361: step_deg = 180.0 / static_cast<double>(beam_count - 1); break;
+    case 361:
+      step_deg = 180.0 / static_cast<double>(beam_count - 1);
+      break;
     case 180:
-    case 360: step_deg = 180.0 / static_cast<double>(beam_count); break;
-    default: return false;
+    case 360:
+      step_deg = 180.0 / static_cast<double>(beam_count);
+      break;
+    default:
+      return false;
   }
   out->start_rad = algo::deg_to_rad(-90.0);
   out->step_rad = algo::deg_to_rad(step_deg);

@@ -20,11 +20,20 @@ std::string xml_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -34,8 +43,9 @@ Svg::Svg(double width_px, double height_px) : width_px_(width_px), height_px_(he
 
 void Svg::rect(double x, double y, double w, double h, const std::string& fill, const std::string& stroke,
                double stroke_px) {
-  body_ << "<rect x=\"" << num(x) << "\" y=\"" << num(y) << "\" width=\"" << num(w) << "\" height=\"" << num(h)
-        << "\" fill=\"" << fill << "\" stroke=\"" << stroke << "\" stroke-width=\"" << num(stroke_px) << "\"/>\n";
+  body_ << "<rect x=\"" << num(x) << "\" y=\"" << num(y) << "\" width=\"" << num(w) << "\" height=\""
+        << num(h) << "\" fill=\"" << fill << "\" stroke=\"" << stroke << "\" stroke-width=\""
+        << num(stroke_px) << "\"/>\n";
 }
 
 void Svg::line(double x1, double y1, double x2, double y2, const std::string& stroke, double stroke_px,
@@ -48,14 +58,15 @@ void Svg::line(double x1, double y1, double x2, double y2, const std::string& st
 
 void Svg::polyline(const std::vector<std::pair<double, double>>& points, const std::string& stroke,
                    double stroke_px) {
-  body_ << "<polyline fill=\"none\" stroke=\"" << stroke << "\" stroke-width=\"" << num(stroke_px) << "\" points=\"";
+  body_ << "<polyline fill=\"none\" stroke=\"" << stroke << "\" stroke-width=\"" << num(stroke_px)
+        << "\" points=\"";
   for (const auto& p : points) body_ << num(p.first) << "," << num(p.second) << " ";
   body_ << "\"/>\n";
 }
 
 void Svg::circle(double x, double y, double radius, const std::string& fill, double opacity) {
-  body_ << "<circle cx=\"" << num(x) << "\" cy=\"" << num(y) << "\" r=\"" << num(radius) << "\" fill=\"" << fill
-        << "\"";
+  body_ << "<circle cx=\"" << num(x) << "\" cy=\"" << num(y) << "\" r=\"" << num(radius) << "\" fill=\""
+        << fill << "\"";
   if (opacity < 1.0) body_ << " fill-opacity=\"" << opacity << "\"";
   body_ << "/>\n";
 }
@@ -69,8 +80,8 @@ void Svg::text(double x, double y, const std::string& s, double size_px, const s
 
 std::string Svg::str() const {
   std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(width_px_) << "\" height=\"" << num(height_px_)
-    << "\" viewBox=\"0 0 " << num(width_px_) << " " << num(height_px_) << "\">\n"
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(width_px_) << "\" height=\""
+    << num(height_px_) << "\" viewBox=\"0 0 " << num(width_px_) << " " << num(height_px_) << "\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
     << body_.str() << "</svg>\n";
   return o.str();

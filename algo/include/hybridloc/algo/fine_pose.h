@@ -28,23 +28,25 @@ namespace hybridloc::algo {
 
 enum class FineVariant : std::uint8_t { kPaper, kDefault };
 
-constexpr const char* fine_variant_name(FineVariant v) { return v == FineVariant::kPaper ? "paper" : "default"; }
+constexpr const char* fine_variant_name(FineVariant v) {
+  return v == FineVariant::kPaper ? "paper" : "default";
+}
 
 struct FinePoseConfig {
   FineVariant variant = FineVariant::kDefault;
-  double e_x_mm = 100.0;                       // process noise B (eq. 6-7)
+  double e_x_mm = 100.0;  // process noise B (eq. 6-7)
   double e_y_mm = 100.0;
   double e_theta_rad = 5.0 * kPi / 180.0;
-  double rho = 10.0;                           // initial spread factor (eq. 6), kPaper
-  double K = 5.0;                              // weighting factor (eq. 8), kPaper
-  double d_threshold_mm = 150.0;               // convergence radius (eq. 11), kPaper
-  std::uint16_t samples = 200;                 // n_s, shared by all candidate nodes
-  std::uint16_t max_iterations = 60;           // >= 1
+  double rho = 10.0;                  // initial spread factor (eq. 6), kPaper
+  double K = 5.0;                     // weighting factor (eq. 8), kPaper
+  double d_threshold_mm = 150.0;      // convergence radius (eq. 11), kPaper
+  std::uint16_t samples = 200;        // n_s, shared by all candidate nodes
+  std::uint16_t max_iterations = 60;  // >= 1
   std::uint64_t seed = 1;
   // kDefault only. Its initial spread rho * B is sized for coarse poses within ~300 mm / 15°.
   double default_rho = 2.0;
-  double default_K = 10.0;                     // weighting factor of the likelihood score
-  double default_d_threshold_mm = 50.0;        // eq. 11 radius before the refinement
+  double default_K = 10.0;               // weighting factor of the likelihood score
+  double default_d_threshold_mm = 50.0;  // eq. 11 radius before the refinement
 };
 
 struct FineSeed {
@@ -53,7 +55,7 @@ struct FineSeed {
 };
 
 struct Particle {
-  float x_mm = 0.0f;      // {R} in {N}
+  float x_mm = 0.0f;  // {R} in {N}
   float y_mm = 0.0f;
   float theta_rad = 0.0f;
   float weight = 0.0f;    // normalized over all samples (sum 1)
@@ -69,13 +71,13 @@ struct ParticleSnapshot {
 
 struct FinePoseResult {
   std::uint16_t node = 0;
-  Pose2 pose;                 // {R} in {N}: the eq. 12 estimate (kPaper) or its refinement (kDefault)
+  Pose2 pose;                    // {R} in {N}: the eq. 12 estimate (kPaper) or its refinement (kDefault)
   std::uint16_t iterations = 0;  // SIR iterations run (initial samples are iteration 0)
-  bool converged = false;     // eq. 11 reached before max_iterations
+  bool converged = false;        // eq. 11 reached before max_iterations
   // In [0, 1]: inlier_fraction * node_weight_share (docs/fine_pose.md).
   float confidence = 0.0f;
   std::uint16_t snapshots_written = 0;
-  Pose2 filter_pose;          // the eq. 12 estimate of the filter, before any refinement
+  Pose2 filter_pose;               // the eq. 12 estimate of the filter, before any refinement
   float node_weight_share = 0.0f;  // weight held by the chosen node at the last iteration
   float inlier_fraction = 0.0f;    // robot points within kConfidenceInlierMm of the layout at `pose`
 };
@@ -88,7 +90,7 @@ inline constexpr float kConfidenceInlierMm = 50.0f;
 // kInvalidArgument for K <= 0 or mismatched sizes, kEmptyInput for no counts.
 Status paper_weights(Span<const std::uint32_t> overlap_counts, double K, Span<float> weights_out);
 
-// Holds every scratch buffer of the filter (about 100 KB): keep it in static storage.
+// Holds every scratch buffer of the filter (about 85 KB): keep it in static storage.
 class FinePoseEstimator {
  public:
   // `snapshots` may be empty. When it is shorter than the number of iterations,
@@ -126,12 +128,12 @@ class FinePoseEstimator {
   std::uint32_t overlap_[kMaxParticles];
   // Per node: proposal noise of the annealed kDefault proposal (x, y, θ).
   float spread_[kMaxNodes][3];
-  Point2 scan_[kMaxScanPoints];       // robot scan, {R}, mm
-  Point2 scan_cells_[kMaxScanPoints]; // the same in grid cells (kPaper overlap)
+  Point2 scan_[kMaxScanPoints];        // robot scan, {R}, mm
+  Point2 scan_cells_[kMaxScanPoints];  // the same in grid cells (kPaper overlap)
   std::uint32_t scan_count_ = 0;
   Point2 filter_scan_[kMaxFilterPoints];  // kDefault: evenly strided subsample
   std::uint32_t filter_count_ = 0;
-  std::uint32_t stamp_[kMaxScanPoints];   // per occupied cell of a node: generation of the last count
+  std::uint32_t stamp_[kMaxScanPoints];  // per occupied cell of a node: generation of the last count
   std::uint32_t generation_ = 0;
   Rng rng_;
 };

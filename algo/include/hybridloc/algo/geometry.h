@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 
 namespace hybridloc::algo {
 
@@ -66,6 +67,20 @@ inline Point2 transform(const Pose2& p, const Point2& q) {
   const double c = std::cos(p.theta_rad), s = std::sin(p.theta_rad);
   return Point2{static_cast<float>(p.x_mm + c * q.x_mm - s * q.y_mm),
                 static_cast<float>(p.y_mm + s * q.x_mm + c * q.y_mm)};
+}
+
+// Even-odd rule: is q inside the simple polygon `vertices` (count >= 3)?
+inline bool polygon_contains(const Point2* vertices, std::size_t count, const Point2& q) {
+  bool inside = false;
+  for (std::size_t i = 0, j = count - 1; i < count; j = i++) {
+    const Point2& a = vertices[i];
+    const Point2& b = vertices[j];
+    if ((a.y_mm > q.y_mm) != (b.y_mm > q.y_mm)) {
+      const float x = a.x_mm + (q.y_mm - a.y_mm) * (b.x_mm - a.x_mm) / (b.y_mm - a.y_mm);
+      if (q.x_mm < x) inside = !inside;
+    }
+  }
+  return count >= 3 && inside;
 }
 
 inline bool is_finite(const Point2& p) { return std::isfinite(p.x_mm) && std::isfinite(p.y_mm); }

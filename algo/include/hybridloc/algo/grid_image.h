@@ -32,13 +32,19 @@ namespace hybridloc::algo {
 inline constexpr float kNormalRadiusMm = 200.0f;
 inline constexpr std::size_t kNormalMinNeighbours = 3;
 inline constexpr float kNormalMaxFlatness = 0.05f;
+// A query up to this far along a line point's line still measures its distance to the
+// line (the nearest point of a cell centre can sit a cell away from the query).
+inline constexpr float kLineSlackMm = 150.0f;
 
 // A layout point (node frame, mm) and its unit normal, (0, 0) when it has none.
+// Distance of a query q to the layout through this point: d² = max((n·(q-p))², |q-p|² - slack2),
+// i.e. point-to-line near a line point and point-to-point elsewhere.
 struct GridPoint {
   float x_mm = 0.0f;
   float y_mm = 0.0f;
   float nx = 0.0f;
   float ny = 0.0f;
+  float slack2_mm2 = 0.0f;  // kLineSlackMm² for a line point, 0 otherwise
 };
 
 // Read-only view of one node's images. Cell (ix, iy) covers
@@ -46,10 +52,10 @@ struct GridPoint {
 struct NodeGridView {
   float origin_x_mm = 0.0f;
   float origin_y_mm = 0.0f;
-  std::uint32_t width = 0;   // cells along x
-  std::uint32_t height = 0;  // cells along y
-  const std::uint64_t* bits = nullptr;   // cell index iy * width + ix -> bit (index & 63) of word index / 64
-  const std::uint16_t* rank = nullptr;   // per word: occupied cells in the node's earlier words
+  std::uint32_t width = 0;              // cells along x
+  std::uint32_t height = 0;             // cells along y
+  const std::uint64_t* bits = nullptr;  // cell index iy * width + ix -> bit (index & 63) of word index / 64
+  const std::uint16_t* rank = nullptr;  // per word: occupied cells in the node's earlier words
   std::uint32_t occupied_count = 0;
   const std::uint16_t* nearest = nullptr;  // per cell, row-major: index into points
   const GridPoint* points = nullptr;       // point_count points, then a far sentinel (index point_count)

@@ -22,6 +22,10 @@ struct LocalizerConfig {
   RecognitionConfig recognition;
   FinePoseConfig fine;
   float coarse_inlier_mm = 200.0f;  // trimmed refit of the coarse pose drops residuals above this
+  // When the fine pose lies in the area (MapNode::region_mm) of another node, hand
+  // it over to that node and refine it there (docs/decisions.md). Off: the node is
+  // where the samples converged, as in the paper.
+  bool region_handoff = true;
 };
 
 struct CandidateReport {
@@ -45,6 +49,8 @@ struct LocalizationResult {
   bool converged = false;
   float confidence = 0.0f;
   std::uint16_t snapshots_written = 0;
+  bool handed_over = false;            // the pose was handed over from the filter's node
+  std::uint16_t filter_node = 0;       // the node the samples converged into
 };
 
 class Localizer {

@@ -28,6 +28,9 @@ struct MapNode {
   Label name;
   StaticVector<Point2, kMaxScanPoints> scan_mm;              // spatial layout, node frame
   StaticVector<std::uint16_t, kMaxObjectsPerNode> objects;  // indices into Map::objects()
+  // The area this node stands for (node frame, mm), as the mapper drew it; may be
+  // empty. The Localizer uses it to hand a pose over to the node whose area holds it.
+  StaticVector<Point2, kMaxRegionVertices> region_mm;
 };
 
 // Relative pose of node `to` in the frame of node `from` (the topological arc).
@@ -45,6 +48,11 @@ class Map {
   Status add_object(std::uint16_t node, const char* label, Span<const Feature> features,
                     std::uint16_t* index_out = nullptr);
   Status add_edge(std::uint16_t from, std::uint16_t to, const Pose2& to_in_from);
+  // The node's area as a simple polygon of >= 3 vertices in the node frame.
+  Status set_node_region(std::uint16_t node, Span<const Point2> polygon_mm);
+  // Index of the node whose area holds `pose_in_from` (a pose in node `from`'s frame),
+  // with the pose expressed in that node's frame; kNoCandidates when none does.
+  Status node_holding(std::uint16_t from, const Pose2& pose_in_from, std::uint16_t* node, Pose2* pose_in_node) const;
   // Validates the map and builds the grid images. Must be called before use.
   Status finalize();
   bool finalized() const { return finalized_; }

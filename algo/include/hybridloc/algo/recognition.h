@@ -43,6 +43,11 @@ struct RecognitionConfig {
   float beta_per_deg = 0.05f;                // eq. 2: weight of angle differences
 };
 
+// kInvalidArgument when a value is non-finite or outside its range (ratio_test in
+// (0, 1], positive sigmas and distances, min_eigen_fraction in [0, 1], ...).
+// Every entry point below checks it.
+Status validate_recognition_config(const RecognitionConfig& config);
+
 struct FeatureMatch {
   std::uint16_t scene_feature = 0;  // index into Observation::features
   std::uint16_t map_feature = 0;    // index into Map::features()
@@ -89,11 +94,11 @@ class SpectralMatcher {
 
  private:
   enum class Pair : std::uint8_t { kNeutral, kAgree, kDisagree };
-  Pair relation(std::size_t i, std::size_t j, std::size_t n, float min_pair_mm2) const;
+  Pair relation(std::size_t i, std::size_t j, std::size_t n) const;
   void build_affinity(std::size_t n, const RecognitionConfig& config);
   void principal_eigenvector(std::size_t n, int iterations);
   std::size_t greedy_select(std::size_t n, float min_eigen_fraction);
-  std::size_t consistency_pass(std::size_t accepted, std::size_t n, float min_pair_mm2);
+  std::size_t consistency_pass(std::size_t accepted, std::size_t n);
 
   float affinity_[kMaxCorrespondences * kMaxCorrespondences];  // n x n, row-major, stride n
   float eigen_[kMaxCorrespondences];
@@ -109,6 +114,8 @@ class SpectralMatcher {
   std::uint16_t accepted_[kMaxCorrespondences];  // candidate indices, greedy order
   std::uint16_t agree_[kMaxCorrespondences], informative_[kMaxCorrespondences];
   std::uint8_t state_[kMaxCorrespondences];
+  // Pairs whose scene and model distances are both below min_pair_distance (bit i * n + j).
+  std::uint64_t close_[kMaxCorrespondences * kMaxCorrespondences / 64];
   // Scene and model points already used by an accepted candidate (16-bit indices).
   std::uint64_t used_a_[65536 / 64] = {};
   std::uint64_t used_b_[65536 / 64] = {};

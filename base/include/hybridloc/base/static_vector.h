@@ -1,6 +1,7 @@
 // StaticVector<T, N>: a vector with its storage inside the object and a fixed capacity N.
 // Pushing past the capacity does not grow: it returns Status::kCapacityExceeded and
-// raises overflow_count(), a sticky counter the owner reports.
+// raises overflow_count(), the number of refused pushes since the last clear(): a
+// vector that is refilled for every request reports each request's overflow.
 #pragma once
 
 #include <cstddef>
@@ -36,7 +37,10 @@ class VectorRef {
   T& back() { return data_[size_ - 1]; }
   const T& back() const { return data_[size_ - 1]; }
 
-  void clear() { size_ = 0; }
+  void clear() {
+    size_ = 0;
+    overflow_count_ = 0;
+  }
   Status push_back(const T& value) {
     if (size_ >= capacity_) {
       ++overflow_count_;

@@ -22,14 +22,14 @@ inline constexpr std::uint8_t kCanErrCtrlRxPassive = 0x10;
 inline constexpr std::uint8_t kCanErrCtrlTxPassive = 0x20;
 
 struct CanErrorInfo {
-  std::uint32_t class_bits = 0;   // the raw class bits, including the ones not decoded below
-  std::uint8_t controller = 0;    // raw data[1] when the controller class is set, else 0
-  bool bus_off = false;           // the controller left the bus: the driver must recover it
-  bool restarted = false;         // the controller came back after a bus-off
+  std::uint32_t class_bits = 0;  // the raw class bits, including the ones not decoded below
+  std::uint8_t controller = 0;   // raw data[1] when the controller class is set, else 0
+  bool bus_off = false;          // the controller left the bus: the driver must recover it
+  bool restarted = false;        // the controller came back after a bus-off
   bool rx_overflow = false;
   bool tx_overflow = false;
-  bool warning = false;           // rx or tx error counter reached the warning level
-  bool passive = false;           // rx or tx error counter reached the error-passive level
+  bool warning = false;  // rx or tx error counter reached the warning level
+  bool passive = false;  // rx or tx error counter reached the error-passive level
 };
 
 // kInvalidArgument when `frame` is not an error frame. A controller-class frame with fewer than two

@@ -34,7 +34,9 @@ struct CanFrame {
 
 // Equal identifier, flags, dlc and the first dlc data bytes (none for a remote frame).
 bool operator==(const CanFrame& a, const CanFrame& b);
-inline bool operator!=(const CanFrame& a, const CanFrame& b) { return !(a == b); }
+inline bool operator!=(const CanFrame& a, const CanFrame& b) {
+  return !(a == b);
+}
 
 // A data frame with a standard (extended = false) or extended identifier. kInvalidArgument when the
 // identifier does not fit its width or there are more than 8 bytes.

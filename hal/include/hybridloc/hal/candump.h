@@ -18,8 +18,8 @@
 namespace hybridloc::hal {
 
 struct CandumpRecord {
-  std::uint64_t stamp_us = 0;                 // time since the Unix epoch, microseconds
-  char iface[kCanIfaceNameCapacity] = {};     // zero-terminated interface name, e.g. "can0"
+  std::uint64_t stamp_us = 0;              // time since the Unix epoch, microseconds
+  char iface[kCanIfaceNameCapacity] = {};  // zero-terminated interface name, e.g. "can0"
   CanFrame frame;
 };
 

@@ -21,11 +21,19 @@ inline constexpr std::uint16_t kCobSdoTxBase = 0x580;  // server (drive) -> clie
 inline constexpr std::uint16_t kCobSdoRxBase = 0x600;  // client (master) -> server (drive)
 inline constexpr std::uint16_t kCobHeartbeatBase = 0x700;
 
-constexpr bool valid_node_id(std::uint8_t node) { return node >= 1 && node <= kCanopenMaxNodeId; }
+constexpr bool valid_node_id(std::uint8_t node) {
+  return node >= 1 && node <= kCanopenMaxNodeId;
+}
 // The COB-IDs of one node (node must be valid; these do not check).
-constexpr std::uint16_t emcy_cob_id(std::uint8_t node) { return static_cast<std::uint16_t>(kCobEmcyBase + node); }
-constexpr std::uint16_t sdo_tx_cob_id(std::uint8_t node) { return static_cast<std::uint16_t>(kCobSdoTxBase + node); }
-constexpr std::uint16_t sdo_rx_cob_id(std::uint8_t node) { return static_cast<std::uint16_t>(kCobSdoRxBase + node); }
+constexpr std::uint16_t emcy_cob_id(std::uint8_t node) {
+  return static_cast<std::uint16_t>(kCobEmcyBase + node);
+}
+constexpr std::uint16_t sdo_tx_cob_id(std::uint8_t node) {
+  return static_cast<std::uint16_t>(kCobSdoTxBase + node);
+}
+constexpr std::uint16_t sdo_rx_cob_id(std::uint8_t node) {
+  return static_cast<std::uint16_t>(kCobSdoRxBase + node);
+}
 constexpr std::uint16_t heartbeat_cob_id(std::uint8_t node) {
   return static_cast<std::uint16_t>(kCobHeartbeatBase + node);
 }

@@ -21,6 +21,7 @@ Result<CanFrame> pdo_frame(std::uint16_t cob_id, Span<const std::uint8_t> field_
 // Fills values_out[0..fields). kInvalidArgument for a bad mapping, kBufferTooSmall when values_out is
 // shorter than the mapping, kProtocolError for a remote/extended/error frame or a length that is not
 // the mapping's. The COB-ID is the caller's to check.
-Status parse_pdo(const CanFrame& frame, Span<const std::uint8_t> field_sizes_bytes, Span<std::uint32_t> values_out);
+Status parse_pdo(const CanFrame& frame, Span<const std::uint8_t> field_sizes_bytes,
+                 Span<std::uint32_t> values_out);
 
 }  // namespace hybridloc::hal::canopen

@@ -15,12 +15,16 @@ struct SdoAddress {
   std::uint16_t index = 0;
   std::uint8_t subindex = 0;
 };
-constexpr bool operator==(SdoAddress a, SdoAddress b) { return a.index == b.index && a.subindex == b.subindex; }
-constexpr bool operator!=(SdoAddress a, SdoAddress b) { return !(a == b); }
+constexpr bool operator==(SdoAddress a, SdoAddress b) {
+  return a.index == b.index && a.subindex == b.subindex;
+}
+constexpr bool operator!=(SdoAddress a, SdoAddress b) {
+  return !(a == b);
+}
 
 // Command bytes.
-inline constexpr std::uint8_t kSdoUploadRequest = 0x40;   // read
-inline constexpr std::uint8_t kSdoDownloadAck = 0x60;     // answer to a write
+inline constexpr std::uint8_t kSdoUploadRequest = 0x40;  // read
+inline constexpr std::uint8_t kSdoDownloadAck = 0x60;    // answer to a write
 inline constexpr std::uint8_t kSdoAbort = 0x80;
 // Abort codes (CiA 301).
 inline constexpr std::uint32_t kSdoAbortTimeout = 0x05040000;
@@ -58,11 +62,14 @@ struct SdoResponse {
 // as the frame has, when shorter).
 Result<SdoResponse> decode_sdo_response(const CanFrame& frame, std::uint8_t node);
 // True when the response is about `address` (index and subindex).
-constexpr bool sdo_matches(const SdoResponse& r, SdoAddress address) { return r.address == address; }
+constexpr bool sdo_matches(const SdoResponse& r, SdoAddress address) {
+  return r.address == address;
+}
 
 // Abort frames go both ways: from the server (0x580 + node) or from the client (0x600 + node).
 enum class SdoDirection : std::uint8_t { kServerToClient, kClientToServer };
-Result<CanFrame> sdo_abort_frame(std::uint8_t node, SdoAddress address, std::uint32_t code, SdoDirection direction);
+Result<CanFrame> sdo_abort_frame(std::uint8_t node, SdoAddress address, std::uint32_t code,
+                                 SdoDirection direction);
 
 // ---- Server side.
 enum class SdoRequestKind : std::uint8_t { kDownload, kUpload, kAbort };

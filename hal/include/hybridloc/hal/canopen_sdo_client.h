@@ -34,11 +34,11 @@ enum class SdoClientState : std::uint8_t {
 };
 
 struct SdoClientCounters {
-  std::uint32_t requests_sent = 0;     // request frames taken, retries included
+  std::uint32_t requests_sent = 0;  // request frames taken, retries included
   std::uint32_t retries = 0;
-  std::uint32_t timeouts = 0;          // transfers ended kTimedOut
-  std::uint32_t aborts = 0;            // transfers ended kAborted
-  std::uint32_t protocol_errors = 0;   // transfers ended kFailed
+  std::uint32_t timeouts = 0;            // transfers ended kTimedOut
+  std::uint32_t aborts = 0;              // transfers ended kAborted
+  std::uint32_t protocol_errors = 0;     // transfers ended kFailed
   std::uint32_t address_mismatches = 0;  // answers about another index/subindex, ignored
   std::uint32_t unexpected_frames = 0;   // answers from our server while none is awaited, ignored
 };
@@ -68,8 +68,8 @@ class SdoClient {
   // kOk (done), kTimeout, kDeviceFault (aborted by the server), kProtocolError (failed), and
   // kInvalidArgument while idle or busy (no result yet).
   Status status() const;
-  std::uint32_t value() const { return value_; }          // kDone after an upload
-  std::uint8_t size_bytes() const { return size_bytes_; }  // of the value read or written
+  std::uint32_t value() const { return value_; }            // kDone after an upload
+  std::uint8_t size_bytes() const { return size_bytes_; }   // of the value read or written
   std::uint32_t abort_code() const { return abort_code_; }  // kAborted
   SdoAddress address() const { return address_; }
   const SdoClientCounters& counters() const { return counters_; }

@@ -7,13 +7,13 @@
 namespace hybridloc::hal::cia402 {
 
 // Objects (index; subindex 0).
-inline constexpr std::uint16_t kObjControlword = 0x6040;        // U16
-inline constexpr std::uint16_t kObjStatusword = 0x6041;         // U16
-inline constexpr std::uint16_t kObjModesOfOperation = 0x6060;   // I8
-inline constexpr std::uint16_t kObjModesDisplay = 0x6061;       // I8
-inline constexpr std::uint16_t kObjPositionActual = 0x6064;     // I32
-inline constexpr std::uint16_t kObjTargetPosition = 0x607A;     // I32
-inline constexpr std::uint16_t kObjProfileVelocity = 0x6081;    // U32
+inline constexpr std::uint16_t kObjControlword = 0x6040;          // U16
+inline constexpr std::uint16_t kObjStatusword = 0x6041;           // U16
+inline constexpr std::uint16_t kObjModesOfOperation = 0x6060;     // I8
+inline constexpr std::uint16_t kObjModesDisplay = 0x6061;         // I8
+inline constexpr std::uint16_t kObjPositionActual = 0x6064;       // I32
+inline constexpr std::uint16_t kObjTargetPosition = 0x607A;       // I32
+inline constexpr std::uint16_t kObjProfileVelocity = 0x6081;      // U32
 inline constexpr std::uint16_t kObjProfileAcceleration = 0x6083;  // U32
 inline constexpr std::uint16_t kObjProfileDeceleration = 0x6084;  // U32
 inline constexpr std::uint16_t kObjProducerHeartbeatMs = 0x1017;  // U16, ms
@@ -33,24 +33,26 @@ inline constexpr std::uint16_t kCwHalt = 1u << 8;
 // Statusword bits.
 inline constexpr std::uint16_t kSwWarning = 1u << 7;
 inline constexpr std::uint16_t kSwTargetReached = 1u << 10;
-inline constexpr std::uint16_t kSwSetPointAck = 1u << 12;    // profile position
+inline constexpr std::uint16_t kSwSetPointAck = 1u << 12;     // profile position
 inline constexpr std::uint16_t kSwFollowingError = 1u << 13;  // profile position
 
 enum class DriveState : std::uint8_t {
-  kNotReadyToSwitchOn,  // (0x4F, 0x00)
-  kSwitchOnDisabled,    // (0x4F, 0x40)
-  kReadyToSwitchOn,     // (0x6F, 0x21)
-  kSwitchedOn,          // (0x6F, 0x23)
-  kOperationEnabled,    // (0x6F, 0x27)
-  kQuickStopActive,     // (0x6F, 0x07)
-  kFaultReactionActive, // (0x4F, 0x0F)
-  kFault,               // (0x4F, 0x08)
-  kUnknown,             // no pattern matches
+  kNotReadyToSwitchOn,   // (0x4F, 0x00)
+  kSwitchOnDisabled,     // (0x4F, 0x40)
+  kReadyToSwitchOn,      // (0x6F, 0x21)
+  kSwitchedOn,           // (0x6F, 0x23)
+  kOperationEnabled,     // (0x6F, 0x27)
+  kQuickStopActive,      // (0x6F, 0x07)
+  kFaultReactionActive,  // (0x4F, 0x0F)
+  kFault,                // (0x4F, 0x08)
+  kUnknown,              // no pattern matches
 };
 
 // The state by the (mask, value) pairs of CiA 402.
 DriveState decode_statusword(std::uint16_t statusword);
 const char* drive_state_name(DriveState state);
-constexpr bool is_fault(DriveState s) { return s == DriveState::kFault || s == DriveState::kFaultReactionActive; }
+constexpr bool is_fault(DriveState s) {
+  return s == DriveState::kFault || s == DriveState::kFaultReactionActive;
+}
 
 }  // namespace hybridloc::hal::cia402

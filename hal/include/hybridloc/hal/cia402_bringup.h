@@ -43,7 +43,7 @@ class DriveBringUp {
 
   // kOk when operation enabled, kTimeout or kDeviceFault when failed, kNotConverged while under way.
   Status status() const;
-  DriveState state() const { return state_; }       // as decoded from the last statusword
+  DriveState state() const { return state_; }                  // as decoded from the last statusword
   std::uint8_t fault_resets() const { return fault_resets_; }  // reset edges sent since reset()
 
  private:

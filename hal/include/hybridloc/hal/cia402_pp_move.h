@@ -34,11 +34,18 @@ enum class PpAction : std::uint8_t {
   kWriteControlword,  // write `controlword` to 0x6040, then on_written()
   kWaitStatusword,    // read the statusword and pass it to on_statusword()
   kDone,
-  kFailed,            // failure() says why; send `controlword` (bit 4 cleared) if the drive is enabled
+  kFailed,  // failure() says why; send `controlword` (bit 4 cleared) if the drive is enabled
   kIdle,
 };
 
-enum class PpFailure : std::uint8_t { kNone, kAckTimeout, kMoveTimeout, kFollowingError, kFault, kNotEnabled };
+enum class PpFailure : std::uint8_t {
+  kNone,
+  kAckTimeout,
+  kMoveTimeout,
+  kFollowingError,
+  kFault,
+  kNotEnabled
+};
 const char* pp_failure_name(PpFailure f);
 
 struct PpCommand {
@@ -81,8 +88,8 @@ class ProfilePositionMove {
   PpMoveRequest request_;
   Phase phase_ = Phase::kIdle;
   PpFailure failure_ = PpFailure::kNone;
-  std::uint32_t elapsed_ms_ = 0;      // since start()
-  std::uint32_t ack_wait_ms_ = 0;     // since the set-point write completed
+  std::uint32_t elapsed_ms_ = 0;   // since start()
+  std::uint32_t ack_wait_ms_ = 0;  // since the set-point write completed
 };
 
 }  // namespace hybridloc::hal::cia402

@@ -9,8 +9,8 @@ namespace hybridloc::hal {
 
 // CAN 2.0 (classic) frames and the Linux `struct can_frame` record.
 inline constexpr std::size_t kCanMaxDataBytes = 8;
-inline constexpr std::size_t kCanRecordBytes = 16;         // sizeof(struct can_frame), CAN_MTU
-inline constexpr std::size_t kCanIfaceNameCapacity = 16;   // bytes incl. the terminating zero (IFNAMSIZ)
+inline constexpr std::size_t kCanRecordBytes = 16;        // sizeof(struct can_frame), CAN_MTU
+inline constexpr std::size_t kCanIfaceNameCapacity = 16;  // bytes incl. the terminating zero (IFNAMSIZ)
 // "(18446744073709.551615) " + 15-char interface + " " + 8-digit id + "#" + 16 hex digits + NUL, rounded up.
 inline constexpr std::size_t kCandumpLineCapacity = 80;
 
@@ -21,23 +21,25 @@ inline constexpr std::uint8_t kSdoDefaultRetries = 1;       // attempts after th
 inline constexpr std::size_t kPdoMaxFields = 8;             // eight 1-byte fields fill a frame
 
 // CiA 402.
-inline constexpr std::uint32_t kCia402DefaultStateTimeoutMs = 1000;   // bring-up: max time in one state
-inline constexpr std::uint32_t kCia402FaultResetWaitMs = 200;         // after a reset edge, before another
-inline constexpr std::uint8_t kCia402MaxFaultResets = 3;              // reset edges before giving up
-inline constexpr std::uint32_t kCia402DefaultAckTimeoutMs = 200;      // PP: new set-point -> bit 12
-inline constexpr std::uint32_t kCia402DefaultMoveTimeoutMs = 10000;   // PP: start -> target reached
+inline constexpr std::uint32_t kCia402DefaultStateTimeoutMs = 1000;  // bring-up: max time in one state
+inline constexpr std::uint32_t kCia402FaultResetWaitMs = 200;        // after a reset edge, before another
+inline constexpr std::uint8_t kCia402MaxFaultResets = 3;             // reset edges before giving up
+inline constexpr std::uint32_t kCia402DefaultAckTimeoutMs = 200;     // PP: new set-point -> bit 12
+inline constexpr std::uint32_t kCia402DefaultMoveTimeoutMs = 10000;  // PP: start -> target reached
 
 // SICK LMS2xx telegrams: 0x02 | address | length (2) | command | data... | CRC (2).
-inline constexpr std::size_t kLmsHeaderBytes = 4;                     // STX, address, length LE
+inline constexpr std::size_t kLmsHeaderBytes = 4;  // STX, address, length LE
 inline constexpr std::size_t kLmsCrcBytes = 2;
-inline constexpr std::size_t kLmsMaxLengthField = 812;               // command + data + status
+inline constexpr std::size_t kLmsMaxLengthField = 812;  // command + data + status
 inline constexpr std::size_t kLmsMaxTelegramBytes = kLmsHeaderBytes + kLmsMaxLengthField + kLmsCrcBytes;
-inline constexpr std::size_t kLmsMaxScanValues = 401;                 // 100° at 0.25°
+inline constexpr std::size_t kLmsMaxScanValues = 401;  // 100° at 0.25°
 
 static_assert(kCanRecordBytes == 16, "struct can_frame is 16 bytes on Linux");
-static_assert(kCandumpLineCapacity >= 1 + 20 + 1 + 6 + 2 + (kCanIfaceNameCapacity - 1) + 1 + 8 + 1 + 2 * 8 + 1,
+static_assert(kCandumpLineCapacity >=
+                  1 + 20 + 1 + 6 + 2 + (kCanIfaceNameCapacity - 1) + 1 + 8 + 1 + 2 * 8 + 1,
               "a candump line with the longest fields must fit");
 static_assert(kPdoMaxFields <= kCanMaxDataBytes, "a PDO field is at least one byte");
-static_assert(kLmsMaxScanValues * 2 + 2 + 1 + 1 <= kLmsMaxLengthField, "a full scan reply must fit a telegram");
+static_assert(kLmsMaxScanValues * 2 + 2 + 1 + 1 <= kLmsMaxLengthField,
+              "a full scan reply must fit a telegram");
 
 }  // namespace hybridloc::hal

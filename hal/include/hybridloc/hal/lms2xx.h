@@ -86,7 +86,14 @@ Result<std::size_t> encode_request(const Request& request, Span<std::uint8_t> ou
 Result<Request> decode_request(const Telegram& telegram);
 
 // ---- Replies (scanner -> host).
-enum class Severity : std::uint8_t { kNone = 0, kInfo = 1, kWarning = 2, kError = 3, kFatal = 4, kUnknown = 7 };
+enum class Severity : std::uint8_t {
+  kNone = 0,
+  kInfo = 1,
+  kWarning = 2,
+  kError = 3,
+  kFatal = 4,
+  kUnknown = 7
+};
 struct DeviceStatus {
   std::uint8_t raw = 0;
   Severity severity = Severity::kNone;  // low 3 bits (5..7 are kUnknown)
@@ -121,6 +128,7 @@ struct VariantReply {
   std::uint16_t resolution_cdeg = 0;
 };
 Result<VariantReply> decode_variant_reply(const Reply& reply);
-Result<std::size_t> encode_variant_reply(const VariantReply& reply, std::uint8_t status, Span<std::uint8_t> out);
+Result<std::size_t> encode_variant_reply(const VariantReply& reply, std::uint8_t status,
+                                         Span<std::uint8_t> out);
 
 }  // namespace hybridloc::hal::lms2xx

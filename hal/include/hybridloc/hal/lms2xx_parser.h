@@ -10,7 +10,8 @@
 // it; call end_of_burst() when the line has gone quiet (the driver's inter-byte timeout) to reject it
 // (truncated) and rescan what it held. Pure: no clock, no file descriptor, no heap.
 //
-//   for (;;) { Step s = parser.feed(in); in = in.subspan(s.consumed, in.size()); if (!s.event) break; use(s.event); }
+//   for (;;) { Step s = parser.feed(in); in = in.subspan(s.consumed, in.size()); if (!s.event) break;
+//   use(s.event); }
 //
 // A telegram event points into the parser's buffer: it is valid until the next feed(),
 // end_of_burst() or reset().
@@ -48,10 +49,11 @@ struct ParserCounters {
   std::uint32_t telegrams = 0;
   std::uint32_t acks = 0;
   std::uint32_t naks = 0;
-  std::uint32_t crc_errors = 0;     // complete candidates with a bad CRC
-  std::uint32_t bad_length = 0;     // candidates with a length field of 0 or above kLmsMaxLengthField
-  std::uint32_t truncated = 0;      // candidates still incomplete at end_of_burst()
-  std::uint32_t garbage_bytes = 0;  // bytes dropped outside telegrams (incl. the first byte of each rejected candidate)
+  std::uint32_t crc_errors = 0;  // complete candidates with a bad CRC
+  std::uint32_t bad_length = 0;  // candidates with a length field of 0 or above kLmsMaxLengthField
+  std::uint32_t truncated = 0;   // candidates still incomplete at end_of_burst()
+  std::uint32_t garbage_bytes =
+      0;  // bytes dropped outside telegrams (incl. the first byte of each rejected candidate)
 };
 
 class StreamParser {

@@ -24,9 +24,9 @@ enum class RangeUnit : std::uint8_t { kCentimetre = 0, kMillimetre = 1 };
 enum class RangeCode : std::uint8_t { kValid, kBeyondRange, kNoValue };
 
 struct ScanValue {
-  std::uint32_t range_mm = 0;    // kValid only, converted from the unit; 0 otherwise
-  std::uint16_t raw = 0;         // the word as sent
-  std::uint8_t flags = 0;        // bits 13-15 of the word (field A/B, dazzle), shifted down
+  std::uint32_t range_mm = 0;  // kValid only, converted from the unit; 0 otherwise
+  std::uint16_t raw = 0;       // the word as sent
+  std::uint8_t flags = 0;      // bits 13-15 of the word (field A/B, dazzle), shifted down
   RangeCode code = RangeCode::kNoValue;
 };
 

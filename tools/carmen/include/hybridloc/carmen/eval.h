@@ -40,8 +40,8 @@ struct PairCase {
 };
 
 // The cases of the first `max_pairs` pairs of `match` (0: all of them).
-std::vector<PairCase> make_cases(const Log& log, const MatchResult& match, const Sigma& sigma, std::uint64_t seed,
-                                 std::size_t max_pairs, const PointOptions& points);
+std::vector<PairCase> make_cases(const Log& log, const MatchResult& match, const Sigma& sigma,
+                                 std::uint64_t seed, std::size_t max_pairs, const PointOptions& points);
 
 // A method under evaluation.
 class Aligner {
@@ -51,8 +51,8 @@ class Aligner {
   // One-time work on the reference scan of a pair (timed apart from align(), as "setup").
   virtual bool set_reference(const std::vector<algo::Point2>& reference_mm, std::string* error) = 0;
   // Pose of the query scan in the reference frame, starting from `guess`.
-  virtual bool align(const std::vector<algo::Point2>& query_mm, const algo::Pose2& guess, algo::Pose2* estimate,
-                     std::string* error) = 0;
+  virtual bool align(const std::vector<algo::Point2>& query_mm, const algo::Pose2& guess,
+                     algo::Pose2* estimate, std::string* error) = 0;
 };
 
 struct PairOutcome {
@@ -81,7 +81,7 @@ struct Summary {
 
 struct MethodRun {
   std::string name;
-  bool available = true;           // false: the method could not run (a peer built without its library)
+  bool available = true;  // false: the method could not run (a peer built without its library)
   std::string unavailable_reason;
   std::vector<PairOutcome> outcomes;  // one per case
   Summary summary;

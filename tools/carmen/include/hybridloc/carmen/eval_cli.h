@@ -1,7 +1,8 @@
 // The hybridloc-carmen command line (host code):
 //   hybridloc-carmen eval --log FILE --relations FILE [--time-offset S] [--match-tolerance S]
 //       [--sigma X_MM,Y_MM,DEG] [--seed N] [--max-pairs N] [--peer pcl-icp] [--json FILE] [--out FILE.tsv]
-//       [--report DIR] [--variant default|paper|both] [--fine KEY=VALUE,...] [--max-range M] [--quiet]
+//       [--report DIR] [--variant default|paper|both] [--fine KEY=VALUE,...] [--max-range M] [--ablation]
+//       [--quiet]
 //   hybridloc-carmen info --log FILE [--relations FILE --time-offset S --match-tolerance S]
 // `eval` prints one line per pair (unless --quiet), then one summary per method; the
 // last line printed is the summary of our primary variant (default, unless only paper runs).
@@ -22,18 +23,19 @@ struct EvalCommand {
   std::string relations_path;
   MatchOptions match;
   Sigma sigma;
-  std::uint64_t seed = 1;         // noise of the guesses, and FinePoseConfig::seed
-  std::size_t max_pairs = 0;      // 0: every pair
+  std::uint64_t seed = 1;     // noise of the guesses, and FinePoseConfig::seed
+  std::size_t max_pairs = 0;  // 0: every pair
   bool peer_pcl_icp = false;
   std::string json_path;
   std::string tsv_path;
   std::string report_dir;
-  double max_range_m = 0.0;       // 0: what the log declares (scan_points.h)
+  double max_range_m = 0.0;  // 0: what the log declares (scan_points.h)
   bool quiet = false;
+  bool ablation = false;  // also run "default-filter": the default filter's estimate before refinement
   // Variants run, the primary last.
   std::vector<algo::FineVariant> variants = {algo::FineVariant::kPaper, algo::FineVariant::kDefault};
-  algo::FinePoseConfig fine;      // knobs for every variant (--fine); variant and seed are set per run
-  std::string command_line;       // for the report
+  algo::FinePoseConfig fine;  // knobs for every variant (--fine); variant and seed are set per run
+  std::string command_line;   // for the report
 };
 
 std::string usage();

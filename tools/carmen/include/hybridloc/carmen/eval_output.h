@@ -14,7 +14,8 @@ std::string summary_line(const MethodRun& run);
 
 // Header and one line per pair: scans, then error / time of every method.
 std::string pair_table_header(const std::vector<std::string>& method_names);
-std::string pair_table_line(std::size_t index, const PairCase& c, const std::vector<const PairOutcome*>& outcomes);
+std::string pair_table_line(std::size_t index, const PairCase& c,
+                            const std::vector<const PairOutcome*>& outcomes);
 
 // {"<method>": {"pairs", "success_rate", "trans_mm": {"median", "mean", "p95"}, "rot_deg": {..}, "ms": {..},
 //  "estimated", "setup_ms": {..}}, ...}; an unavailable method: {"available": false, "reason": ".."}.

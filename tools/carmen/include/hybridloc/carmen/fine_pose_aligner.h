@@ -16,8 +16,12 @@ namespace hybridloc::carmen {
 
 class FinePoseAligner : public Aligner {
  public:
-  // Name: the variant's name ("default" or "paper").
-  explicit FinePoseAligner(const algo::FinePoseConfig& config);
+  // Which pose of the result align() returns: the stage's answer, or (an ablation) the
+  // filter's eq. 12 estimate before the kDefault refinement.
+  enum class Output { kPose, kFilterPose };
+
+  // Name: the variant's name ("default" or "paper"), with "-filter" for Output::kFilterPose.
+  explicit FinePoseAligner(const algo::FinePoseConfig& config, Output output = Output::kPose);
   ~FinePoseAligner() override;
 
   std::string name() const override;
@@ -32,6 +36,7 @@ class FinePoseAligner : public Aligner {
 
  private:
   algo::FinePoseConfig config_;
+  Output output_;
   std::unique_ptr<algo::Map> map_;
   std::unique_ptr<algo::FinePoseEstimator> estimator_;
   algo::FinePoseResult result_;

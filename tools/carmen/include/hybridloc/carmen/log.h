@@ -20,12 +20,9 @@
 
 namespace hybridloc::carmen {
 
-// Largest beam count accepted on a laser line.
-inline constexpr std::size_t kMaxBeams = 361;
-
 struct ParseError {
-  std::string source;     // file name, or what the caller passed
-  std::size_t line = 0;   // 1-based; 0 when the error is not about one line (an unreadable file)
+  std::string source;    // file name, or what the caller passed
+  std::size_t line = 0;  // 1-based; 0 when the error is not about one line (an unreadable file)
   std::string message;
   // "source:line: message".
   std::string to_string() const;
@@ -43,21 +40,21 @@ struct LaserScan {
   double x_m = 0.0;             // laser pose in the log's world frame (corrected in *-corrected / gfs logs)
   double y_m = 0.0;
   double theta_rad = 0.0;
-  double odom_x_m = 0.0;        // raw odometry pose at the scan
+  double odom_x_m = 0.0;  // raw odometry pose at the scan
   double odom_y_m = 0.0;
   double odom_theta_rad = 0.0;
-  double ipc_timestamp_s = 0.0;     // the scan's time stamp (used to match relations)
+  double ipc_timestamp_s = 0.0;  // the scan's time stamp (used to match relations)
   std::string host;
   double logger_timestamp_s = 0.0;
-  std::size_t line = 0;             // 1-based line in the log
+  std::size_t line = 0;  // 1-based line in the log
 };
 
 struct Odometry {
   double x_m = 0.0;
   double y_m = 0.0;
   double theta_rad = 0.0;
-  double tv_m_s = 0.0;     // translational velocity
-  double rv_rad_s = 0.0;   // rotational velocity
+  double tv_m_s = 0.0;    // translational velocity
+  double rv_rad_s = 0.0;  // rotational velocity
   double accel_m_s2 = 0.0;
   double ipc_timestamp_s = 0.0;
   std::string host;
@@ -70,8 +67,8 @@ struct Log {
   std::vector<LaserScan> scans;       // FLASER, in file order
   std::vector<LaserScan> rear_scans;  // RLASER, in file order
   std::vector<Odometry> odometry;
-  std::size_t lines = 0;              // lines read
-  std::size_t comment_lines = 0;      // '#' and blank lines
+  std::size_t lines = 0;                                // lines read
+  std::size_t comment_lines = 0;                        // '#' and blank lines
   std::map<std::string, std::size_t> skipped_messages;  // tag -> count, messages not read
 
   // The last PARAM with this name, or null.

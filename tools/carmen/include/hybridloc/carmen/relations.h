@@ -28,11 +28,14 @@ struct Relation {
   std::size_t line = 0;  // 1-based line in the relations file
 
   // The planar part in mm and rad: {t2} in {t1}.
-  algo::Pose2 planar() const { return algo::Pose2{1000.0 * x_m, 1000.0 * y_m, algo::wrap_angle_rad(yaw_rad)}; }
+  algo::Pose2 planar() const {
+    return algo::Pose2{1000.0 * x_m, 1000.0 * y_m, algo::wrap_angle_rad(yaw_rad)};
+  }
 };
 
 // On error returns false and fills `error`; `out` keeps the relations read before the bad line.
-bool parse_relations(std::istream& in, const std::string& source, std::vector<Relation>* out, ParseError* error);
+bool parse_relations(std::istream& in, const std::string& source, std::vector<Relation>* out,
+                     ParseError* error);
 bool read_relations(const std::string& path, std::vector<Relation>* out, ParseError* error);
 
 struct MatchOptions {
@@ -49,11 +52,16 @@ struct ScanPair {
 };
 
 struct MatchResult {
-  std::size_t relations = 0;   // relations examined
-  std::size_t matched = 0;     // both ends matched a scan
-  std::size_t same_scan = 0;   // of those, both ends on the same scan (skipped)
-  std::vector<ScanPair> pairs; // matched - same_scan pairs, in relation order
+  std::size_t relations = 0;    // relations examined
+  std::size_t matched = 0;      // both ends matched a scan
+  std::size_t same_scan = 0;    // of those, both ends on the same scan (skipped)
+  std::vector<ScanPair> pairs;  // matched - same_scan pairs, in relation order
 };
+
+// The same relative pose from the log's own laser poses (GMapping-corrected in the
+// benchmark's logs): {query} in {reference}, mm and rad. A diagnostic: where it disagrees
+// with the relation, the relation or the log is wrong for that pair.
+algo::Pose2 log_relative_pose(const std::vector<LaserScan>& scans, const ScanPair& pair);
 
 // Matches each end of each relation to the scan whose ipc_timestamp + time_offset_s is
 // nearest (ties: the earlier scan in the log), if within tolerance_s.
