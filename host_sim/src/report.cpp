@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iomanip>
 #include <sstream>
+#include <vector>
 
 #include "hybridloc/sim/svg.h"
 
@@ -147,8 +148,12 @@ bool fig8(const ReportData& r, const algo::Map& map, const std::string& path, st
   // (a) centred at 0.
   for (const algo::Point2& p : r.exp1_scan) c.circle(p.x_mm, p.y_mm, 1.2, "#333");
   c.arrow(0, 0, 0, 20, "#d62728", 2);
+  std::vector<std::string> drawn;  // an object recognized in several nodes is drawn once
   for (const algo::NodeRecognition& nr : r.exp1_recognition.nodes) {
     for (std::uint16_t o : nr.common_objects) {
+      const std::string label = map.object(o).label.text;
+      if (std::find(drawn.begin(), drawn.end(), label) != drawn.end()) continue;
+      drawn.push_back(label);
       double sx = 0, sy = 0;
       int n = 0;
       for (const algo::FeatureMatch& m : nr.matches) {
