@@ -33,4 +33,13 @@ if(HYBRIDLOC_BUILD_HOST)
     target_link_libraries(hybridloc_sim_tests PRIVATE hybridloc_carmen)
     add_test(NAME host_sim COMMAND hybridloc_sim_tests)
   endif()
+  # Contract tests: real hal drivers over socketpairs and pseudo-terminals against
+  # the simulated devices of host_sim that speak the same wire protocols.
+  file(GLOB CONTRACT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/contract/*.cpp)
+  if(CONTRACT_TEST_SOURCES AND TARGET hybridloc_hal)
+    add_executable(hybridloc_contract_tests main.cpp ${CONTRACT_TEST_SOURCES})
+    target_link_libraries(hybridloc_contract_tests PRIVATE hybridloc_test_support hybridloc_host_sim hybridloc_hal
+                          hybridloc_warnings)
+    add_test(NAME contract COMMAND hybridloc_contract_tests)
+  endif()
 endif()

@@ -152,10 +152,15 @@ TEST(CarmenEval, FinePoseOnIntelPairsMeetsTheBoundsOfTheFullRun) {
   const std::vector<MethodRun> runs = evaluate(cases, aligners);
   const Summary& s = runs[0].summary;
   LONGS_EQUAL(11, s.estimated);
-  // Full run at sigma (100 mm, 100 mm, 5°): see docs/carmen.md. On these 11 pairs: FILLED IN BELOW.
-  CHECK_TEXT(s.successes >= 9, std::to_string(s.successes).c_str());
-  CHECK_TEXT(s.trans_mm.median < 30.0, std::to_string(s.trans_mm.median).c_str());
-  CHECK_TEXT(s.rot_deg.median < 0.5, std::to_string(s.rot_deg.median).c_str());
+  // Full run at sigma (100 mm, 100 mm, 5°), 111 pairs (docs/carmen.md): 86.5 % success, median 12.8 mm
+  // and 0.24°. These 11 pairs, measured: 9 successes, median 11.7 mm and 0.32°. Bounds with margin:
+  CHECK_TEXT(s.successes >= 8, std::to_string(s.successes).c_str());
+  CHECK_TEXT(s.trans_mm.median < 25.0, std::to_string(s.trans_mm.median).c_str());
+  CHECK_TEXT(s.rot_deg.median < 0.6, std::to_string(s.rot_deg.median).c_str());
+  // Far better than the guesses it started from (median 121 mm and 3.5° off on these pairs).
+  std::vector<double> guess_mm;
+  for (const PairCase& c : cases) guess_mm.push_back(translation_error_mm(c.guess, c.pair.truth));
+  CHECK(s.trans_mm.median < 0.3 * percentile(guess_mm, 0.5));
 }
 
 TEST(CarmenEval, FinePoseOnARealPairAllocatesNothing) {
