@@ -43,3 +43,28 @@ static_assert(kLmsMaxScanValues * 2 + 2 + 1 + 1 <= kLmsMaxLengthField,
               "a full scan reply must fit a telegram");
 
 }  // namespace hybridloc::hal
+
+// ---- Camera section (stereo camera: frames, V4L2 capture, rectification, recorded files) ----
+namespace hybridloc::hal {
+
+// One eye of the side-by-side stereo frame (the V4L2 frame is twice as wide).
+inline constexpr std::size_t kCameraMaxEyeWidthPx = 1280;
+inline constexpr std::size_t kCameraMaxEyeHeightPx = 720;
+inline constexpr std::size_t kCameraMaxEyePixels = kCameraMaxEyeWidthPx * kCameraMaxEyeHeightPx;
+inline constexpr std::size_t kV4l2MaxBuffers = 4;  // MMAP buffers requested (and the most accepted)
+inline constexpr std::size_t kV4l2MinBuffers = 2;  // fewer granted by the driver is an error
+inline constexpr std::uint32_t kCameraMaxTimeoutMs = 10000;             // longest wait of one capture()
+inline constexpr std::uint32_t kCameraDefaultReopenIntervalMs = 500;    // between reopen attempts after unplug
+inline constexpr std::size_t kCameraMaxDropsPerCapture = 2 * kV4l2MaxBuffers;  // short frames, then error
+inline constexpr std::size_t kCameraPathCapacity = 256;     // bytes incl. the terminating zero
+inline constexpr std::size_t kCameraMessageCapacity = 160;  // last error message incl. the zero
+inline constexpr std::size_t kRecordedMaxFrames = 128;      // entries of a recorded-files frame list
+inline constexpr std::size_t kPgmMaxHeaderBytes = 256;      // "P5 <w> <h> <maxval>" with comments
+inline constexpr int kRectifyFracBits = 8;                  // fixed point of the rectification map: 1/256 px
+
+static_assert(kCameraMaxEyeWidthPx % 2 == 0, "YUYV pairs pixels");
+static_assert(kV4l2MinBuffers <= kV4l2MaxBuffers, "buffer bounds");
+static_assert(kCameraMaxEyeWidthPx * 2 * 2 < (1u << 16), "a YUYV row fits 16 bits");
+static_assert(kCameraMaxEyeWidthPx << kRectifyFracBits < (1u << 30), "fixed-point map fits int32");
+
+}  // namespace hybridloc::hal
