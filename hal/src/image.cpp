@@ -10,7 +10,9 @@ constexpr std::uint8_t kChromaNeutral = 128;
 constexpr std::uint32_t kPgmMaxWidthPx = 2 * kCameraMaxEyeWidthPx;  // a side-by-side file
 constexpr std::uint32_t kPgmMaxHeightPx = kCameraMaxEyeHeightPx;
 
-bool is_space(std::uint8_t c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f'; }
+bool is_space(std::uint8_t c) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
+}
 
 // Reads one header field: skips whitespace and comments, then decimal digits.
 struct HeaderCursor {
@@ -54,8 +56,8 @@ Status fail(const char** message, const char* text) {
 
 }  // namespace
 
-Status split_side_by_side_yuyv(Span<const std::uint8_t> yuyv, std::uint32_t width_px,
-                               std::uint32_t height_px, std::uint32_t bytes_per_line, StereoFrameRef& frame) {
+Status split_side_by_side_yuyv(Span<const std::uint8_t> yuyv, std::uint32_t width_px, std::uint32_t height_px,
+                               std::uint32_t bytes_per_line, StereoFrameRef& frame) {
   if (width_px == 0 || height_px == 0 || width_px % 2 != 0) return Status::kInvalidArgument;
   if (bytes_per_line < 2 * width_px) return Status::kInvalidArgument;
   const std::size_t needed = static_cast<std::size_t>(bytes_per_line) * (height_px - 1) + 2 * width_px;
@@ -114,7 +116,8 @@ Status pack_side_by_side_yuyv(const GrayImageRef& left, const GrayImageRef& righ
 Status parse_pgm_header(Span<const std::uint8_t> bytes, PgmHeader* header, const char** message) {
   if (header == nullptr) return Status::kInvalidArgument;
   if (bytes.size() > kPgmMaxHeaderBytes) bytes = bytes.subspan(0, kPgmMaxHeaderBytes);
-  if (bytes.size() < 2 || bytes[0] != 'P' || bytes[1] != '5') return fail(message, "not a binary PGM (no P5 magic)");
+  if (bytes.size() < 2 || bytes[0] != 'P' || bytes[1] != '5')
+    return fail(message, "not a binary PGM (no P5 magic)");
   HeaderCursor cur{bytes, 2};
   std::uint32_t fields[3] = {0, 0, 0};
   const char* const names[3] = {"missing or bad width", "missing or bad height", "missing or bad maxval"};
@@ -125,7 +128,8 @@ Status parse_pgm_header(Span<const std::uint8_t> bytes, PgmHeader* header, const
   if (fields[0] == 0 || fields[1] == 0 || fields[0] > kPgmMaxWidthPx || fields[1] > kPgmMaxHeightPx) {
     return fail(message, "image size zero or larger than the camera capacity");
   }
-  if (fields[2] == 0 || fields[2] > 255) return fail(message, "maxval outside 1..255 (16-bit PGM unsupported)");
+  if (fields[2] == 0 || fields[2] > 255)
+    return fail(message, "maxval outside 1..255 (16-bit PGM unsupported)");
   header->width_px = fields[0];
   header->height_px = fields[1];
   header->maxval = fields[2];

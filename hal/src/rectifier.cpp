@@ -10,7 +10,9 @@ constexpr std::int32_t kOne = 1 << kRectifyFracBits;
 constexpr std::int32_t kFracMask = kOne - 1;
 constexpr double kOrthonormalTolerance = 1e-6;
 
-bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
+bool finite_positive(double v) {
+  return std::isfinite(v) && v > 0.0;
+}
 
 bool valid_intrinsics(const PinholeIntrinsics& k) {
   return finite_positive(k.fx_px) && finite_positive(k.fy_px) && std::isfinite(k.cx_px) &&
@@ -87,7 +89,8 @@ Status Rectifier::build(const RectifyParams& p) {
 }
 
 Status Rectifier::apply(const GrayImageRef& src, GrayImageRef& dst, std::uint8_t fill) const {
-  if (!built() || src.width_px() != width_px_ || src.height_px() != height_px_) return Status::kInvalidArgument;
+  if (!built() || src.width_px() != width_px_ || src.height_px() != height_px_)
+    return Status::kInvalidArgument;
   if (src.data() == dst.data()) return Status::kInvalidArgument;
   HL_TRY(dst.set_size(width_px_, height_px_));
   const std::uint32_t w = width_px_;
@@ -112,8 +115,8 @@ Status Rectifier::apply(const GrayImageRef& src, GrayImageRef& dst, std::uint8_t
     const std::uint8_t* r1 = s + static_cast<std::size_t>(y1) * w;
     const std::int32_t top = r0[x0] * (kOne - fx) + r0[x1] * fx;
     const std::int32_t bottom = r1[x0] * (kOne - fx) + r1[x1] * fx;
-    const std::int32_t value = (top * (kOne - fy) + bottom * fy + (1 << (2 * kRectifyFracBits - 1))) >>
-                               (2 * kRectifyFracBits);
+    const std::int32_t value =
+        (top * (kOne - fy) + bottom * fy + (1 << (2 * kRectifyFracBits - 1))) >> (2 * kRectifyFracBits);
     o[i] = static_cast<std::uint8_t>(value);
   }
   return Status::kOk;

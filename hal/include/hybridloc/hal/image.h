@@ -106,8 +106,8 @@ class StereoFrame : public StereoFrameRef {
 // width even, rows `bytes_per_line` apart) into the left half and the right half, keeping Y.
 // kInvalidArgument for an odd width or a stride under 2 * width; kProtocolError if `yuyv`
 // is shorter than the frame; kBufferTooSmall if an eye does not fit `frame`.
-Status split_side_by_side_yuyv(Span<const std::uint8_t> yuyv, std::uint32_t width_px,
-                               std::uint32_t height_px, std::uint32_t bytes_per_line, StereoFrameRef& frame);
+Status split_side_by_side_yuyv(Span<const std::uint8_t> yuyv, std::uint32_t width_px, std::uint32_t height_px,
+                               std::uint32_t bytes_per_line, StereoFrameRef& frame);
 
 // Splits one gray side-by-side image (both eyes, width even) into the two eyes.
 Status split_side_by_side_gray(const GrayImageRef& both, StereoFrameRef& frame);

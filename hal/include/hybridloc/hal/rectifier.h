@@ -32,11 +32,11 @@ struct RadialTangentialDistortion {
 };
 
 struct RectifyParams {
-  PinholeIntrinsics camera;          // the source (distorted) image
+  PinholeIntrinsics camera;  // the source (distorted) image
   RadialTangentialDistortion distortion;
   double R_rect_from_cam[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major rotation, camera frame -> rectified
-  PinholeIntrinsics rectified;       // the output image
-  std::uint32_t width_px = 0;        // output size (equal to the source size in practice)
+  PinholeIntrinsics rectified;                              // the output image
+  std::uint32_t width_px = 0;  // output size (equal to the source size in practice)
   std::uint32_t height_px = 0;
 };
 
