@@ -173,8 +173,10 @@ TEST(Rectifier, StraightensARadiallyDistortedCheckerboard) {
   CHECK(ok(g_rectifier.apply(g_src, g_dst)));
   const double after = mismatch_fraction(g_dst, g_rectifier);
   CHECK_TEXT(after < 0.002, "rectified board is straight away from the square edges");
-  // Barrel distortion pulls the corners in: their rectified sources fall outside the image.
-  CHECK(g_rectifier.outside_px() > 0);
+  // Barrel distortion pulls the corners in: the rectified corner comes from about 14 px inside.
+  LONGS_EQUAL(0, g_rectifier.outside_px());
+  CHECK(g_rectifier.map()[0].x_q > (10 << kRectifyFracBits));
+  CHECK(g_rectifier.map()[0].y_q < (20 << kRectifyFracBits));
 }
 
 TEST(Rectifier, RejectsBadParametersAndSizes) {

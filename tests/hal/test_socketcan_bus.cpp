@@ -59,7 +59,9 @@ int counting_poll(int fd, short events, int timeout_ms, short* revents) {
 
 TEST_GROUP(SocketCanBus) {
   int fds[2] = {-1, -1};
-  void setup() override { CHECK(::socketpair(AF_UNIX, SOCK_SEQPACKET, 0, fds) == 0); }
+  void setup() override {
+    CHECK(::socketpair(AF_UNIX, SOCK_SEQPACKET, 0, fds) == 0);
+  }
   void teardown() override {
     if (fds[1] >= 0) ::close(fds[1]);
   }

@@ -159,7 +159,8 @@ Status SocketCanBus::apply_kernel_filters() {
     kf[i].can_mask = filters_[i].mask;
   }
   if (n == 0) n = 1;  // id 0, mask 0: everything passes
-  if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, kf, static_cast<socklen_t>(n * sizeof(can_filter))) < 0) {
+  if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, kf, static_cast<socklen_t>(n * sizeof(can_filter))) <
+      0) {
     return fail(Status::kIoError, "CAN_RAW_FILTER failed", errno);
   }
   return Status::kOk;

@@ -33,6 +33,14 @@ std::uint64_t monotonic_us() {
   return static_cast<std::uint64_t>(ts.tv_sec) * 1000000u + static_cast<std::uint64_t>(ts.tv_nsec) / 1000u;
 }
 
+// After read() returned 0: EIO when the tty reports a hang-up, else EAGAIN (no data yet).
+int hung_up(int fd) {
+  pollfd p{};
+  p.fd = fd;
+  p.events = POLLIN;
+  return ::poll(&p, 1, 0) > 0 && (p.revents & (POLLHUP | POLLERR | POLLNVAL)) != 0 ? EIO : EAGAIN;
+}
+
 bool is_unplug_errno(int e) {
   return e == EIO || e == ENODEV || e == ENXIO;
 }
@@ -45,7 +53,8 @@ Status configure(int fd, std::uint32_t baud) {
   tio.c_cflag &= ~static_cast<tcflag_t>(CSTOPB | PARENB | CRTSCTS | CSIZE);
   tio.c_cflag |= CS8;
   tio.c_iflag &= ~static_cast<tcflag_t>(IXON | IXOFF | IXANY);
-  tio.c_cc[VMIN] = 0;
+  // VMIN 1 with O_NONBLOCK: no data gives EAGAIN, so a 0 from read() means end of file (hang-up).
+  tio.c_cc[VMIN] = 1;
   tio.c_cc[VTIME] = 0;
   const speed_t speed = speed_of(baud);
   if (cfsetispeed(&tio, speed) != 0 || cfsetospeed(&tio, speed) != 0) return Status::kInvalidArgument;
@@ -132,8 +141,7 @@ Result<std::size_t> TermiosSerialPort::read_impl(Span<std::uint8_t> buffer, std:
       counters_.bytes_read += static_cast<std::uint64_t>(n);
       return static_cast<std::size_t>(n);
     }
-    if (n == 0) return lost_device();  // end of file on a tty: hung up
-    const int e = errno;
+    const int e = n == 0 ? hung_up(fd_) : errno;
     if (e == EINTR) {
       ++counters_.interrupted;
       continue;

@@ -24,7 +24,7 @@
 namespace hybridloc::hal {
 
 struct SocketCanConfig {
-  bool receive_error_frames = true;    // CAN_RAW_ERR_FILTER = all error classes
+  bool receive_error_frames = true;      // CAN_RAW_ERR_FILTER = all error classes
   std::uint32_t enobufs_backoff_ms = 1;  // first back-off after ENOBUFS, doubled per retry
   std::uint8_t enobufs_max_retries = 6;  // then kTimeout
 };

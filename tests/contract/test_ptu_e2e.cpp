@@ -1,0 +1,81 @@
+// End to end: runs the built hybridloc-ptu binary with --sim (the simulated drives over a socketpair
+// in its own process) and checks its output, its trace and its exit codes.
+#include <stdio.h>
+#include <sys/wait.h>
+
+#include <cstring>
+#include <string>
+
+// CppUTest last: its new/delete macros break standard headers included after it.
+#include <CppUTest/TestHarness.h>
+
+namespace {
+
+struct Run {
+  int exit_code = -1;
+  std::string output;
+};
+
+Run run_ptu(const std::string& args) {
+  Run r;
+#ifdef HYBRIDLOC_PTU_BINARY
+  const std::string cmd = std::string(HYBRIDLOC_PTU_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[512];
+  while (fgets(buf, sizeof buf, p) != nullptr) r.output += buf;
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+#else
+  (void)args;
+#endif
+  return r;
+}
+
+bool has(const Run& r, const char* text) {
+  return r.output.find(text) != std::string::npos;
+}
+
+}  // namespace
+
+TEST_GROUP(PtuEndToEnd){};
+
+TEST(PtuEndToEnd, GotoMovesTheSimulatedAxesAndStatusReportsThePositions) {
+#ifndef HYBRIDLOC_PTU_BINARY
+  UT_PRINT("skipped: hybridloc-ptu not built in this configuration");
+  return;
+#endif
+  const Run r = run_ptu("--sim goto 45 20 status");
+  CHECK_EQUAL(0, r.exit_code);
+  CHECK_TEXT(has(r, "at pan 45.00 deg tilt 20.00 deg"), r.output.c_str());
+  CHECK_TEXT(has(r, "pan: node 5 position 45.00 deg (7854 counts) drive 'operation enabled'"),
+             r.output.c_str());
+  CHECK_TEXT(has(r, "tilt: node 6 position 20.00 deg (3491 counts)"), r.output.c_str());
+}
+
+TEST(PtuEndToEnd, TraceWritesCandumpLinesOfEveryFrame) {
+#ifndef HYBRIDLOC_PTU_BINARY
+  return;
+#endif
+  const Run r = run_ptu("--sim --trace - home");
+  CHECK_EQUAL(0, r.exit_code);
+  CHECK_TEXT(has(r, " sim0 000#8205"), r.output.c_str());              // NMT reset communication
+  CHECK_TEXT(has(r, " sim0 705#00"), r.output.c_str());                // boot-up
+  CHECK_TEXT(has(r, " sim0 605#2F60600001000000"), r.output.c_str());  // mode := Profile Position
+  CHECK_TEXT(has(r, " sim0 000#0105"), r.output.c_str());              // NMT start
+  CHECK_TEXT(has(r, "at pan 0.00 deg tilt 0.00 deg"), r.output.c_str());
+}
+
+TEST(PtuEndToEnd, ClearErrorsAndExitCodes) {
+#ifndef HYBRIDLOC_PTU_BINARY
+  return;
+#endif
+  const Run limits = run_ptu("--sim goto 200 0");
+  CHECK_EQUAL(5, limits.exit_code);
+  CHECK_TEXT(has(limits, "outside the limits"), limits.output.c_str());
+  const Run usage = run_ptu("--sim goto 1");
+  CHECK_EQUAL(1, usage.exit_code);
+  const Run missing = run_ptu("--bus hlnocan3 status");
+  CHECK_EQUAL(2, missing.exit_code);
+  CHECK_TEXT(has(missing, "cannot open CAN interface 'hlnocan3'"), missing.output.c_str());
+}

@@ -1,0 +1,269 @@
+// hybridloc-ptu: parses the command line, wires SocketCanBus (or the in-process simulated drives over
+// a socketpair) under CanopenPanTilt, runs the commands and maps the outcome to an exit code.
+#include "ptu.h"
+
+#include <sys/time.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hybridloc/hal/canopen_pan_tilt.h"
+#include "hybridloc/hal/socketcan_bus.h"
+#include "hybridloc/sim/sim_cia402_drive.h"
+#include "tracing_can_bus.h"
+
+namespace hybridloc::tools {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr std::uint32_t kCommandTimeoutMs = 15000;
+constexpr std::uint64_t kSimEpochUs = 1700000000ull * 1000000ull;  // stamps of simulated traces
+
+void usage(std::FILE* err) {
+  std::fprintf(err,
+               "usage: hybridloc-ptu [--bus IFACE | --sim] [--trace FILE] COMMAND [COMMAND ...]\n"
+               "  enable | disable | goto PAN_DEG TILT_DEG | home | status | trace SECONDS\n"
+               "  --bus IFACE   SocketCAN interface (default can0)\n"
+               "  --sim         simulated drives (pan node 5, tilt node 6) in this process\n"
+               "  --trace FILE  candump log of every frame ('-' = stdout)\n");
+}
+
+struct Command {
+  std::string name;
+  double a = 0.0;
+  double b = 0.0;
+};
+
+// The drive loop: one service round (and a simulator step in --sim).
+struct Session {
+  hal::PanTilt* pt = nullptr;
+  std::function<void()> round;
+  std::function<std::uint64_t()> now_ms;
+};
+
+int exit_for(const hal::PanTiltStatus& s) {
+  switch (s.state) {
+    case hal::PanTiltState::kNoResponse:
+      return kPtuNoAnswer;
+    case hal::PanTiltState::kFault:
+      return kPtuFault;
+    case hal::PanTiltState::kBusOff:
+      return kPtuNoInterface;
+    default:
+      return kPtuOk;
+  }
+}
+
+bool wait_idle(Session& s) {
+  const std::uint64_t deadline = s.now_ms() + kCommandTimeoutMs;
+  while (s.now_ms() < deadline) {
+    s.round();
+    if (!s.pt->busy()) return true;
+  }
+  return false;
+}
+
+void print_status(std::FILE* out, const hal::PanTiltStatus& s) {
+  std::fprintf(out, "state: %s\n", hal::pan_tilt_state_name(s.state));
+  const char* names[hal::kPanTiltAxes] = {"pan", "tilt"};
+  for (std::size_t i = 0; i < hal::kPanTiltAxes; ++i) {
+    const hal::PanTiltAxisStatus& a = s.axes[i];
+    std::fprintf(out, "%s: node %u position %.2f deg (%d counts) drive '%s' statusword 0x%04X heartbeat %s\n",
+                 names[i], a.node, a.position_rad * 180.0 / kPi, a.position_counts,
+                 hal::cia402::drive_state_name(a.drive_state), a.statusword,
+                 a.heartbeat_ok ? "ok" : "missing");
+  }
+}
+
+int report_failure(std::FILE* err, const hal::PanTiltStatus& s) {
+  std::fprintf(err, "hybridloc-ptu: %s: %s\n", hal::pan_tilt_state_name(s.state),
+               s.message[0] != '\0' ? s.message : status_message(s.error));
+  return exit_for(s);
+}
+
+int run_commands(Session& s, const std::vector<Command>& commands, std::FILE* out, std::FILE* err) {
+  hal::PanTilt& pt = *s.pt;
+  bool enabled = false;
+  auto ensure_enabled = [&]() -> int {
+    if (enabled) return kPtuOk;
+    pt.enable();
+    if (!wait_idle(s)) {
+      std::fprintf(err, "hybridloc-ptu: bring-up did not finish in %u ms\n", kCommandTimeoutMs);
+      return kPtuNoAnswer;
+    }
+    if (pt.status().state != hal::PanTiltState::kReady) return report_failure(err, pt.status());
+    enabled = true;
+    return kPtuOk;
+  };
+  for (const Command& c : commands) {
+    if (c.name == "trace") {
+      const std::uint64_t end = s.now_ms() + static_cast<std::uint64_t>(c.a * 1000.0);
+      while (s.now_ms() < end) s.round();
+      continue;
+    }
+    int rc = ensure_enabled();
+    if (rc != kPtuOk) return rc;
+    if (c.name == "enable") {
+      std::fprintf(out, "enabled\n");
+    } else if (c.name == "disable") {
+      pt.disable();
+      wait_idle(s);
+      enabled = false;
+      if (pt.status().state != hal::PanTiltState::kDisabled) return report_failure(err, pt.status());
+      std::fprintf(out, "disabled\n");
+    } else if (c.name == "status") {
+      for (int i = 0; i < 120; ++i) s.round();  // fresh read-backs and heartbeats
+      print_status(out, pt.status());
+    } else if (c.name == "goto" || c.name == "home") {
+      const Status st = c.name == "home" ? pt.home() : pt.move_to(c.a * kPi / 180.0, c.b * kPi / 180.0);
+      if (st == Status::kOutOfRange || st == Status::kNonFiniteInput) {
+        const hal::AxisLimits p = pt.limits(hal::PanTiltAxis::kPan);
+        const hal::AxisLimits t = pt.limits(hal::PanTiltAxis::kTilt);
+        std::fprintf(
+            err,
+            "hybridloc-ptu: target %.2f/%.2f deg outside the limits pan [%.1f, %.1f] tilt [%.1f, %.1f] deg\n",
+            c.a, c.b, p.min_rad * 180 / kPi, p.max_rad * 180 / kPi, t.min_rad * 180 / kPi,
+            t.max_rad * 180 / kPi);
+        return kPtuRefused;
+      }
+      if (st != Status::kOk) return report_failure(err, pt.status());
+      if (!wait_idle(s)) {
+        std::fprintf(err, "hybridloc-ptu: move did not finish in %u ms\n", kCommandTimeoutMs);
+        return kPtuNoAnswer;
+      }
+      if (pt.status().state != hal::PanTiltState::kReady) return report_failure(err, pt.status());
+      std::fprintf(out, "at pan %.2f deg tilt %.2f deg\n", pt.status().axes[0].position_rad * 180.0 / kPi,
+                   pt.status().axes[1].position_rad * 180.0 / kPi);
+    }
+  }
+  return kPtuOk;
+}
+
+bool parse_number(const char* s, double* v) {
+  char* end = nullptr;
+  *v = std::strtod(s, &end);
+  return end != s && *end == '\0' && std::isfinite(*v);
+}
+
+std::uint64_t wall_us() {
+  timeval tv{};
+  gettimeofday(&tv, nullptr);
+  return static_cast<std::uint64_t>(tv.tv_sec) * 1000000ull + static_cast<std::uint64_t>(tv.tv_usec);
+}
+
+}  // namespace
+
+int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
+  std::string iface = "can0";
+  bool sim = false;
+  std::string trace_path;
+  std::vector<Command> commands;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto need = [&](int n) { return i + n < argc; };
+    if (arg == "--bus" && need(1)) {
+      iface = argv[++i];
+    } else if (arg == "--sim") {
+      sim = true;
+    } else if (arg == "--trace" && need(1)) {
+      trace_path = argv[++i];
+    } else if (arg == "-h" || arg == "--help") {
+      usage(out);
+      return kPtuOk;
+    } else if (arg == "enable" || arg == "disable" || arg == "home" || arg == "status") {
+      commands.push_back({arg});
+    } else if (arg == "goto" && need(2)) {
+      Command c{arg};
+      if (!parse_number(argv[i + 1], &c.a) || !parse_number(argv[i + 2], &c.b)) {
+        std::fprintf(err, "hybridloc-ptu: goto needs two angles in degrees\n");
+        return kPtuUsage;
+      }
+      i += 2;
+      commands.push_back(c);
+    } else if (arg == "trace" && need(1)) {
+      Command c{arg};
+      if (!parse_number(argv[i + 1], &c.a) || c.a < 0) {
+        std::fprintf(err, "hybridloc-ptu: trace needs a duration in seconds\n");
+        return kPtuUsage;
+      }
+      ++i;
+      commands.push_back(c);
+    } else {
+      std::fprintf(err, "hybridloc-ptu: unknown or incomplete argument '%s'\n", arg.c_str());
+      usage(err);
+      return kPtuUsage;
+    }
+  }
+  if (commands.empty()) {
+    usage(err);
+    return kPtuUsage;
+  }
+  std::FILE* trace = nullptr;
+  if (!trace_path.empty()) {
+    trace = trace_path == "-" ? out : std::fopen(trace_path.c_str(), "w");
+    if (trace == nullptr) {
+      std::fprintf(err, "hybridloc-ptu: cannot write %s\n", trace_path.c_str());
+      return kPtuUsage;
+    }
+  }
+  auto close_trace = [&]() {
+    if (trace != nullptr && trace != out) std::fclose(trace);
+  };
+
+  hal::SocketCanBus bus;
+  Session session;
+  int rc = kPtuOk;
+  if (sim) {
+    int fds[2];
+    if (!sim::make_can_socketpair(fds)) {
+      std::fprintf(err, "hybridloc-ptu: socketpair failed\n");
+      close_trace();
+      return kPtuNoInterface;
+    }
+    bus.adopt(fds[0]);
+    auto sim_bus = std::make_unique<sim::SimCanBus>(fds[1]);
+    sim::SimCia402Config pan;
+    pan.node = 5;
+    sim::SimCia402Config tilt;
+    tilt.node = 6;
+    sim_bus->add_drive(pan);
+    sim_bus->add_drive(tilt);
+    sim_bus->power_on(0);
+    hal::ManualClock clock;
+    TracingCanBus traced(bus, clock, kSimEpochUs, "sim0", trace);
+    auto pt = std::make_unique<hal::CanopenPanTilt>(traced, clock);
+    session.pt = pt.get();
+    session.round = [&]() {
+      pt->service(0);
+      sim_bus->step(clock.now_us());
+      clock.advance_us(1000);
+    };
+    session.now_ms = [&]() { return clock.now_us() / 1000; };
+    rc = run_commands(session, commands, out, err);
+  } else {
+    const Status s = bus.open(iface.c_str());
+    if (s != Status::kOk) {
+      std::fprintf(err, "hybridloc-ptu: cannot open CAN interface '%s': %s\n", iface.c_str(),
+                   bus.last_message());
+      close_trace();
+      return kPtuNoInterface;
+    }
+    hal::MonotonicClock clock;
+    TracingCanBus traced(bus, clock, wall_us() - clock.now_us(), iface.c_str(), trace);
+    auto pt = std::make_unique<hal::CanopenPanTilt>(traced, clock);
+    session.pt = pt.get();
+    session.round = [&]() { pt->service(5); };
+    session.now_ms = [&]() { return clock.now_us() / 1000; };
+    rc = run_commands(session, commands, out, err);
+  }
+  close_trace();
+  return rc;
+}
+
+}  // namespace hybridloc::tools
