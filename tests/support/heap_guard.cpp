@@ -14,7 +14,8 @@ std::size_t g_eigen_asserts = 0;
 
 class CountingAllocator : public TestMemoryAllocator {
  public:
-  explicit CountingAllocator(TestMemoryAllocator* inner) : inner_(inner) {}
+  CountingAllocator() = default;
+  void set_inner(TestMemoryAllocator* inner) { inner_ = inner; }
   char* alloc_memory(size_t size, const char* file, size_t line) override {
     ++count_;
     return inner_->alloc_memory(size, file, line);
@@ -30,12 +31,17 @@ class CountingAllocator : public TestMemoryAllocator {
   TestMemoryAllocator* inner() const { return inner_; }
 
  private:
-  TestMemoryAllocator* inner_;
+  TestMemoryAllocator* inner_ = nullptr;
   std::size_t count_ = 0;
 };
 
-CountingAllocator* g_counting = nullptr;
+// Constructed before main() and never destroyed during the run: CppUTest's leak
+// detector keeps a pointer to the allocator of every block it records, and a
+// guard must not allocate anything itself.
+CountingAllocator g_counting_allocator;
+CountingAllocator* const g_counting = &g_counting_allocator;
 std::size_t g_eigen_at_start = 0;
+std::size_t g_count_at_start = 0;
 
 }  // namespace
 
@@ -48,9 +54,8 @@ extern "C" void hybridloc_eigen_assert_failed(const char* expr, const char* file
 namespace hybridloc::test {
 
 HeapGuard::HeapGuard() {
-  static CountingAllocator* counting = nullptr;
-  counting = new CountingAllocator(getCurrentNewAllocator());  // allocated before counting starts
-  g_counting = counting;
+  g_counting->set_inner(getCurrentNewAllocator());
+  g_count_at_start = g_counting->count();
   g_eigen_at_start = g_eigen_asserts;
   setCurrentNewAllocator(g_counting);
 #if defined(HYBRIDLOC_EIGEN_CHECKS)
@@ -68,10 +73,7 @@ std::size_t HeapGuard::stop() {
 #endif
   active_ = false;
   setCurrentNewAllocator(g_counting->inner());
-  const std::size_t n = g_counting->count() + (g_eigen_asserts - g_eigen_at_start);
-  delete g_counting;
-  g_counting = nullptr;
-  return n;
+  return (g_counting->count() - g_count_at_start) + (g_eigen_asserts - g_eigen_at_start);
 }
 
 std::size_t eigen_assert_count() { return g_eigen_asserts; }
