@@ -41,6 +41,7 @@ set(HYBRIDLOC_FUZZ_TARGETS
   fuzz_emcy_heartbeat
   fuzz_lms_parser
   fuzz_lms_scan
+  fuzz_pgm_header
 )
 foreach(t IN LISTS HYBRIDLOC_FUZZ_TARGETS)
   add_executable(${t} ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)

@@ -4,6 +4,7 @@
 # Usage: scripts/aarch64-test.sh [CTEST ARGS...]
 # Installs the cross toolchain, qemu-user and the arm64 CppUTest first (scripts/deps.sh build aarch64).
 set -euo pipefail
+# shellcheck source=scripts/common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 cd "$HYBRIDLOC_ROOT"
 

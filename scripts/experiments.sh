@@ -5,6 +5,7 @@
 #   e.g. scripts/experiments.sh --seed 7 --positions 50 --fine paper
 # Installs what the build needs first (scripts/deps.sh build).
 set -euo pipefail
+# shellcheck source=scripts/common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 cd "$HYBRIDLOC_ROOT"
 

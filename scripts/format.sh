@@ -3,6 +3,7 @@
 # Usage: scripts/format.sh            rewrite files in place
 #        scripts/format.sh --check    change nothing; list files that need formatting, exit 1 if any
 set -euo pipefail
+# shellcheck source=scripts/common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 cd "$HYBRIDLOC_ROOT"
 

@@ -3,6 +3,7 @@
 # Usage: scripts/test.sh [CTEST ARGS...]   e.g. scripts/test.sh -R algo
 # Installs what the build needs first (scripts/deps.sh build). Exits non-zero on any failure.
 set -euo pipefail
+# shellcheck source=scripts/common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 cd "$HYBRIDLOC_ROOT"
 

@@ -1,6 +1,7 @@
 // Rectification map (built once) and bilinear fixed-point remap.
 #include "hybridloc/hal/rectifier.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace hybridloc::hal {
@@ -74,12 +75,15 @@ Status Rectifier::build(const RectifyParams& p) {
       const double yd = y * radial + d.p1 * (r2 + 2.0 * y * y) + 2.0 * d.p2 * x * y;
       const double su = p.camera.fx_px * xd + p.camera.cx_px;
       const double sv = p.camera.fy_px * yd + p.camera.cy_px;
-      if (!(su >= 0.0 && su <= max_x && sv >= 0.0 && sv <= max_y)) {
+      // Half a fixed-point step of slack at the borders: the same map computed with
+      // and without fused multiply-add (aarch64 contracts by default) differs by ulps.
+      const double slack = 0.5 / kOne;
+      if (!(su >= -slack && su <= max_x + slack && sv >= -slack && sv <= max_y + slack)) {
         ++outside;
         continue;
       }
-      out->x_q = static_cast<std::int32_t>(std::lround(su * kOne));
-      out->y_q = static_cast<std::int32_t>(std::lround(sv * kOne));
+      out->x_q = static_cast<std::int32_t>(std::lround(std::clamp(su, 0.0, max_x) * kOne));
+      out->y_q = static_cast<std::int32_t>(std::lround(std::clamp(sv, 0.0, max_y) * kOne));
     }
   }
   width_px_ = p.width_px;
