@@ -21,8 +21,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::size_t n = 0;
   if (encode_pgm_header(h.width_px, h.height_px, Span<char>(out, sizeof out), &n) == Status::kOk) {
     PgmHeader again;
-    fuzz::require(parse_pgm_header(Span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(out), n), &again,
-                                   nullptr) == Status::kOk);
+    fuzz::require(parse_pgm_header(Span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(out), n),
+                                   &again, nullptr) == Status::kOk);
     fuzz::require(again.width_px == h.width_px && again.height_px == h.height_px && again.data_offset == n);
   }
   return 0;

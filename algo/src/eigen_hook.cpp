@@ -7,7 +7,7 @@
 
 #if defined(HYBRIDLOC_EIGEN_CHECKS)
 extern "C" __attribute__((weak)) void hybridloc_eigen_assert_failed(const char* expr, const char* file,
-                                                                     int line) {
+                                                                    int line) {
   std::fprintf(stderr, "Eigen assertion failed: %s (%s:%d)\n", expr, file, line);
   std::abort();
 }

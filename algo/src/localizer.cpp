@@ -97,7 +97,8 @@ Status Localizer::coarse(const Map& map, const Observation& obs, const Localizer
     c->coarse_status = fit.status();
     if (!fit.ok()) continue;
     c->coarse = pose6_from_transform(fit.value());
-    if (seeds_.push_back(FineSeed{nr.node, c->coarse.planar()}) != Status::kOk) return Status::kCapacityExceeded;
+    if (seeds_.push_back(FineSeed{nr.node, c->coarse.planar()}) != Status::kOk)
+      return Status::kCapacityExceeded;
   }
   return seeds_.empty() ? Status::kNoCandidates : Status::kOk;
 }
@@ -118,8 +119,8 @@ Status Localizer::fine(const Map& map, const Observation& obs, const LocalizerCo
     if (map.node_holding(fine.node, fine.pose, &holder, &in_holder) == Status::kOk && holder != fine.node) {
       const FineSeed seed{holder, in_holder};
       FinePoseResult refined;
-      if (fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine, Span<ParticleSnapshot>(),
-                         &refined) == Status::kOk &&
+      if (fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine,
+                         Span<ParticleSnapshot>(), &refined) == Status::kOk &&
           refined.node == holder) {
         refined.iterations = static_cast<std::uint16_t>(refined.iterations + fine.iterations);
         refined.snapshots_written = fine.snapshots_written;

@@ -46,13 +46,17 @@ int main(int argc, char** argv) {
       if (!value(&v) || !parse_u64(v, &opt.seed)) return usage("--seed needs a non-negative integer");
     } else if (a == "--positions") {
       std::uint64_t n = 0;
-      if (!value(&v) || !parse_u64(v, &n) || n == 0 || n > 100000) return usage("--positions needs 1..100000");
+      if (!value(&v) || !parse_u64(v, &n) || n == 0 || n > 100000)
+        return usage("--positions needs 1..100000");
       opt.positions = static_cast<int>(n);
     } else if (a == "--fine") {
       if (!value(&v)) return usage("--fine needs paper or default");
-      if (v == "paper") opt.variant = hybridloc::algo::FineVariant::kPaper;
-      else if (v == "default") opt.variant = hybridloc::algo::FineVariant::kDefault;
-      else return usage("--fine needs paper or default");
+      if (v == "paper")
+        opt.variant = hybridloc::algo::FineVariant::kPaper;
+      else if (v == "default")
+        opt.variant = hybridloc::algo::FineVariant::kDefault;
+      else
+        return usage("--fine needs paper or default");
     } else if (a == "--out") {
       if (!value(&opt.out_dir)) return usage("--out needs a directory");
     } else {

@@ -72,7 +72,8 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
   t.true_node = sim.region_of(Vec2{truth_world.x_mm, truth_world.y_mm});
   const World& w = sim.world();
   if (t.true_node >= 0) {
-    t.truth_in_node = algo::compose(algo::inverse(w.nodes[static_cast<std::size_t>(t.true_node)].pose), truth_world);
+    t.truth_in_node =
+        algo::compose(algo::inverse(w.nodes[static_cast<std::size_t>(t.true_node)].pose), truth_world);
   }
   static algo::LocalizationResult result;
   Span<algo::ParticleSnapshot> snaps;
@@ -92,11 +93,12 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
     t.confidence = result.confidence;
     if (t.true_node >= 0) {
       const Pose2 est_world = algo::compose(w.nodes[result.node].pose, result.pose);
-      const Pose2 est_in_true = algo::compose(algo::inverse(w.nodes[static_cast<std::size_t>(t.true_node)].pose),
-                                              est_world);
+      const Pose2 est_in_true =
+          algo::compose(algo::inverse(w.nodes[static_cast<std::size_t>(t.true_node)].pose), est_world);
       t.error.x_mm = est_in_true.x_mm - t.truth_in_node.x_mm;
       t.error.y_mm = est_in_true.y_mm - t.truth_in_node.y_mm;
-      t.error.theta_deg = algo::rad_to_deg(algo::wrap_angle_rad(est_in_true.theta_rad - t.truth_in_node.theta_rad));
+      t.error.theta_deg =
+          algo::rad_to_deg(algo::wrap_angle_rad(est_in_true.theta_rad - t.truth_in_node.theta_rad));
     }
   }
   if (result_out != nullptr) *result_out = result;
@@ -180,7 +182,8 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     (void)b.localizer->recognize(*b.map, *b.obs, cfg, &rep.exp1_recognition);
     rep.exp1_features.assign(b.obs->features.begin(), b.obs->features.end());
     rep.exp1[0] = localize_once(b, sim, rep.exp1_pose, primary, opt.seed, &rep.exp1_result[0], true);
-    rep.exp1_snapshots.assign(b.snapshots.begin(), b.snapshots.begin() + rep.exp1_result[0].snapshots_written);
+    rep.exp1_snapshots.assign(b.snapshots.begin(),
+                              b.snapshots.begin() + rep.exp1_result[0].snapshots_written);
     rep.exp1[1] = localize_once(b, sim, rep.exp1_pose, other, opt.seed, &rep.exp1_result[1], false);
   }
   log << "experiment 1: true node " << rep.exp1[0].true_node << ", estimated " << rep.exp1[0].estimated_node
@@ -269,8 +272,10 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     const Pose2 p = random_free_pose(sim, pos_rng);
     algo::Rng r(opt.seed * 86028121u + static_cast<std::uint64_t>(i));
     (void)sim.observe(p, r, b.obs.get());
-    rep.exp3[0].push_back(localize_once(b, sim, p, primary, opt.seed + static_cast<std::uint64_t>(i), nullptr, false));
-    rep.exp3[1].push_back(localize_once(b, sim, p, other, opt.seed + static_cast<std::uint64_t>(i), nullptr, false));
+    rep.exp3[0].push_back(
+        localize_once(b, sim, p, primary, opt.seed + static_cast<std::uint64_t>(i), nullptr, false));
+    rep.exp3[1].push_back(
+        localize_once(b, sim, p, other, opt.seed + static_cast<std::uint64_t>(i), nullptr, false));
   }
   if (!write_report(rep, error)) return false;
   log << "wrote " << opt.out_dir << "/report.md, results.json and figures\n";

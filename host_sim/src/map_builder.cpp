@@ -45,7 +45,8 @@ Status build_map(const Simulator& sim, const MapBuildOptions& options, algo::Map
     std::vector<algo::Point2> region;
     const algo::Pose2 world_in_node = algo::inverse(node.pose);
     for (const Vec2& v : node.region.vertices_mm) {
-      region.push_back(algo::transform(world_in_node, algo::Point2{static_cast<float>(v.x_mm), static_cast<float>(v.y_mm)}));
+      region.push_back(algo::transform(world_in_node,
+                                       algo::Point2{static_cast<float>(v.x_mm), static_cast<float>(v.y_mm)}));
     }
     HL_TRY(map->set_node_region(node_index, Span<const algo::Point2>(region.data(), region.size())));
 

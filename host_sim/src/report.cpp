@@ -59,7 +59,8 @@ void draw_world(SvgCanvas& c, const World& w, bool regions, bool labels) {
         xy.push_back(v.x_mm);
         xy.push_back(v.y_mm);
       }
-      c.polygon(xy.data(), static_cast<int>(xy.size() / 2), node_color(static_cast<int>(n)), "none", 0.0, 0.08);
+      c.polygon(xy.data(), static_cast<int>(xy.size() / 2), node_color(static_cast<int>(n)), "none", 0.0,
+                0.08);
     }
   }
   for (const Obstacle& o : w.obstacles) {
@@ -69,7 +70,8 @@ void draw_world(SvgCanvas& c, const World& w, bool regions, bool labels) {
       xy.push_back(v.y_mm);
     }
     const bool wall = o.height_mm >= 2000.0;
-    c.polygon(xy.data(), static_cast<int>(xy.size() / 2), wall ? "#555" : "#c9b79c", wall ? "#333" : "#8a7a60", 0.8);
+    c.polygon(xy.data(), static_cast<int>(xy.size() / 2), wall ? "#555" : "#c9b79c",
+              wall ? "#333" : "#8a7a60", 0.8);
   }
   for (const ObjectSpec& o : w.objects) {
     if (!o.present) continue;
@@ -116,35 +118,41 @@ std::string candidate_labels(const algo::Map& map, const algo::CandidateReport& 
 }
 
 std::string json_error(const PoseError& e) {
-  return "{\"x_mm\": " + fmt(e.x_mm, 3) + ", \"y_mm\": " + fmt(e.y_mm, 3) + ", \"theta_deg\": " + fmt(e.theta_deg, 4) +
-         "}";
+  return "{\"x_mm\": " + fmt(e.x_mm, 3) + ", \"y_mm\": " + fmt(e.y_mm, 3) +
+         ", \"theta_deg\": " + fmt(e.theta_deg, 4) + "}";
 }
 
 std::string json_single(const Trial& t) {
-  return "{\"true_node\": " + std::to_string(t.true_node) + ", \"estimated_node\": " + std::to_string(t.estimated_node) +
-         ", \"status\": \"" + status_message(t.status) + "\", \"error\": " + json_error(t.error) + "}";
+  return "{\"true_node\": " + std::to_string(t.true_node) +
+         ", \"estimated_node\": " + std::to_string(t.estimated_node) + ", \"status\": \"" +
+         status_message(t.status) + "\", \"error\": " + json_error(t.error) + "}";
 }
 
 std::string json_exp3(const std::vector<Trial>& t) {
   const ErrorStats s = error_stats(t);
   const std::vector<double> ms = times(t);
-  return "{\"positions\": " + std::to_string(t.size()) + ", \"correct_node_rate\": " + fmt(correct_rate(t), 4) +
+  return "{\"positions\": " + std::to_string(t.size()) +
+         ", \"correct_node_rate\": " + fmt(correct_rate(t), 4) +
          ", \"median_error\": " + json_error(s.median) + ", \"mean_error\": " + json_error(s.mean) +
-         ", \"p95_error\": " + json_error(s.p95) + ", \"localize_ms\": {\"median\": " + fmt(percentile(ms, 0.5), 3) +
+         ", \"p95_error\": " + json_error(s.p95) +
+         ", \"localize_ms\": {\"median\": " + fmt(percentile(ms, 0.5), 3) +
          ", \"p95\": " + fmt(percentile(ms, 0.95), 3) + "}}";
 }
 
 std::string json_variant(const ReportData& r, int i) {
   const algo::FineVariant v = i == 0 ? r.primary : r.other;
-  return std::string("{\"variant\": \"") + algo::fine_variant_name(v) + "\", \"experiment1\": " + json_single(r.exp1[i]) +
-         ", \"experiment2\": " + json_single(r.exp2[i]) + ", \"experiment3\": " + json_exp3(r.exp3[i]) + "}";
+  return std::string("{\"variant\": \"") + algo::fine_variant_name(v) +
+         "\", \"experiment1\": " + json_single(r.exp1[i]) + ", \"experiment2\": " + json_single(r.exp2[i]) +
+         ", \"experiment3\": " + json_exp3(r.exp3[i]) + "}";
 }
 
 // Figure 8 analog: (a) the robot's scan and recognized objects in {R};
 // (b) the chosen node's layout and objects in {N}, with the scan at the estimate.
 bool fig8(const ReportData& r, const algo::Map& map, const std::string& path, std::string* error) {
   const double half = 6000.0;
-  SvgCanvas c(-half, -half, 3 * half + 1000.0, half, 1100, "Fig. 8 analog: (a) robot scan and recognized objects in {R}   (b) node layout at the estimate");
+  SvgCanvas c(
+      -half, -half, 3 * half + 1000.0, half, 1100,
+      "Fig. 8 analog: (a) robot scan and recognized objects in {R}   (b) node layout at the estimate");
   // (a) centred at 0.
   for (const algo::Point2& p : r.exp1_scan) c.circle(p.x_mm, p.y_mm, 1.2, "#333");
   c.arrow(0, 0, 0, 20, "#d62728", 2);
@@ -185,8 +193,8 @@ bool fig8(const ReportData& r, const algo::Map& map, const std::string& path, st
     c.circle(ox, 0, 5, "#1f77b4", "#000");
     c.arrow(ox + lr.pose.x_mm, lr.pose.y_mm, lr.pose.theta_rad, 20, "#d62728", 2);
     c.text_px(c.width_px() - 10, c.height_px() - 10,
-              "blue: layout of node " + std::string(node.name.text) + "; red: robot scan at the fine pose", 11, "#222",
-              "end");
+              "blue: layout of node " + std::string(node.name.text) + "; red: robot scan at the fine pose",
+              11, "#222", "end");
   }
   return c.save(path, error);
 }
@@ -204,8 +212,10 @@ bool fig9(const ReportData& r, const std::string& path, std::string* error) {
   for (int k = 0; k < 3; ++k) {
     const algo::ParticleSnapshot& s = r.exp1_snapshots[picks[k]];
     SvgCanvas c(0, 0, w.width_mm, w.height_mm, panel_w,
-                (k == 0 ? "start" : k == 1 ? "middle" : "end") + std::string(" (iteration ") +
-                    std::to_string(s.iteration) + ")");
+                (k == 0   ? "start"
+                 : k == 1 ? "middle"
+                          : "end") +
+                    std::string(" (iteration ") + std::to_string(s.iteration) + ")");
     draw_world(c, w, true, false);
     for (int i = 0; i < s.count; ++i) {
       const Pose2 p = particle_world(w, s.particles[i]);
@@ -218,17 +228,20 @@ bool fig9(const ReportData& r, const std::string& path, std::string* error) {
     const std::size_t a = svg.find('>') + 1, b = svg.rfind("</svg>");
     parts[k] = svg.substr(a, b - a);
   }
-  all << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << 3 * panel_w + 20 << "\" height=\"" << panel_h + 30
-      << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  for (int k = 0; k < 3; ++k) all << "<g transform=\"translate(" << k * (panel_w + 10) << ",0)\">" << parts[k] << "</g>\n";
+  all << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << 3 * panel_w + 20 << "\" height=\""
+      << panel_h + 30 << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  for (int k = 0; k < 3; ++k)
+    all << "<g transform=\"translate(" << k * (panel_w + 10) << ",0)\">" << parts[k] << "</g>\n";
   all << "<text x=\"10\" y=\"" << panel_h + 20
-      << "\" font-size=\"11\" font-family=\"sans-serif\">Fig. 9 analog: samples coloured by the node they carry, "
+      << "\" font-size=\"11\" font-family=\"sans-serif\">Fig. 9 analog: samples coloured by the node they "
+         "carry, "
          "drawn in the world; black circle: true position</text>\n</svg>\n";
   return save(path, all.str(), error);
 }
 
 // Figure 12 analog: estimates over the map and the error histograms.
-bool fig12(const ReportData& r, const std::string& map_path, const std::string& hist_path, std::string* error) {
+bool fig12(const ReportData& r, const std::string& map_path, const std::string& hist_path,
+           std::string* error) {
   const World& w = r.world;
   SvgCanvas c(0, 0, w.width_mm, w.height_mm, 1000,
               std::string("Fig. 12 analog: ") + std::to_string(r.exp3[0].size()) + " test positions (" +
@@ -239,7 +252,8 @@ bool fig12(const ReportData& r, const std::string& map_path, const std::string& 
       c.circle(t.truth_world.x_mm, t.truth_world.y_mm, 5, "#d62728");
       continue;
     }
-    const Pose2 est = algo::compose(w.nodes[static_cast<std::size_t>(t.estimated_node)].pose, t.estimate_in_node);
+    const Pose2 est =
+        algo::compose(w.nodes[static_cast<std::size_t>(t.estimated_node)].pose, t.estimate_in_node);
     const std::string col = t.correct() ? "#2ca02c" : "#d62728";
     c.circle(est.x_mm, est.y_mm, 3, col);
     c.arrow(est.x_mm, est.y_mm, est.theta_rad, 12, col, 1.2);
@@ -259,12 +273,12 @@ bool fig12(const ReportData& r, const std::string& map_path, const std::string& 
     }
     const std::string name = algo::fine_variant_name(v == 0 ? r.primary : r.other);
     const double xy_hi = name == "paper" ? 100.0 : 40.0, th_hi = name == "paper" ? 5.0 : 1.0;
-    h << svg_histogram(ex.data(), static_cast<int>(ex.size()), 0, xy_hi, 20, name + ": |error x|", "mm", 10, v * H,
-                       W - 20, H - 10);
-    h << svg_histogram(ey.data(), static_cast<int>(ey.size()), 0, xy_hi, 20, name + ": |error y|", "mm", W + 10, v * H,
-                       W - 20, H - 10);
-    h << svg_histogram(et.data(), static_cast<int>(et.size()), 0, th_hi, 20, name + ": |error θ|", "deg", 2 * W + 10,
+    h << svg_histogram(ex.data(), static_cast<int>(ex.size()), 0, xy_hi, 20, name + ": |error x|", "mm", 10,
                        v * H, W - 20, H - 10);
+    h << svg_histogram(ey.data(), static_cast<int>(ey.size()), 0, xy_hi, 20, name + ": |error y|", "mm",
+                       W + 10, v * H, W - 20, H - 10);
+    h << svg_histogram(et.data(), static_cast<int>(et.size()), 0, th_hi, 20, name + ": |error θ|", "deg",
+                       2 * W + 10, v * H, W - 20, H - 10);
   }
   h << "</svg>\n";
   return save(hist_path, h.str(), error);
@@ -285,10 +299,11 @@ std::string summary_line(const ReportData& r) {
   const std::vector<double> ms = times(r.exp3[0]);
   std::ostringstream o;
   o << "experiment 3 (" << algo::fine_variant_name(r.primary) << ", world " << r.world.name << ", seed "
-    << r.options.seed << ", " << r.exp3[0].size() << " positions): correct node " << fmt(100.0 * correct_rate(r.exp3[0]), 1)
-    << " %, median |error| x " << fmt(s.median.x_mm, 1) << " mm, y " << fmt(s.median.y_mm, 1) << " mm, theta "
-    << fmt(s.median.theta_deg, 2) << " deg, p95 " << fmt(s.p95.x_mm, 1) << " / " << fmt(s.p95.y_mm, 1) << " mm / "
-    << fmt(s.p95.theta_deg, 2) << " deg, localize median " << fmt(percentile(ms, 0.5), 1) << " ms";
+    << r.options.seed << ", " << r.exp3[0].size() << " positions): correct node "
+    << fmt(100.0 * correct_rate(r.exp3[0]), 1) << " %, median |error| x " << fmt(s.median.x_mm, 1)
+    << " mm, y " << fmt(s.median.y_mm, 1) << " mm, theta " << fmt(s.median.theta_deg, 2) << " deg, p95 "
+    << fmt(s.p95.x_mm, 1) << " / " << fmt(s.p95.y_mm, 1) << " mm / " << fmt(s.p95.theta_deg, 2)
+    << " deg, localize median " << fmt(percentile(ms, 0.5), 1) << " ms";
   return o.str();
 }
 
@@ -305,7 +320,8 @@ bool write_report(const ReportData& r, std::string* error) {
   md << "# hybridloc experiments: world '" << w.name << "', seed " << r.options.seed << "\n\n";
   md << "Generated by `hybridloc-sim experiments`. Fine-pose variants: **" << vp << "** (leads) and " << vo
      << ", run on the same observations. Errors are absolute, in the true node's frame.\n\n";
-  md << "![world](world.svg)\n\n## Map\n\n| node | landmark objects (features) | scan points |\n|---|---|---|\n";
+  md << "![world](world.svg)\n\n## Map\n\n| node | landmark objects (features) | scan points "
+        "|\n|---|---|---|\n";
   for (const auto& n : r.map_report.nodes) {
     md << "| " << n.name << " | ";
     for (std::size_t k = 0; k < n.objects.size(); ++k) {
@@ -319,20 +335,22 @@ bool write_report(const ReportData& r, std::string* error) {
   const Trial& e1 = r.exp1[0];
   md << "\n## Experiment 1: one random location (Table 1 analog)\n\n";
   md << "Robot at world (" << fmt(r.exp1_pose.x_mm, 0) << " mm, " << fmt(r.exp1_pose.y_mm, 0) << " mm, "
-     << fmt(algo::rad_to_deg(r.exp1_pose.theta_rad), 1) << "°), in the region of node " << node_name(w, e1.true_node)
-     << ". Recognized objects: ";
+     << fmt(algo::rad_to_deg(r.exp1_pose.theta_rad), 1) << "°), in the region of node "
+     << node_name(w, e1.true_node) << ". Recognized objects: ";
   for (std::size_t k = 0; k < r.exp1_result[0].recognized.size(); ++k)
     md << (k ? ", " : "") << r.exp1_result[0].recognized[k].text;
-  md << ".\n\n| candidate node | common objects | p(z\\|N,m) | kept | X [mm] | Y [mm] | θ [°] | z [mm] | θx [°] | θy [°] |\n"
+  md << ".\n\n| candidate node | common objects | p(z\\|N,m) | kept | X [mm] | Y [mm] | θ [°] | z [mm] | θx "
+        "[°] | θy [°] |\n"
         "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const algo::CandidateReport& c : r.exp1_result[0].candidates) {
     md << "| " << map.node(c.node).name.text << " | " << candidate_labels(map, c) << " | "
-       << (c.has_vicinity ? fmt(c.vicinity_probability) : std::string("n/a")) << " | " << (c.candidate ? "yes" : "no")
-       << " | ";
+       << (c.has_vicinity ? fmt(c.vicinity_probability) : std::string("n/a")) << " | "
+       << (c.candidate ? "yes" : "no") << " | ";
     if (c.coarse_status == Status::kOk) {
-      md << fmt(c.coarse.x_mm) << " | " << fmt(c.coarse.y_mm) << " | " << fmt(algo::rad_to_deg(c.coarse.yaw_rad)) << " | "
-         << fmt(c.coarse.z_mm) << " | " << fmt(algo::rad_to_deg(c.coarse.roll_rad)) << " | "
-         << fmt(algo::rad_to_deg(c.coarse.pitch_rad)) << " |\n";
+      md << fmt(c.coarse.x_mm) << " | " << fmt(c.coarse.y_mm) << " | "
+         << fmt(algo::rad_to_deg(c.coarse.yaw_rad)) << " | " << fmt(c.coarse.z_mm) << " | "
+         << fmt(algo::rad_to_deg(c.coarse.roll_rad)) << " | " << fmt(algo::rad_to_deg(c.coarse.pitch_rad))
+         << " |\n";
     } else {
       md << status_message(c.coarse_status) << " | | | | | |\n";
     }
@@ -341,15 +359,17 @@ bool write_report(const ReportData& r, std::string* error) {
         "|---|---|---|---|---|---|---|---|\n";
   for (int v = 0; v < 2; ++v) {
     const Trial& t = r.exp1[v];
-    md << "| " << (v == 0 ? vp : vo) << " | " << node_name(w, t.estimated_node) << " | " << fmt(t.estimate_in_node.x_mm)
-       << " | " << fmt(t.estimate_in_node.y_mm) << " | " << fmt(algo::rad_to_deg(t.estimate_in_node.theta_rad)) << " | "
-       << t.iterations << " | " << (t.converged ? "yes" : "no") << " | " << fmt(t.confidence) << " |\n";
+    md << "| " << (v == 0 ? vp : vo) << " | " << node_name(w, t.estimated_node) << " | "
+       << fmt(t.estimate_in_node.x_mm) << " | " << fmt(t.estimate_in_node.y_mm) << " | "
+       << fmt(algo::rad_to_deg(t.estimate_in_node.theta_rad)) << " | " << t.iterations << " | "
+       << (t.converged ? "yes" : "no") << " | " << fmt(t.confidence) << " |\n";
   }
   md << "| ground truth | " << node_name(w, e1.true_node) << " | " << fmt(e1.truth_in_node.x_mm) << " | "
-     << fmt(e1.truth_in_node.y_mm) << " | " << fmt(algo::rad_to_deg(e1.truth_in_node.theta_rad)) << " | | | |\n";
+     << fmt(e1.truth_in_node.y_mm) << " | " << fmt(algo::rad_to_deg(e1.truth_in_node.theta_rad))
+     << " | | | |\n";
   for (int v = 0; v < 2; ++v) {
-    md << "| error (" << (v == 0 ? vp : vo) << ") | | " << fmt(r.exp1[v].error.x_mm) << " | " << fmt(r.exp1[v].error.y_mm)
-       << " | " << fmt(r.exp1[v].error.theta_deg) << " | | | |\n";
+    md << "| error (" << (v == 0 ? vp : vo) << ") | | " << fmt(r.exp1[v].error.x_mm) << " | "
+       << fmt(r.exp1[v].error.y_mm) << " | " << fmt(r.exp1[v].error.theta_deg) << " | | | |\n";
   }
   md << "\n![Fig. 8 analog](fig8_scan_objects.svg)\n\n![Fig. 9 analog](fig9_samples.svg)\n";
 
@@ -372,7 +392,8 @@ bool write_report(const ReportData& r, std::string* error) {
     if (static_cast<int>(c.node) != r.exp2[0].true_node || c.coarse_status != Status::kOk) continue;
     md << "| coarse pose | " << fmt(c.coarse.x_mm) << " | " << fmt(c.coarse.y_mm) << " | "
        << fmt(algo::rad_to_deg(c.coarse.yaw_rad)) << " | " << fmt(c.coarse.z_mm) << " | "
-       << fmt(algo::rad_to_deg(c.coarse.roll_rad)) << " | " << fmt(algo::rad_to_deg(c.coarse.pitch_rad)) << " |\n";
+       << fmt(algo::rad_to_deg(c.coarse.roll_rad)) << " | " << fmt(algo::rad_to_deg(c.coarse.pitch_rad))
+       << " |\n";
   }
   for (int v = 0; v < 2; ++v) {
     const Trial& t = r.exp2[v];
@@ -380,28 +401,30 @@ bool write_report(const ReportData& r, std::string* error) {
        << fmt(t.estimate_in_node.x_mm) << " | " << fmt(t.estimate_in_node.y_mm) << " | "
        << fmt(algo::rad_to_deg(t.estimate_in_node.theta_rad)) << " | | | |\n";
   }
-  md << "| ground truth | " << fmt(r.exp2[0].truth_in_node.x_mm) << " | " << fmt(r.exp2[0].truth_in_node.y_mm) << " | "
-     << fmt(algo::rad_to_deg(r.exp2[0].truth_in_node.theta_rad)) << " | | | |\n";
+  md << "| ground truth | " << fmt(r.exp2[0].truth_in_node.x_mm) << " | " << fmt(r.exp2[0].truth_in_node.y_mm)
+     << " | " << fmt(algo::rad_to_deg(r.exp2[0].truth_in_node.theta_rad)) << " | | | |\n";
   for (int v = 0; v < 2; ++v) {
-    md << "| error (" << (v == 0 ? vp : vo) << ") | " << fmt(r.exp2[v].error.x_mm) << " | " << fmt(r.exp2[v].error.y_mm)
-       << " | " << fmt(r.exp2[v].error.theta_deg) << " | | | |\n";
+    md << "| error (" << (v == 0 ? vp : vo) << ") | " << fmt(r.exp2[v].error.x_mm) << " | "
+       << fmt(r.exp2[v].error.y_mm) << " | " << fmt(r.exp2[v].error.theta_deg) << " | | | |\n";
   }
 
   // Experiment 3.
   md << "\n## Experiment 3: " << r.exp3[0].size() << " random free positions\n\n";
-  md << "| variant | correct node | median \\|e\\| x / y [mm], θ [°] | mean | 95th percentile | localize ms median / p95 |\n"
+  md << "| variant | correct node | median \\|e\\| x / y [mm], θ [°] | mean | 95th percentile | localize ms "
+        "median / p95 |\n"
         "|---|---|---|---|---|---|\n";
   for (int v = 0; v < 2; ++v) {
     const ErrorStats s = error_stats(r.exp3[v]);
     const std::vector<double> ms = times(r.exp3[v]);
     md << "| " << (v == 0 ? vp : vo) << " | " << fmt(100.0 * correct_rate(r.exp3[v]), 1) << " % | "
-       << fmt(s.median.x_mm, 1) << " / " << fmt(s.median.y_mm, 1) << ", " << fmt(s.median.theta_deg, 2) << " | "
-       << fmt(s.mean.x_mm, 1) << " / " << fmt(s.mean.y_mm, 1) << ", " << fmt(s.mean.theta_deg, 2) << " | "
-       << fmt(s.p95.x_mm, 1) << " / " << fmt(s.p95.y_mm, 1) << ", " << fmt(s.p95.theta_deg, 2) << " | "
-       << fmt(percentile(ms, 0.5), 1) << " / " << fmt(percentile(ms, 0.95), 1) << " |\n";
+       << fmt(s.median.x_mm, 1) << " / " << fmt(s.median.y_mm, 1) << ", " << fmt(s.median.theta_deg, 2)
+       << " | " << fmt(s.mean.x_mm, 1) << " / " << fmt(s.mean.y_mm, 1) << ", " << fmt(s.mean.theta_deg, 2)
+       << " | " << fmt(s.p95.x_mm, 1) << " / " << fmt(s.p95.y_mm, 1) << ", " << fmt(s.p95.theta_deg, 2)
+       << " | " << fmt(percentile(ms, 0.5), 1) << " / " << fmt(percentile(ms, 0.95), 1) << " |\n";
   }
   md << "| the paper (real robot) | - | 30.72 / 32.48, 3.71 | 39.1 / 40.21, 4.05 | - | - |\n";
-  md << "\n(localize ms: the whole `Localizer::localize` call from features and scan, this machine, one thread; mean "
+  md << "\n(localize ms: the whole `Localizer::localize` call from features and scan, this machine, one "
+        "thread; mean "
      << fmt(mean_ms(r.exp3[0]), 1) << " ms for " << vp << ".)\n";
   for (int v = 0; v < 2; ++v) {
     md << "\nFailures (" << (v == 0 ? vp : vo) << "): ";
@@ -413,23 +436,27 @@ bool write_report(const ReportData& r, std::string* error) {
       ++nf;
       rows << "| " << i << " | " << fmt(t.truth_world.x_mm, 0) << ", " << fmt(t.truth_world.y_mm, 0) << ", "
            << fmt(algo::rad_to_deg(t.truth_world.theta_rad), 1) << " | " << node_name(w, t.true_node) << " | "
-           << node_name(w, t.estimated_node) << " | " << status_message(t.status) << " | " << t.recognized << " | "
-           << t.candidates << " | " << fmt(t.error.x_mm, 0) << ", " << fmt(t.error.y_mm, 0) << ", "
+           << node_name(w, t.estimated_node) << " | " << status_message(t.status) << " | " << t.recognized
+           << " | " << t.candidates << " | " << fmt(t.error.x_mm, 0) << ", " << fmt(t.error.y_mm, 0) << ", "
            << fmt(t.error.theta_deg, 1) << " |\n";
     }
     if (nf == 0) {
       md << "none.\n";
     } else {
-      md << nf << ".\n\n| # | truth (world x, y mm, θ °) | true node | estimated node | status | recognized | candidates | "
+      md << nf
+         << ".\n\n| # | truth (world x, y mm, θ °) | true node | estimated node | status | recognized | "
+            "candidates | "
             "error x, y mm, θ ° |\n|---|---|---|---|---|---|---|---|\n"
          << rows.str();
     }
   }
-  md << "\n![Fig. 12 analog: estimates](fig12_estimates.svg)\n\n![Fig. 12 analog: errors](fig12_errors.svg)\n";
+  md << "\n![Fig. 12 analog: estimates](fig12_estimates.svg)\n\n![Fig. 12 analog: "
+        "errors](fig12_errors.svg)\n";
 
   if (!save(dir + "/report.md", md.str(), error)) return false;
   const std::string json = "{\"variant\": \"" + vp + "\", \"experiment1\": " + json_single(r.exp1[0]) +
-                           ", \"experiment2\": " + json_single(r.exp2[0]) + ", \"experiment3\": " + json_exp3(r.exp3[0]) +
+                           ", \"experiment2\": " + json_single(r.exp2[0]) +
+                           ", \"experiment3\": " + json_exp3(r.exp3[0]) +
                            ", \"seed\": " + std::to_string(r.options.seed) + ", \"world\": \"" + w.name +
                            "\", \"other_variant\": " + json_variant(r, 1) + "}\n";
   if (!save(dir + "/results.json", json, error)) return false;

@@ -11,10 +11,14 @@ namespace hybridloc::sim {
 std::string xml_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '&') out += "&amp;";
-    else if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else out += c;
+    if (c == '&')
+      out += "&amp;";
+    else if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else
+      out += c;
   }
   return out;
 }
@@ -28,8 +32,12 @@ SvgCanvas::SvgCanvas(double x0_mm, double y0_mm, double x1_mm, double y1_mm, dou
   body_ << std::fixed << std::setprecision(1);
 }
 
-double SvgCanvas::px(double x_mm) const { return (x_mm - x0_) * scale_; }
-double SvgCanvas::py(double y_mm) const { return (y0_ - y_mm) * scale_ + top_px_; }
+double SvgCanvas::px(double x_mm) const {
+  return (x_mm - x0_) * scale_;
+}
+double SvgCanvas::py(double y_mm) const {
+  return (y0_ - y_mm) * scale_ + top_px_;
+}
 
 void SvgCanvas::polygon(const double* xy_mm, int count, const std::string& fill, const std::string& stroke,
                         double stroke_px, double opacity) {
@@ -39,13 +47,14 @@ void SvgCanvas::polygon(const double* xy_mm, int count, const std::string& fill,
         << "\" fill-opacity=\"" << opacity << "\"/>\n";
 }
 
-void SvgCanvas::line(double xa, double ya, double xb, double yb, const std::string& stroke, double stroke_px) {
+void SvgCanvas::line(double xa, double ya, double xb, double yb, const std::string& stroke,
+                     double stroke_px) {
   body_ << "<line x1=\"" << px(xa) << "\" y1=\"" << py(ya) << "\" x2=\"" << px(xb) << "\" y2=\"" << py(yb)
         << "\" stroke=\"" << stroke << "\" stroke-width=\"" << stroke_px << "\"/>\n";
 }
 
-void SvgCanvas::circle(double x, double y, double radius_px, const std::string& fill, const std::string& stroke,
-                       double opacity) {
+void SvgCanvas::circle(double x, double y, double radius_px, const std::string& fill,
+                       const std::string& stroke, double opacity) {
   body_ << "<circle cx=\"" << px(x) << "\" cy=\"" << py(y) << "\" r=\"" << radius_px << "\" fill=\"" << fill
         << "\" stroke=\"" << stroke << "\" fill-opacity=\"" << opacity << "\"/>\n";
 }
@@ -72,9 +81,10 @@ void SvgCanvas::text_px(double x, double y, const std::string& s, double size_px
         << xml_escape(s) << "</text>\n";
 }
 
-void SvgCanvas::rect_px(double x, double y, double w, double h, const std::string& fill, const std::string& stroke) {
-  body_ << "<rect x=\"" << x << "\" y=\"" << y << "\" width=\"" << w << "\" height=\"" << h << "\" fill=\"" << fill
-        << "\" stroke=\"" << stroke << "\"/>\n";
+void SvgCanvas::rect_px(double x, double y, double w, double h, const std::string& fill,
+                        const std::string& stroke) {
+  body_ << "<rect x=\"" << x << "\" y=\"" << y << "\" width=\"" << w << "\" height=\"" << h << "\" fill=\""
+        << fill << "\" stroke=\"" << stroke << "\"/>\n";
 }
 
 std::string SvgCanvas::str() const {
@@ -82,7 +92,8 @@ std::string SvgCanvas::str() const {
   o << std::fixed << std::setprecision(1);
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width_px_ << "\" height=\"" << height_px_
     << "\" viewBox=\"0 0 " << width_px_ << ' ' << height_px_ << "\">\n";
-  o << "<rect x=\"0\" y=\"0\" width=\"" << width_px_ << "\" height=\"" << height_px_ << "\" fill=\"white\"/>\n";
+  o << "<rect x=\"0\" y=\"0\" width=\"" << width_px_ << "\" height=\"" << height_px_
+    << "\" fill=\"white\"/>\n";
   if (!title_.empty()) {
     o << "<text x=\"" << width_px_ / 2 << "\" y=\"17\" font-size=\"14\" font-family=\"sans-serif\" "
       << "text-anchor=\"middle\" fill=\"#000\">" << xml_escape(title_) << "</text>\n";
@@ -101,8 +112,9 @@ bool SvgCanvas::save(const std::string& path, std::string* error) const {
   return static_cast<bool>(f);
 }
 
-std::string svg_histogram(const double* values, int count, double lo, double hi, int bins, const std::string& title,
-                          const std::string& unit, double x_px, double y_px, double w_px, double h_px) {
+std::string svg_histogram(const double* values, int count, double lo, double hi, int bins,
+                          const std::string& title, const std::string& unit, double x_px, double y_px,
+                          double w_px, double h_px) {
   std::vector<int> hist(static_cast<std::size_t>(bins), 0);
   int over = 0;
   for (int i = 0; i < count; ++i) {
@@ -119,12 +131,13 @@ std::string svg_histogram(const double* values, int count, double lo, double hi,
   std::ostringstream o;
   o << std::fixed << std::setprecision(1);
   const double plot_h = h_px - 40.0, base = y_px + 20.0 + plot_h, bw = w_px / bins;
-  o << "<text x=\"" << x_px + w_px / 2 << "\" y=\"" << y_px + 14 << "\" font-size=\"12\" font-family=\"sans-serif\" "
+  o << "<text x=\"" << x_px + w_px / 2 << "\" y=\"" << y_px + 14
+    << "\" font-size=\"12\" font-family=\"sans-serif\" "
     << "text-anchor=\"middle\">" << xml_escape(title) << "</text>\n";
   for (int b = 0; b < bins; ++b) {
     const double hh = plot_h * hist[static_cast<std::size_t>(b)] / peak;
-    o << "<rect x=\"" << x_px + b * bw << "\" y=\"" << base - hh << "\" width=\"" << bw * 0.9 << "\" height=\"" << hh
-      << "\" fill=\"#4a7ab7\"/>\n";
+    o << "<rect x=\"" << x_px + b * bw << "\" y=\"" << base - hh << "\" width=\"" << bw * 0.9
+      << "\" height=\"" << hh << "\" fill=\"#4a7ab7\"/>\n";
   }
   o << "<line x1=\"" << x_px << "\" y1=\"" << base << "\" x2=\"" << x_px + w_px << "\" y2=\"" << base
     << "\" stroke=\"#000\"/>\n";
@@ -133,9 +146,10 @@ std::string svg_histogram(const double* values, int count, double lo, double hi,
     o << "<text x=\"" << x_px + w_px * t / 4.0 << "\" y=\"" << base + 14 << "\" font-size=\"10\" "
       << "font-family=\"sans-serif\" text-anchor=\"middle\">" << std::setprecision(1) << v << "</text>\n";
   }
-  o << "<text x=\"" << x_px + w_px << "\" y=\"" << base + 28 << "\" font-size=\"10\" font-family=\"sans-serif\" "
-    << "text-anchor=\"end\">" << xml_escape(unit) << " (peak " << peak << (over ? ", " + std::to_string(over) + " beyond" : "")
-    << ")</text>\n";
+  o << "<text x=\"" << x_px + w_px << "\" y=\"" << base + 28
+    << "\" font-size=\"10\" font-family=\"sans-serif\" "
+    << "text-anchor=\"end\">" << xml_escape(unit) << " (peak " << peak
+    << (over ? ", " + std::to_string(over) + " beyond" : "") << ")</text>\n";
   return o.str();
 }
 

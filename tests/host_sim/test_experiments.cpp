@@ -54,9 +54,10 @@ TEST(Experiments, WritesTheReportTheJsonAndTheFiguresDeterministically) {
     CHECK_TRUE(std::filesystem::file_size(base + "/a/" + f) > 100);
   }
   const std::string ja = slurp(base + "/a/results.json"), jb = slurp(base + "/b/results.json");
-  for (const char* key : {"\"variant\"", "\"experiment1\"", "\"experiment2\"", "\"experiment3\"", "\"true_node\"",
-                          "\"estimated_node\"", "\"theta_deg\"", "\"correct_node_rate\"", "\"median_error\"",
-                          "\"mean_error\"", "\"p95_error\"", "\"localize_ms\"", "\"positions\": 4"}) {
+  for (const char* key :
+       {"\"variant\"", "\"experiment1\"", "\"experiment2\"", "\"experiment3\"", "\"true_node\"",
+        "\"estimated_node\"", "\"theta_deg\"", "\"correct_node_rate\"", "\"median_error\"", "\"mean_error\"",
+        "\"p95_error\"", "\"localize_ms\"", "\"positions\": 4"}) {
     CHECK_TRUE(ja.find(key) != std::string::npos);
   }
   STRCMP_EQUAL(without_timings(ja).c_str(), without_timings(jb).c_str());

@@ -50,7 +50,8 @@ Pose2 random_free(const sim::Simulator& s, Rng& rng) {
 void check_localized(const sim::Simulator& s, const Pose2& truth, double tol_mm, double tol_deg) {
   const int true_node = s.region_of(sim::Vec2{truth.x_mm, truth.y_mm});
   LONGS_EQUAL(true_node, g_result.node);
-  const Pose2 truth_in_node = compose(inverse(s.world().nodes[static_cast<std::size_t>(true_node)].pose), truth);
+  const Pose2 truth_in_node =
+      compose(inverse(s.world().nodes[static_cast<std::size_t>(true_node)].pose), truth);
   DOUBLES_EQUAL(truth_in_node.x_mm, g_result.pose.x_mm, tol_mm);
   DOUBLES_EQUAL(truth_in_node.y_mm, g_result.pose.y_mm, tol_mm);
   DOUBLES_EQUAL(0.0, rad_to_deg(wrap_angle_rad(g_result.pose.theta_rad - truth_in_node.theta_rad)), tol_deg);

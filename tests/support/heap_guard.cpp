@@ -76,7 +76,11 @@ std::size_t HeapGuard::stop() {
   return (g_counting->count() - g_count_at_start) + (g_eigen_asserts - g_eigen_at_start);
 }
 
-std::size_t eigen_assert_count() { return g_eigen_asserts; }
-void reset_eigen_assert_count() { g_eigen_asserts = 0; }
+std::size_t eigen_assert_count() {
+  return g_eigen_asserts;
+}
+void reset_eigen_assert_count() {
+  g_eigen_asserts = 0;
+}
 
 }  // namespace hybridloc::test

@@ -63,7 +63,8 @@ void scan_from(int node, const Pose2& pose, algo::Rng& rng, VectorRef<Point2>& o
     const double r = cast(kRooms[node], kBoxes[node], pose.x_mm, pose.y_mm, pose.theta_rad + a_local) +
                      rng.normal(0.0, 10.0);
     if (r > 8000.0) continue;
-    (void)out.push_back(Point2{static_cast<float>(r * std::cos(a_local)), static_cast<float>(r * std::sin(a_local))});
+    (void)out.push_back(
+        Point2{static_cast<float>(r * std::cos(a_local)), static_cast<float>(r * std::sin(a_local))});
   }
 }
 
@@ -100,9 +101,9 @@ Status build_synthetic_map(algo::Map* map, std::uint64_t seed) {
       for (int k = 0; k < SyntheticWorld::kFeaturesPerObject; ++k) {
         fs[static_cast<std::size_t>(k)].descriptor =
             (o == 0 && (n == 0 || n == 2)) ? shared[k] : random_descriptor(rng);
-        fs[static_cast<std::size_t>(k)].position_mm =
-            Point3{static_cast<float>(cx + rng.uniform(-250, 250)), static_cast<float>(cy + rng.uniform(-250, 250)),
-                   static_cast<float>(rng.uniform(600, 1600))};
+        fs[static_cast<std::size_t>(k)].position_mm = Point3{static_cast<float>(cx + rng.uniform(-250, 250)),
+                                                             static_cast<float>(cy + rng.uniform(-250, 250)),
+                                                             static_cast<float>(rng.uniform(600, 1600))};
       }
       char label[8] = {static_cast<char>('A' + o), static_cast<char>('0' + n), 0};
       if (o == 0 && n == 2) label[0] = 'C';
@@ -113,8 +114,8 @@ Status build_synthetic_map(algo::Map* map, std::uint64_t seed) {
   return map->finalize();
 }
 
-void make_synthetic_observation(const algo::Map& map, int node, const Pose2& robot_in_node, std::uint64_t seed,
-                                int clutter, algo::Observation* obs) {
+void make_synthetic_observation(const algo::Map& map, int node, const Pose2& robot_in_node,
+                                std::uint64_t seed, int clutter, algo::Observation* obs) {
   algo::Rng rng(seed);
   obs->features.clear();
   scan_from(node, robot_in_node, rng, obs->scan_mm);
@@ -139,8 +140,9 @@ void make_synthetic_observation(const algo::Map& map, int node, const Pose2& rob
   for (int k = 0; k < clutter; ++k) {
     algo::Feature g;
     g.descriptor = random_descriptor(rng);
-    g.position_mm = Point3{static_cast<float>(rng.uniform(-3000, 3000)), static_cast<float>(rng.uniform(-3000, 3000)),
-                           static_cast<float>(rng.uniform(200, 2000))};
+    g.position_mm =
+        Point3{static_cast<float>(rng.uniform(-3000, 3000)), static_cast<float>(rng.uniform(-3000, 3000)),
+               static_cast<float>(rng.uniform(200, 2000))};
     (void)obs->features.push_back(g);
   }
 }

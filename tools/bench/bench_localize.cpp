@@ -40,7 +40,9 @@ struct Stats {
 
 Stats stats(std::vector<double> v) {
   std::sort(v.begin(), v.end());
-  auto at = [&](double q) { return v.empty() ? 0.0 : v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
+  auto at = [&](double q) {
+    return v.empty() ? 0.0 : v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+  };
   return Stats{at(0.5), at(0.95)};
 }
 
@@ -87,12 +89,14 @@ int run_localize(int argc, char** argv) {
     algo::Rng r(seed);
     (void)simulator.observe(pose, r, obs.get());
     algo::LocalizerConfig cfg;
-    if (localizer->recognize(*map, *obs, cfg, rr.get()) == Status::kOk && rr->recognized_labels.size() >= 3) break;
+    if (localizer->recognize(*map, *obs, cfg, rr.get()) == Status::kOk && rr->recognized_labels.size() >= 3)
+      break;
   }
-  std::printf("hybridloc-bench localize: home world, seed %llu, scene at (%.0f, %.0f) mm with %zu features, %zu scan "
-              "points; map %zu nodes, %zu objects, %zu features; %d repetitions, one thread\n\n",
-              static_cast<unsigned long long>(seed), pose.x_mm, pose.y_mm, obs->features.size(), obs->scan_mm.size(),
-              map->node_count(), map->object_count(), map->features().size(), reps);
+  std::printf(
+      "hybridloc-bench localize: home world, seed %llu, scene at (%.0f, %.0f) mm with %zu features, %zu scan "
+      "points; map %zu nodes, %zu objects, %zu features; %d repetitions, one thread\n\n",
+      static_cast<unsigned long long>(seed), pose.x_mm, pose.y_mm, obs->features.size(), obs->scan_mm.size(),
+      map->node_count(), map->object_count(), map->features().size(), reps);
 
   std::printf("| stage [ms]                                   |   median |      p95 |\n|---|---|---|\n");
   for (algo::FineVariant v : {algo::FineVariant::kDefault, algo::FineVariant::kPaper}) {
@@ -116,7 +120,10 @@ int run_localize(int argc, char** argv) {
       t_all.push_back(ms_since(t0));
       if (s1 != Status::kOk || s2 != Status::kOk || s3 != Status::kOk || s4 != Status::kOk) {
         std::fprintf(stderr, "hybridloc-bench: localization failed: %s\n",
-                     status_message(s1 != Status::kOk ? s1 : s2 != Status::kOk ? s2 : s3 != Status::kOk ? s3 : s4));
+                     status_message(s1 != Status::kOk   ? s1
+                                    : s2 != Status::kOk ? s2
+                                    : s3 != Status::kOk ? s3
+                                                        : s4));
         return 1;
       }
     }
@@ -133,7 +140,8 @@ int run_localize(int argc, char** argv) {
     // Peer: OpenCV's brute-force 2-NN over the same scene and map descriptors.
     cv::Mat scene(static_cast<int>(obs->features.size()), static_cast<int>(algo::kDescriptorDim), CV_32F);
     for (std::size_t i = 0; i < obs->features.size(); ++i)
-      std::memcpy(scene.ptr<float>(static_cast<int>(i)), obs->features[i].descriptor.v, sizeof(algo::Descriptor));
+      std::memcpy(scene.ptr<float>(static_cast<int>(i)), obs->features[i].descriptor.v,
+                  sizeof(algo::Descriptor));
     const auto mf = map->features();
     cv::Mat model(static_cast<int>(mf.size()), static_cast<int>(algo::kDescriptorDim), CV_32F);
     for (std::size_t i = 0; i < mf.size(); ++i)
@@ -152,10 +160,12 @@ int run_localize(int argc, char** argv) {
 #else
   std::printf("| peer: OpenCV BFMatcher 2-NN (not built: no OpenCV) |  |  |\n");
 #endif
-  std::printf("\nstatic memory: Localizer %zu bytes, Map %zu bytes, Observation %zu bytes, LocalizationResult %zu bytes, "
-              "ParticleSnapshot %zu bytes\n",
-              sizeof(algo::Localizer), sizeof(algo::Map), sizeof(algo::Observation), sizeof(algo::LocalizationResult),
-              sizeof(algo::ParticleSnapshot));
+  std::printf(
+      "\nstatic memory: Localizer %zu bytes, Map %zu bytes, Observation %zu bytes, LocalizationResult %zu "
+      "bytes, "
+      "ParticleSnapshot %zu bytes\n",
+      sizeof(algo::Localizer), sizeof(algo::Map), sizeof(algo::Observation), sizeof(algo::LocalizationResult),
+      sizeof(algo::ParticleSnapshot));
   return 0;
 }
 

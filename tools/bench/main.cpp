@@ -5,7 +5,8 @@
 #include "bench.h"
 
 int main(int argc, char** argv) {
-  if (argc >= 2 && std::strcmp(argv[1], "localize") == 0) return hybridloc::bench::run_localize(argc - 1, argv + 1);
+  if (argc >= 2 && std::strcmp(argv[1], "localize") == 0)
+    return hybridloc::bench::run_localize(argc - 1, argv + 1);
   std::cerr << "usage: hybridloc-bench localize [--repetitions N] [--seed N]\n";
   return 2;
 }

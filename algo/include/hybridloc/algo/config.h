@@ -12,17 +12,17 @@ inline constexpr std::size_t kDescriptorDim = 36;
 
 // Map.
 inline constexpr std::size_t kMaxNodes = 16;
-inline constexpr std::size_t kMaxObjects = 192;           // object entries over all nodes
+inline constexpr std::size_t kMaxObjects = 192;  // object entries over all nodes
 inline constexpr std::size_t kMaxObjectsPerNode = 32;
 inline constexpr std::size_t kMaxFeaturesPerObject = 256;
-inline constexpr std::size_t kMaxMapFeatures = 16384;     // features over all nodes
+inline constexpr std::size_t kMaxMapFeatures = 16384;  // features over all nodes
 inline constexpr std::size_t kMaxEdges = 64;
-inline constexpr std::size_t kLabelCapacity = 16;         // bytes, including the terminating zero
-inline constexpr std::size_t kMaxRegionVertices = 32;     // polygon of the area a node stands for
+inline constexpr std::size_t kLabelCapacity = 16;      // bytes, including the terminating zero
+inline constexpr std::size_t kMaxRegionVertices = 32;  // polygon of the area a node stands for
 
 // One localization request.
 inline constexpr std::size_t kMaxSceneFeatures = 2048;
-inline constexpr std::size_t kMaxScanPoints = 1440;       // merged 360° scan (2 x 361 at 0.5° fits twice)
+inline constexpr std::size_t kMaxScanPoints = 1440;  // merged 360° scan (2 x 361 at 0.5° fits twice)
 
 // Recognition: candidate correspondences of one node entering spectral matching.
 inline constexpr std::size_t kMaxCorrespondences = 512;
@@ -51,9 +51,9 @@ inline constexpr std::size_t kGridPoolWords = kGridPoolCells / 64 + kMaxNodes;
 // Layout points kept over all nodes (each node also keeps one far sentinel point).
 inline constexpr std::size_t kGridPointPool = kMaxNodes * (kMaxScanPoints + 1);
 // Fine-pose filter.
-inline constexpr std::size_t kMaxFineSeeds = kMaxNodes;     // candidate seeds per estimate() call
-inline constexpr std::size_t kMaxFilterPoints = 120;        // kDefault: robot points used inside the filter
-inline constexpr std::size_t kMaxRefineIterations = 30;     // kDefault: Gauss-Newton steps at the end
+inline constexpr std::size_t kMaxFineSeeds = kMaxNodes;  // candidate seeds per estimate() call
+inline constexpr std::size_t kMaxFilterPoints = 120;     // kDefault: robot points used inside the filter
+inline constexpr std::size_t kMaxRefineIterations = 30;  // kDefault: Gauss-Newton steps at the end
 
 static_assert(kMaxScanPoints < 65535, "layout point indices are 16-bit in the field");
 static_assert(kMaxFilterPoints <= kMaxScanPoints, "the filter subsample is part of the scan");

@@ -9,8 +9,7 @@
 #define EIGEN_RUNTIME_NO_MALLOC
 #endif
 extern "C" void hybridloc_eigen_assert_failed(const char* expr, const char* file, int line);
-#define eigen_assert(x) \
-  ((x) ? static_cast<void>(0) : hybridloc_eigen_assert_failed(#x, __FILE__, __LINE__))
+#define eigen_assert(x) ((x) ? static_cast<void>(0) : hybridloc_eigen_assert_failed(#x, __FILE__, __LINE__))
 #endif
 
 #include <Eigen/Core>

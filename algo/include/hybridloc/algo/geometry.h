@@ -9,8 +9,12 @@ namespace hybridloc::algo {
 
 inline constexpr double kPi = 3.14159265358979323846;
 
-constexpr double deg_to_rad(double deg) { return deg * kPi / 180.0; }
-constexpr double rad_to_deg(double rad) { return rad * 180.0 / kPi; }
+constexpr double deg_to_rad(double deg) {
+  return deg * kPi / 180.0;
+}
+constexpr double rad_to_deg(double rad) {
+  return rad * 180.0 / kPi;
+}
 
 // Wraps an angle into (-pi, pi].
 inline double wrap_angle_rad(double a) {
@@ -83,7 +87,9 @@ inline bool polygon_contains(const Point2* vertices, std::size_t count, const Po
   return count >= 3 && inside;
 }
 
-inline bool is_finite(const Point2& p) { return std::isfinite(p.x_mm) && std::isfinite(p.y_mm); }
+inline bool is_finite(const Point2& p) {
+  return std::isfinite(p.x_mm) && std::isfinite(p.y_mm);
+}
 inline bool is_finite(const Point3& p) {
   return std::isfinite(p.x_mm) && std::isfinite(p.y_mm) && std::isfinite(p.z_mm);
 }

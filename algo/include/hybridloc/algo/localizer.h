@@ -33,24 +33,24 @@ struct CandidateReport {
   StaticVector<std::uint16_t, kMaxObjectsPerNode> common_objects;  // map object indices
   bool has_vicinity = false;
   float vicinity_probability = 0.0f;
-  bool candidate = false;             // kept after the vicinity threshold
-  Status coarse_status = Status::kOk; // kOk when a coarse pose was fitted
-  Pose6 coarse;                       // {R} in {N}, 6-DOF
+  bool candidate = false;              // kept after the vicinity threshold
+  Status coarse_status = Status::kOk;  // kOk when a coarse pose was fitted
+  Pose6 coarse;                        // {R} in {N}, 6-DOF
   std::uint16_t matched_points = 0;
 };
 
 struct LocalizationResult {
   Status status = Status::kOk;
   std::uint16_t node = 0;
-  Pose2 pose;                          // {R} in the chosen node's frame
+  Pose2 pose;                                           // {R} in the chosen node's frame
   StaticVector<CandidateReport, kMaxNodes> candidates;  // every node with a common object
   StaticVector<Label, kMaxObjects> recognized;
   std::uint16_t iterations = 0;
   bool converged = false;
   float confidence = 0.0f;
   std::uint16_t snapshots_written = 0;
-  bool handed_over = false;            // the pose was handed over from the filter's node
-  std::uint16_t filter_node = 0;       // the node the samples converged into
+  bool handed_over = false;       // the pose was handed over from the filter's node
+  std::uint16_t filter_node = 0;  // the node the samples converged into
 };
 
 class Localizer {

@@ -21,12 +21,12 @@ struct MapObject {
   std::uint16_t node = 0;           // the node whose frame the features are in
   std::uint16_t first_feature = 0;  // index into Map::features()
   std::uint16_t feature_count = 0;
-  Point3 centroid_mm;               // mean of the object's feature positions, node frame
+  Point3 centroid_mm;  // mean of the object's feature positions, node frame
 };
 
 struct MapNode {
   Label name;
-  StaticVector<Point2, kMaxScanPoints> scan_mm;              // spatial layout, node frame
+  StaticVector<Point2, kMaxScanPoints> scan_mm;             // spatial layout, node frame
   StaticVector<std::uint16_t, kMaxObjectsPerNode> objects;  // indices into Map::objects()
   // The area this node stands for (node frame, mm), as the mapper drew it; may be
   // empty. The Localizer uses it to hand a pose over to the node whose area holds it.
@@ -52,7 +52,8 @@ class Map {
   Status set_node_region(std::uint16_t node, Span<const Point2> polygon_mm);
   // Index of the node whose area holds `pose_in_from` (a pose in node `from`'s frame),
   // with the pose expressed in that node's frame; kNoCandidates when none does.
-  Status node_holding(std::uint16_t from, const Pose2& pose_in_from, std::uint16_t* node, Pose2* pose_in_node) const;
+  Status node_holding(std::uint16_t from, const Pose2& pose_in_from, std::uint16_t* node,
+                      Pose2* pose_in_node) const;
   // Validates the map and builds the grid images. Must be called before use.
   Status finalize();
   bool finalized() const { return finalized_; }

@@ -10,9 +10,9 @@ namespace hybridloc {
 template <typename T>
 class Result {
  public:
-  Result(const T& value) : value_(value), status_(Status::kOk) {}  // NOLINT: implicit by design
+  Result(const T& value) : value_(value), status_(Status::kOk) {}        // NOLINT: implicit by design
   Result(T&& value) : value_(std::move(value)), status_(Status::kOk) {}  // NOLINT
-  Result(Status status) : value_(), status_(status) {}  // NOLINT: implicit by design
+  Result(Status status) : value_(), status_(status) {}                   // NOLINT: implicit by design
 
   bool ok() const { return status_ == Status::kOk; }
   Status status() const { return status_; }
@@ -28,4 +28,3 @@ class Result {
 };
 
 }  // namespace hybridloc
-

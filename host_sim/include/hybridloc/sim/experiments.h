@@ -33,11 +33,11 @@ struct PoseError {
 struct Trial {
   algo::Pose2 truth_world;
   int true_node = -1;
-  algo::Pose2 truth_in_node;       // truth in the true node's frame
+  algo::Pose2 truth_in_node;  // truth in the true node's frame
   Status status = Status::kOk;
   int estimated_node = -1;
-  algo::Pose2 estimate_in_node;    // in the estimated node's frame
-  PoseError error;                 // estimate minus truth, in the true node's frame
+  algo::Pose2 estimate_in_node;  // in the estimated node's frame
+  PoseError error;               // estimate minus truth, in the true node's frame
   bool converged = false;
   int iterations = 0;
   float confidence = 0.0f;

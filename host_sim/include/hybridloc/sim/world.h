@@ -38,21 +38,21 @@ enum class ObjectKind : std::uint8_t {
 // An object the camera can recognize. Its frame: origin at the centre of its
 // footprint at height base_z_mm, x forward (front face), y left, z up.
 struct ObjectSpec {
-  std::string label;          // "A".."N"; two objects may share a label only if they share appearance
+  std::string label;  // "A".."N"; two objects may share a label only if they share appearance
   ObjectKind kind = ObjectKind::kBox;
   double x_mm = 0.0, y_mm = 0.0, base_z_mm = 0.0, yaw_rad = 0.0;
-  double width_mm = 400.0;    // along the object's y
-  double depth_mm = 400.0;    // along the object's x
-  double height_mm = 400.0;   // along z
+  double width_mm = 400.0;   // along the object's y
+  double depth_mm = 400.0;   // along the object's x
+  double height_mm = 400.0;  // along z
   int feature_count = 60;
   std::uint32_t appearance_seed = 1;  // same seed: same descriptors and same feature layout
-  bool present = true;        // false: removed from the scene (experiment 2)
+  bool present = true;                // false: removed from the scene (experiment 2)
 };
 
 struct NodeSpec {
   std::string name;
-  algo::Pose2 pose;           // the node frame in the world: where the robot stood while mapping
-  Polygon region;             // the part of the world this node stands for
+  algo::Pose2 pose;  // the node frame in the world: where the robot stood while mapping
+  Polygon region;    // the part of the world this node stands for
 };
 
 struct PersonSpec {
@@ -63,7 +63,7 @@ struct PersonSpec {
 
 // One 180° laser on the robot.
 struct LaserSpec {
-  algo::Pose2 mount;          // laser frame in the robot frame
+  algo::Pose2 mount;  // laser frame in the robot frame
   double height_mm = 300.0;
   double fov_deg = 180.0;
   double step_deg = 0.5;
@@ -73,24 +73,24 @@ struct LaserSpec {
 };
 
 struct CameraSpec {
-  int directions = 8;             // pan directions, 360/directions apart, direction 0 = robot +x
+  int directions = 8;  // pan directions, 360/directions apart, direction 0 = robot +x
   double hfov_deg = 60.0;
   double vfov_deg = 45.0;
-  double height_mm = 1200.0;      // optical centre above the floor
+  double height_mm = 1200.0;  // optical centre above the floor
   double max_range_mm = 6000.0;
   double max_incidence_deg = 70.0;  // features seen at most this far from their surface normal
   double detection_probability = 0.8;
-  double descriptor_noise = 0.05;   // sigma per component before re-normalizing
+  double descriptor_noise = 0.05;  // sigma per component before re-normalizing
   double focal_px = 500.0;
   double baseline_mm = 120.0;
   double disparity_noise_px = 0.3;
-  double pixel_noise_px = 0.3;      // image-plane noise of the keypoint
-  double clutter_per_m = 4.0;       // clutter features per metre of wall (fixed in the world)
+  double pixel_noise_px = 0.3;  // image-plane noise of the keypoint
+  double clutter_per_m = 4.0;   // clutter features per metre of wall (fixed in the world)
 };
 
 struct World {
   std::string name;
-  double width_mm = 10000.0;   // bounds: [0, width] x [0, height]
+  double width_mm = 10000.0;  // bounds: [0, width] x [0, height]
   double height_mm = 5000.0;
   std::vector<Obstacle> obstacles;
   std::vector<ObjectSpec> objects;
