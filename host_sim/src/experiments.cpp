@@ -105,17 +105,17 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
   return t;
 }
 
-Pose2 random_free_pose(const Simulator& sim, algo::Rng& rng) {
+}  // namespace
+
+Pose2 random_free_pose(const Simulator& sim, algo::Rng& rng, double clearance_mm) {
   const World& w = sim.world();
   for (int attempt = 0; attempt < 100000; ++attempt) {
     const Vec2 p{rng.uniform(0.0, w.width_mm), rng.uniform(0.0, w.height_mm)};
-    if (!sim.is_free(p, 350.0) || sim.region_of(p) < 0) continue;
+    if (!sim.is_free(p, clearance_mm) || sim.region_of(p) < 0) continue;
     return Pose2{p.x_mm, p.y_mm, rng.uniform(-algo::kPi, algo::kPi)};
   }
   return Pose2{w.width_mm / 2, w.height_mm / 2, 0.0};
 }
-
-}  // namespace
 
 bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::string* error) {
   World world;

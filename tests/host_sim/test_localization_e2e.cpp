@@ -7,6 +7,7 @@
 
 #include "hybridloc/algo/localizer.h"
 #include "hybridloc/algo/rng.h"
+#include "hybridloc/sim/experiments.h"
 #include "hybridloc/sim/map_builder.h"
 #include "hybridloc/sim/simulator.h"
 #include "hybridloc/sim/world.h"
@@ -40,10 +41,7 @@ const sim::Simulator& home() {
 }
 
 Pose2 random_free(const sim::Simulator& s, Rng& rng) {
-  for (;;) {
-    const sim::Vec2 p{rng.uniform(0, s.world().width_mm), rng.uniform(0, s.world().height_mm)};
-    if (s.is_free(p, 350.0) && s.region_of(p) >= 0) return Pose2{p.x_mm, p.y_mm, rng.uniform(-kPi, kPi)};
-  }
+  return sim::random_free_pose(s, rng);
 }
 
 // Error of the estimate in the true node's frame.

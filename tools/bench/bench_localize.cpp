@@ -15,6 +15,7 @@
 #include "bench.h"
 #include "hybridloc/algo/localizer.h"
 #include "hybridloc/algo/rng.h"
+#include "hybridloc/sim/experiments.h"
 #include "hybridloc/sim/map_builder.h"
 #include "hybridloc/sim/simulator.h"
 #include "hybridloc/sim/world.h"
@@ -83,9 +84,7 @@ int run_localize(int argc, char** argv) {
   algo::Rng rng(seed * 7919u + 1u);
   algo::Pose2 pose;
   for (int attempt = 0; attempt < 1000; ++attempt) {
-    const sim::Vec2 p{rng.uniform(0, world.width_mm), rng.uniform(0, world.height_mm)};
-    if (!simulator.is_free(p, 350.0) || simulator.region_of(p) < 0) continue;
-    pose = algo::Pose2{p.x_mm, p.y_mm, rng.uniform(-algo::kPi, algo::kPi)};
+    pose = sim::random_free_pose(simulator, rng);
     algo::Rng r(seed);
     (void)simulator.observe(pose, r, obs.get());
     algo::LocalizerConfig cfg;

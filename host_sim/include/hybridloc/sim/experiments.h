@@ -10,6 +10,7 @@
 #include "hybridloc/algo/fine_pose.h"
 #include "hybridloc/algo/geometry.h"
 #include "hybridloc/algo/localizer.h"
+#include "hybridloc/algo/rng.h"
 #include "hybridloc/base/status.h"
 
 namespace hybridloc::sim {
@@ -54,6 +55,11 @@ struct ErrorStats {
 // Median / mean / 95th percentile of |error| over the trials that returned a pose.
 ErrorStats error_stats(const std::vector<Trial>& trials);
 double percentile(std::vector<double> values, double q);  // q in [0, 1], linear interpolation
+
+class Simulator;
+// A uniformly drawn free pose: clearance_mm from every obstacle, inside some node's
+// region, uniform heading (the test positions of experiment 3).
+algo::Pose2 random_free_pose(const Simulator& sim, algo::Rng& rng, double clearance_mm = 350.0);
 
 // Runs everything, writes DIR/report.md, DIR/results.json and the SVG figures,
 // and prints progress to `log`; the last line printed is the experiment 3 summary.
