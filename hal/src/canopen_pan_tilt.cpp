@@ -91,7 +91,7 @@ bool CanopenPanTilt::busy() const {
         break;
     }
   }
-  return bus_off_ && want_enabled_;
+  return bus_off_ && (want_enabled_ || want_connected_) && bus_recovering_;
 }
 
 void CanopenPanTilt::axis_failed(std::size_t i, Phase phase, Status error, const char* fmt, ...) {
@@ -119,7 +119,7 @@ void CanopenPanTilt::send(const CanFrame& frame) {
   const Status s = bus_.send(frame, config_.send_timeout_ms);
   if (s != Status::kOk) {
     ++status_.counters.tx_failures;
-    if (bus_.state() == CanBusState::kBusOff) enter_bus_off();
+    check_bus();
   }
 }
 
@@ -143,6 +143,7 @@ void CanopenPanTilt::start_full_bring_up(std::size_t i) {
 Status CanopenPanTilt::do_enable() {
   if (config_status_ != Status::kOk) return config_status_;
   want_enabled_ = true;
+  want_connected_ = true;
   status_.error = Status::kOk;
   status_.message[0] = '\0';
   if (bus_off_) return Status::kOk;  // brought up after the recovery
@@ -175,13 +176,27 @@ Status CanopenPanTilt::do_enable() {
   return Status::kOk;
 }
 
+Status CanopenPanTilt::do_connect() {
+  if (config_status_ != Status::kOk) return config_status_;
+  want_connected_ = true;
+  status_.error = Status::kOk;
+  status_.message[0] = '\0';
+  if (bus_off_) return Status::kOk;  // brought up after the recovery
+  for (std::size_t i = 0; i < kPanTiltAxes; ++i) {
+    const Phase p = axes_[i].phase;
+    if (p == Phase::kOff || p == Phase::kNoResponse) start_full_bring_up(i);
+  }
+  update_state();
+  return Status::kOk;
+}
+
 Status CanopenPanTilt::do_disable() {
   if (config_status_ != Status::kOk) return config_status_;
   want_enabled_ = false;
   for (std::size_t i = 0; i < kPanTiltAxes; ++i) {
     Axis& a = axes_[i];
     if (a.phase == Phase::kReady || a.phase == Phase::kMoving || a.phase == Phase::kEnable ||
-        a.phase == Phase::kFault) {
+        a.phase == Phase::kFault || a.phase == Phase::kDisabled) {
       a.pp.cancel();
       a.sdo.cancel();
       a.op = Op::kNone;
@@ -223,10 +238,28 @@ Status CanopenPanTilt::do_home() {
   return move_to(config_.axes[0].home_rad, config_.axes[1].home_rad);
 }
 
-void CanopenPanTilt::enter_bus_off() {
-  if (bus_off_) return;
+void CanopenPanTilt::check_bus() {
+  const CanBusState bs = bus_.state();
+  if (bs == CanBusState::kBusOff) enter_bus_down(false);
+  if (bs == CanBusState::kClosed) enter_bus_down(true);
+}
+
+void CanopenPanTilt::enter_bus_down(bool lost) {
+  if (bus_off_) {
+    if (lost && !bus_lost_) {  // bus-off, then the interface went away as well
+      bus_lost_ = true;
+      ++status_.counters.bus_losses;
+    }
+    return;
+  }
   bus_off_ = true;
-  ++status_.counters.bus_offs;
+  bus_lost_ = lost;
+  bus_recovering_ = true;
+  if (lost) {
+    ++status_.counters.bus_losses;
+  } else {
+    ++status_.counters.bus_offs;
+  }
   recover_at_us_ = now_us_ + config_.bus_recover_delay_ms * 1000ull;
   for (std::size_t i = 0; i < kPanTiltAxes; ++i) {
     if (axes_[i].phase == Phase::kMoving) ++status_.counters.moves_failed;
@@ -236,7 +269,43 @@ void CanopenPanTilt::enter_bus_off() {
     if (axes_[i].phase != Phase::kOff) set_phase(i, Phase::kNoResponse);
   }
   status_.error = Status::kDeviceUnavailable;
-  std::snprintf(status_.message, sizeof status_.message, "CAN bus-off: recovering");
+  if (lost) {
+    std::snprintf(status_.message, sizeof status_.message, "CAN interface lost (%s): reopening",
+                  bus_.last_message()[0] != '\0' ? bus_.last_message() : "closed");
+  } else {
+    std::snprintf(status_.message, sizeof status_.message, "CAN bus-off: recovering");
+  }
+}
+
+// While the bus is down: back when the bus says so, else recover() every bus_recover_delay_ms.
+void CanopenPanTilt::service_bus_down() {
+  const CanBusState bs = bus_.state();
+  if (bs == CanBusState::kActive || bs == CanBusState::kPassive) {
+    const bool was_lost = bus_lost_;
+    bus_off_ = false;
+    bus_lost_ = false;
+    ++status_.counters.bus_recoveries;
+    const bool bring_up = want_enabled_ || want_connected_;
+    std::snprintf(status_.message, sizeof status_.message, "CAN bus %s%s",
+                  was_lost ? "interface is back" : "recovered from bus-off",
+                  bring_up ? ": bringing the axes up again" : "");
+    for (std::size_t i = 0; i < kPanTiltAxes; ++i) {
+      if (bring_up) start_full_bring_up(i);
+    }
+    return;
+  }
+  if (now_us_ < recover_at_us_) return;
+  recover_at_us_ = now_us_ + config_.bus_recover_delay_ms * 1000ull;
+  const Status r = bus_.recover();
+  bus_recovering_ = r == Status::kOk;
+  if (r != Status::kOk) {
+    status_.error = r;
+    std::snprintf(status_.message, sizeof status_.message, "CAN %s: recovery failed: %s",
+                  bus_lost_ ? "interface lost" : "bus-off",
+                  bus_.last_message()[0] != '\0' ? bus_.last_message() : status_message(r));
+  } else if (bus_.state() == CanBusState::kActive || bus_.state() == CanBusState::kPassive) {
+    service_bus_down();  // reopened and usable at once
+  }
 }
 
 void CanopenPanTilt::handle_frame(const CanFrame& frame) {
@@ -258,14 +327,14 @@ void CanopenPanTilt::handle_frame(const CanFrame& frame) {
         } else if (a.phase != Phase::kOff) {
           a.configured = false;
           ++status_.counters.reboots;
-          const bool recover = config_.auto_recover && want_enabled_;
+          const bool recover = config_.auto_recover && want_connected_;
           axis_failed(i, recover ? Phase::kConfigure : Phase::kNoResponse, Status::kDeviceFault,
                       "node %u rebooted (boot-up message)%s", node, recover ? ": bringing it up again" : "");
           a.config_step = 0;
         }
       } else if (a.heartbeat_lost) {
         a.heartbeat_lost = false;
-        if (config_.auto_recover && want_enabled_ && a.phase == Phase::kNoResponse) {
+        if (config_.auto_recover && want_connected_ && a.phase == Phase::kNoResponse) {
           a.config_step = 0;
           set_phase(i, Phase::kConfigure);
         }
@@ -336,7 +405,7 @@ void CanopenPanTilt::on_sdo_result(std::size_t i) {
         a.last_heartbeat_us = now_us_;
         a.bringup.reset();
         a.configured = true;
-        set_phase(i, Phase::kEnable);
+        set_phase(i, want_enabled_ ? Phase::kEnable : Phase::kDisabled);
       }
       break;
     }
@@ -510,7 +579,7 @@ void CanopenPanTilt::update_state() {
     all_ready &= a.phase == Phase::kReady;
   }
   if (bus_off_) {
-    s = PanTiltState::kBusOff;
+    s = bus_lost_ ? PanTiltState::kBusLost : PanTiltState::kBusOff;
   } else if (any_lost) {
     s = PanTiltState::kNoResponse;
   } else if (any_fault) {
@@ -544,28 +613,16 @@ Status CanopenPanTilt::do_service(std::uint32_t timeout_ms) {
       result = r;
       break;
     }
-    handle_frame(frame);
+    if (!bus_off_) handle_frame(frame);  // while down, the axes are brought up afresh afterwards
   }
-  if (bus_.state() == CanBusState::kBusOff) enter_bus_off();
+  check_bus();
   now_us_ = clock_.now_us();
   // SDO and state-machine time.
   const std::uint64_t elapsed_us = now_us_ - last_time_us_;
   const std::uint32_t elapsed_ms = static_cast<std::uint32_t>(elapsed_us / 1000u);
   last_time_us_ += static_cast<std::uint64_t>(elapsed_ms) * 1000u;
+  if (bus_off_) service_bus_down();
   if (bus_off_) {
-    if (now_us_ >= recover_at_us_) {
-      if (bus_.recover() == Status::kOk) {
-        bus_off_ = false;
-        ++status_.counters.bus_recoveries;
-        std::snprintf(status_.message, sizeof status_.message, "CAN bus recovered from bus-off%s",
-                      want_enabled_ ? ": bringing the axes up again" : "");
-        for (std::size_t i = 0; i < kPanTiltAxes; ++i) {
-          if (want_enabled_) start_full_bring_up(i);
-        }
-      } else {
-        recover_at_us_ = now_us_ + config_.bus_recover_delay_ms * 1000ull;
-      }
-    }
     update_state();
     return result;
   }

@@ -1,5 +1,7 @@
 #include "hybridloc/hal/lms2xx_scanner.h"
 
+#include "linux/poll_util.h"
+
 namespace hybridloc::hal {
 
 namespace {
@@ -19,10 +21,6 @@ lms2xx::Mode baud_mode(std::uint32_t baud) {
       break;
   }
   return lms2xx::Mode::kBaud9600;
-}
-
-std::uint32_t to_ms_ceil(std::uint64_t us) {
-  return static_cast<std::uint32_t>((us + 999) / 1000);
 }
 
 void add(lms2xx::ParserCounters& a, const lms2xx::ParserCounters& b) {
@@ -207,7 +205,7 @@ Status Lms2xxScanner::next_event(std::uint64_t deadline_us, lms2xx::Event* event
     rx_pos_ = rx_len_ = 0;  // everything was consumed
     const std::uint64_t now_us = clock_.now_us();
     if (now_us >= deadline_us) return Status::kTimeout;
-    std::uint32_t wait_ms = to_ms_ceil(deadline_us - now_us);
+    std::uint32_t wait_ms = static_cast<std::uint32_t>(linux_io::remaining_ms(now_us, deadline_us));
     const bool pending = parser_.buffered_bytes() > 0;
     if (pending && config_.inter_byte_gap_ms < wait_ms) wait_ms = config_.inter_byte_gap_ms;
     const Result<std::size_t> r = port_.read(Span<std::uint8_t>(rx_, sizeof(rx_)), wait_ms);

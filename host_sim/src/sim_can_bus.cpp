@@ -39,6 +39,10 @@ void SimCanBus::power_on(std::uint64_t now_us) {
 }
 
 void SimCanBus::write_frame(const hal::CanFrame& frame) {
+  if (fd_ < 0) {
+    ++counters_.write_failures;
+    return;
+  }
   std::uint8_t rec[hal::kCanRecordBytes];
   if (hal::encode_can_record(frame, rec) != Status::kOk) return;
   const ssize_t n = ::send(fd_, rec, sizeof rec, MSG_NOSIGNAL);
@@ -58,6 +62,17 @@ void SimCanBus::inject_error_frame(std::uint32_t class_bits, std::uint8_t contro
   write_frame(f);
 }
 
+void SimCanBus::inject_bus_off(std::uint64_t now_us, std::uint64_t restart_after_us) {
+  inject_error_frame(hal::kCanErrClassBusOff);
+  bus_off_ = true;
+  restart_at_us_ = now_us + restart_after_us;
+}
+
+void SimCanBus::cut_cable() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+}
+
 void SimCanBus::step(std::uint64_t now_us) {
   std::uint8_t buf[2 * hal::kCanRecordBytes];
   for (int guard = 0; guard < 10000; ++guard) {
@@ -75,15 +90,19 @@ void SimCanBus::step(std::uint64_t now_us) {
       ++counters_.bad_records;
       continue;
     }
-    if (disconnected_) continue;
+    if (disconnected_ || bus_off_) continue;
     for (auto& d : drives_) d->on_frame(f.value(), now_us);
   }
   for (auto& d : drives_) d->step(now_us);
   hal::CanFrame out;
   for (auto& d : drives_) {
     while (d->take_frame(out)) {
-      if (!disconnected_) write_frame(out);
+      if (!disconnected_ && !bus_off_) write_frame(out);
     }
+  }
+  if (bus_off_ && now_us >= restart_at_us_) {
+    bus_off_ = false;
+    inject_error_frame(hal::kCanErrClassRestarted);
   }
 }
 

@@ -91,40 +91,11 @@ void SimCia402Drive::reboot(std::uint64_t now_us) {
 }
 
 std::uint16_t SimCia402Drive::statusword() const {
-  std::uint16_t sw = 0;
-  switch (state_) {
-    case DriveState::kNotReadyToSwitchOn:
-      sw = 0x00;
-      break;
-    case DriveState::kSwitchOnDisabled:
-      sw = 0x40;
-      break;
-    case DriveState::kReadyToSwitchOn:
-      sw = 0x31;
-      break;
-    case DriveState::kSwitchedOn:
-      sw = 0x33;
-      break;
-    case DriveState::kOperationEnabled:
-      sw = 0x37;
-      break;
-    case DriveState::kQuickStopActive:
-      sw = 0x17;
-      break;
-    case DriveState::kFaultReactionActive:
-      sw = 0x1F;
-      break;
-    case DriveState::kFault:
-      sw = 0x08;
-      break;
-    case DriveState::kUnknown:
-      break;
-  }
-  sw |= 0x0200;  // remote
-  if (!moving_) sw |= ds::kSwTargetReached;
-  if (set_point_ack_) sw |= ds::kSwSetPointAck;
-  if (following_error_) sw |= ds::kSwFollowingError;
-  return sw;
+  std::uint16_t flags = 0x0200;  // remote
+  if (!moving_) flags |= ds::kSwTargetReached;
+  if (set_point_ack_) flags |= ds::kSwSetPointAck;
+  if (following_error_) flags |= ds::kSwFollowingError;
+  return ds::encode_statusword(state_, flags);
 }
 
 void SimCia402Drive::enter_fault(std::uint16_t emcy_code, std::uint8_t error_register) {
@@ -152,11 +123,12 @@ void SimCia402Drive::inject_fault(std::uint16_t emcy_code, std::uint64_t now_us)
 void SimCia402Drive::on_controlword(std::uint16_t cw) {
   const std::uint16_t prev = controlword_;
   controlword_ = cw;
-  const bool shutdown = (cw & 0x87) == 0x06;
-  const bool switch_on = (cw & 0x8F) == 0x07;
-  const bool enable = (cw & 0x8F) == 0x0F;
-  const bool disable_voltage = (cw & 0x82) == 0x00;
-  const bool quick_stop = (cw & 0x86) == 0x02;
+  const ds::ControlwordCommand command = ds::decode_controlword_command(cw);
+  const bool shutdown = command == ds::ControlwordCommand::kShutdown;
+  const bool switch_on = command == ds::ControlwordCommand::kSwitchOn;
+  const bool enable = command == ds::ControlwordCommand::kEnableOperation;
+  const bool disable_voltage = command == ds::ControlwordCommand::kDisableVoltage;
+  const bool quick_stop = command == ds::ControlwordCommand::kQuickStop;
   switch (state_) {
     case DriveState::kSwitchOnDisabled:
       if (shutdown) state_ = DriveState::kReadyToSwitchOn;
@@ -191,7 +163,7 @@ void SimCia402Drive::on_controlword(std::uint16_t cw) {
       if (disable_voltage) state_ = DriveState::kSwitchOnDisabled;
       break;
     case DriveState::kFault:
-      if ((cw & ds::kCwFaultReset) != 0 && (prev & ds::kCwFaultReset) == 0) {
+      if (command == ds::ControlwordCommand::kFaultReset && (prev & ds::kCwFaultReset) == 0) {
         state_ = DriveState::kSwitchOnDisabled;
         following_error_ = false;
         error_register_ = 0;

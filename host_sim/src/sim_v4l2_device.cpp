@@ -24,6 +24,25 @@ SimV4l2Device::SimV4l2Device(const SimV4l2Config& config, SimFrameSource& source
   (void)left_.set_size(config.width_px / 2, config.height_px);
   (void)right_.set_size(config.width_px / 2, config.height_px);
   descriptors_.reserve(16);
+  // Everything the device will ever need: no allocation after construction.
+  const std::size_t slots = 2 * static_cast<std::size_t>(config_.max_buffers);
+  pool_.assign(slots * size_image(), 0);
+  slot_used_.assign(slots, false);
+  buffers_.reserve(config_.max_buffers);
+  orphans_.reserve(slots);
+}
+
+void SimV4l2Device::release(Buffer& b) {
+  if (b.slot >= 0) slot_used_[static_cast<std::size_t>(b.slot)] = false;
+  b.slot = -1;
+  b.data = nullptr;
+  b.size = 0;
+}
+
+std::size_t SimV4l2Device::queued_buffers() const {
+  std::size_t n = 0;
+  for (const Buffer& b : buffers_) n += b.state != BufState::kUser ? 1 : 0;
+  return n;
 }
 
 std::size_t SimV4l2Device::open_descriptors() const {
@@ -44,7 +63,11 @@ void SimV4l2Device::unplug() {
   format_set_ = false;
   // The kernel device is gone: its buffers live on only while still mapped.
   for (Buffer& b : buffers_) {
-    if (b.mappings > 0) orphans_.push_back(std::move(b));
+    if (b.mappings > 0) {
+      orphans_.push_back(b);  // within the reserved capacity: orphans hold at most all slots
+    } else {
+      release(b);
+    }
   }
   buffers_.clear();
 }
@@ -77,7 +100,7 @@ bool SimV4l2Device::produce_frame() {
   Buffer& b = buffers_[static_cast<std::size_t>(i)];
   const Status s = source_.fill(produced_, left_, right_);
   if (s == Status::kOk) {
-    (void)hal::pack_side_by_side_yuyv(left_, right_, bytes_per_line(), Span<std::uint8_t>(b.bytes));
+    (void)hal::pack_side_by_side_yuyv(left_, right_, bytes_per_line(), Span<std::uint8_t>(b.data, b.size));
   }
   b.bytesused = size_image();
   if (short_frames_pending_ > 0 || s != Status::kOk) {
@@ -122,6 +145,10 @@ int SimV4l2Device::close(int fd) {
 int SimV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
   const int c = check_fd(fd);
   if (c != 0) return c;
+  if (eintr_ioctls_pending_ > 0) {
+    --eintr_ioctls_pending_;
+    return -EINTR;
+  }
   if (arg == nullptr) return -EFAULT;
   switch (request) {
     case VIDIOC_QUERYCAP: {
@@ -160,9 +187,24 @@ int SimV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
       }
       stream_off();
       const std::uint32_t n = req->count < config_.max_buffers ? req->count : config_.max_buffers;
+      for (Buffer& b : buffers_) release(b);
       buffers_.clear();
-      buffers_.resize(n);
-      for (Buffer& b : buffers_) b.bytes.assign(size_image(), 0);
+      std::size_t slot = 0;
+      for (std::uint32_t k = 0; k < n; ++k) {
+        while (slot < slot_used_.size() && slot_used_[slot]) ++slot;
+        if (slot == slot_used_.size()) {  // orphans still mapped hold the memory
+          for (Buffer& b : buffers_) release(b);
+          buffers_.clear();
+          return -ENOMEM;
+        }
+        slot_used_[slot] = true;
+        Buffer b;
+        b.slot = static_cast<int>(slot);
+        b.size = size_image();
+        b.data = pool_.data() + slot * b.size;
+        std::memset(b.data, 0, b.size);
+        buffers_.push_back(b);  // within the reserved capacity
+      }
       req->count = n;
       return 0;
     }
@@ -176,10 +218,15 @@ int SimV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
         const int i = oldest(BufState::kDone);
         if (i < 0) return -EAGAIN;
         Buffer& b = buffers_[static_cast<std::size_t>(i)];
+        if (dqbuf_eio_pending_ > 0) {  // the struct is not filled in, as the kernel does on errors
+          --dqbuf_eio_pending_;
+          if (dqbuf_eio_dequeues_) b.state = BufState::kUser;
+          return -EIO;
+        }
         b.state = BufState::kUser;
         buf->index = static_cast<std::uint32_t>(i);
         buf->bytesused = b.bytesused;
-        buf->length = static_cast<std::uint32_t>(b.bytes.size());
+        buf->length = static_cast<std::uint32_t>(b.size);
         buf->m.offset = static_cast<std::uint32_t>(i) * kOffsetStride;
         buf->sequence = b.sequence;
         buf->field = V4L2_FIELD_NONE;
@@ -191,7 +238,7 @@ int SimV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
       if (buf->index >= buffers_.size()) return -EINVAL;
       Buffer& b = buffers_[buf->index];
       if (request == VIDIOC_QUERYBUF) {
-        buf->length = static_cast<std::uint32_t>(b.bytes.size());
+        buf->length = static_cast<std::uint32_t>(b.size);
         buf->m.offset = buf->index * kOffsetStride;
         buf->flags = (b.mappings > 0 ? V4L2_BUF_FLAG_MAPPED : 0u) |
                      (b.state == BufState::kQueued ? V4L2_BUF_FLAG_QUEUED : 0u) |
@@ -224,22 +271,25 @@ int SimV4l2Device::mmap(int fd, std::size_t length, off_t offset, void** addr) {
   if (c != 0) return c;
   if (offset < 0 || offset % kOffsetStride != 0) return -EINVAL;
   const std::size_t i = static_cast<std::size_t>(offset / kOffsetStride);
-  if (i >= buffers_.size() || length == 0 || length > buffers_[i].bytes.size()) return -EINVAL;
+  if (i >= buffers_.size() || length == 0 || length > buffers_[i].size) return -EINVAL;
   ++buffers_[i].mappings;
-  *addr = buffers_[i].bytes.data();
+  *addr = buffers_[i].data;
   return 0;
 }
 
 int SimV4l2Device::munmap(void* addr, std::size_t /*length*/) {
   for (Buffer& b : buffers_) {
-    if (b.bytes.data() == addr && b.mappings > 0) {
+    if (b.data == addr && b.mappings > 0) {
       --b.mappings;
       return 0;
     }
   }
   for (std::size_t i = 0; i < orphans_.size(); ++i) {
-    if (orphans_[i].bytes.data() == addr && orphans_[i].mappings > 0) {
-      if (--orphans_[i].mappings == 0) orphans_.erase(orphans_.begin() + static_cast<long>(i));
+    if (orphans_[i].data == addr && orphans_[i].mappings > 0) {
+      if (--orphans_[i].mappings == 0) {
+        release(orphans_[i]);
+        orphans_.erase(orphans_.begin() + static_cast<long>(i));
+      }
       return 0;
     }
   }
@@ -248,6 +298,10 @@ int SimV4l2Device::munmap(void* addr, std::size_t /*length*/) {
 
 int SimV4l2Device::poll(int fd, short /*events*/, int timeout_ms, short* revents) {
   last_poll_timeout_ms_ = timeout_ms;
+  if (eintr_polls_pending_ > 0) {
+    --eintr_polls_pending_;
+    return -EINTR;
+  }
   const int c = check_fd(fd);
   if (c == -EBADF) {
     *revents = POLLNVAL;

@@ -273,6 +273,25 @@ TEST(CameraContractV4l2, SteadyStateCaptureAllocatesNothing) {
 TEST(CameraContractV4l2, RefusesAFrameTooSmall) {
   contract_too_small_frame_is_refused(*rig);
 }
+// V4L2 only (the recorded camera's reopen goes through std::filesystem in the test rig). Covered:
+// the driver detecting the unplug (unmap, close), the reopen (open, format, REQBUFS, QUERYBUF,
+// mmap, QBUF, STREAMON) and the first capture after it. The simulated device is single-threaded
+// and allocates its buffer pool at construction, so nothing in the window may allocate.
+TEST(CameraContractV4l2, UnplugAndReopenAllocateNothing) {
+  STATUS_EQUAL(Status::kOk, rig->camera().start());
+  STATUS_EQUAL(Status::kOk, rig->camera().capture(g_frame, kTimeoutMs));
+  rig->unplug();
+  test::HeapGuard guard;
+  const Status lost = rig->camera().capture(g_frame, kTimeoutMs);
+  rig->replug();
+  const Status reopened = rig->camera().capture(g_frame, kTimeoutMs);
+  const std::size_t allocations = guard.stop();
+  STATUS_EQUAL(Status::kDeviceUnavailable, lost);
+  STATUS_EQUAL(Status::kOk, reopened);
+  LONGS_EQUAL(1, rig->camera().counters().reopens);
+  check_pattern(g_frame, 1);
+  LONGS_EQUAL(0, allocations);
+}
 
 TEST_GROUP(CameraContractRecorded) {
   std::unique_ptr<RecordedRig> rig;

@@ -107,6 +107,45 @@ TEST(V4l2StereoCamera, OnlyShortFramesEndInProtocolErrorNotAHang) {
   LONGS_EQUAL(0, camera->counters().frames);
 }
 
+TEST(V4l2StereoCamera, RepeatedDqbufEioThatDequeuesCannotDrainTheQueue) {
+  STATUS_EQUAL(Status::kOk, camera->start());
+  STATUS_EQUAL(Status::kOk, camera->capture(g_frame, 100));  // pattern frame 0
+  // Twice as many EIOs as buffers, each dequeuing the frame's buffer: without the requeue the
+  // queue would be empty after kV4l2MaxBuffers of them and every capture would time out.
+  device->inject_dqbuf_eio(2 * kV4l2MaxBuffers, true);
+  STATUS_EQUAL(Status::kOk, camera->capture(g_frame, 100));
+  LONGS_EQUAL(2 * kV4l2MaxBuffers, camera->counters().io_errors);
+  LONGS_EQUAL(kV4l2MaxBuffers, device->queued_buffers());  // every buffer is back in the queue
+  LONGS_EQUAL(PatternFrameSource::left_value(4, 9, 2 * kV4l2MaxBuffers + 1), g_frame.left().at(4, 9));
+  STATUS_EQUAL(Status::kOk, camera->capture(g_frame, 100));
+  LONGS_EQUAL(PatternFrameSource::left_value(4, 9, 2 * kV4l2MaxBuffers + 2), g_frame.left().at(4, 9));
+}
+
+TEST(V4l2StereoCamera, DqbufEioThatKeepsTheBufferLosesNoFrame) {
+  STATUS_EQUAL(Status::kOk, camera->start());
+  device->inject_dqbuf_eio(3, false);  // the frame stays done: the next DQBUF returns it
+  STATUS_EQUAL(Status::kOk, camera->capture(g_frame, 100));
+  LONGS_EQUAL(3, camera->counters().io_errors);
+  LONGS_EQUAL(PatternFrameSource::left_value(4, 9, 0), g_frame.left().at(4, 9));
+  LONGS_EQUAL(kV4l2MaxBuffers, device->queued_buffers());  // none queued twice, none lost
+}
+
+TEST(V4l2StereoCamera, EintrFromPollAndDqbufIsRetried) {
+  STATUS_EQUAL(Status::kOk, camera->start());
+  device->inject_eintr(1, 1);
+  STATUS_EQUAL(Status::kOk, camera->capture(g_frame, 150));
+  LONGS_EQUAL(0, camera->counters().io_errors);
+  LONGS_EQUAL(PatternFrameSource::right_value(5, 7, 0), g_frame.right().at(5, 7));
+  LONGS_EQUAL(150, device->last_poll_timeout_ms());  // retried with the time left (no time passed)
+}
+
+TEST(V4l2StereoCamera, EndlessEintrEndsInAnIoErrorNotAHang) {
+  STATUS_EQUAL(Status::kOk, camera->start());
+  device->inject_eintr(1000, 0);
+  STATUS_EQUAL(Status::kIoError, camera->capture(g_frame, 100));
+  CHECK(std::string(camera->last_message()).find("EINTR") != std::string::npos);
+}
+
 TEST(V4l2StereoCamera, MissingDeviceFailsStartClearly) {
   V4l2CameraConfig vc;
   vc.device_path = "/dev/video-missing";

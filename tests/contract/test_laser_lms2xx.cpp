@@ -204,6 +204,29 @@ TEST(LaserLms2xxContract, SilenceTimesOutAndReinitRecovers) {
   LONGS_EQUAL(2, g_scanner->counters().starts);
 }
 
+TEST(LaserLms2xxContract, RenegotiationAfterSilenceDoesNotAllocate) {
+  // Covered: the driver's whole re-initialisation (status request, baud search, mode changes over
+  // TermiosSerialPort) and the simulator thread answering it, which works within capacity it
+  // reserved at construction (output queue, scan buffers, intact-scan log).
+  make_sim();
+  make_scanner();
+  STATUS_EQUAL(Status::kOk, g_scanner->start());
+  STATUS_EQUAL(Status::kOk, g_scanner->read_scan(&g_scan, kScanTimeoutMs));
+  g_sim->set_silent(true);
+  STATUS_EQUAL(Status::kTimeout, drain(nullptr));
+  STATUS_EQUAL(Status::kTimeout, g_scanner->status());
+  g_sim->set_silent(false);
+  test::HeapGuard guard;
+  const Status started = g_scanner->start();
+  const Status read = g_scanner->read_scan(&g_scan, kScanTimeoutMs);
+  const std::size_t allocations = guard.stop();
+  STATUS_EQUAL(Status::kOk, started);
+  STATUS_EQUAL(Status::kOk, read);
+  CHECK(scan_index_of(g_scan) >= 0);
+  LONGS_EQUAL(2, g_scanner->counters().starts);
+  LONGS_EQUAL(0, allocations);
+}
+
 TEST(LaserLms2xxContract, UnplugGivesDeviceUnavailableAndReplugReconnects) {
   make_sim();
   make_scanner();

@@ -6,8 +6,10 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstring>
 #include <optional>
+#include <thread>
 
 #include "hybridloc/hal/termios_serial_port.h"
 
@@ -100,6 +102,35 @@ TEST(LaserSerialContract, ReadTimesOutWhenTheLineIsQuiet) {
   STATUS_EQUAL(Status::kTimeout, g_port->read(in, 20).status());
   LONGS_EQUAL(1, g_port->counters().read_timeouts);
   CHECK(g_port->is_open());
+}
+
+TEST(LaserSerialContract, HugeTimeoutReadReturnsTheDataThatIsThereOrArrives) {
+  // 0xFFFFFFFF ms (~49.7 days) is above INT_MAX ms: the poll() timeout is clamped (poll_util,
+  // tested in tests/hal/test_poll_util.cpp) instead of wrapping to -1 ("wait forever").
+  constexpr std::uint32_t kHugeMs = 0xFFFFFFFFu;
+  STATUS_EQUAL(Status::kOk, g_port->open(g_slave, 9600));
+  const std::uint8_t first[] = {0x02, 0x80};
+  CHECK(::write(g_master, first, sizeof(first)) == static_cast<ssize_t>(sizeof(first)));
+  std::uint8_t in[8] = {};
+  std::size_t n = 0;
+  while (n < sizeof(first)) {  // data already there
+    const Result<std::size_t> r = g_port->read(Span<std::uint8_t>(in + n, sizeof(in) - n), kHugeMs);
+    STATUS_EQUAL(Status::kOk, r.status());
+    n += r.value();
+  }
+  MEMCMP_EQUAL(first, in, sizeof(first));
+  // Data that arrives while the port waits in poll() with the clamped timeout.
+  const std::uint8_t later = 0xA5;
+  std::thread writer([later] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    (void)::write(g_master, &later, 1);
+  });
+  const Result<std::size_t> r = g_port->read(in, kHugeMs);
+  writer.join();
+  STATUS_EQUAL(Status::kOk, r.status());
+  LONGS_EQUAL(1, r.value());
+  LONGS_EQUAL(0xA5, in[0]);
+  LONGS_EQUAL(0, g_port->counters().read_timeouts);
 }
 
 TEST(LaserSerialContract, SignalDuringAWaitRetriesInsteadOfFailing) {

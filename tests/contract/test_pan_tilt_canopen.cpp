@@ -211,19 +211,81 @@ TEST(CanopenPanTilt, FollowingErrorDuringAMoveFailsTheMove) {
   rig.bring_up();
 }
 
-TEST(CanopenPanTilt, BusOffIsReportedThenRecoveredWithAFullBringUp) {
+TEST(CanopenPanTilt, BusOffSendsNothingUntilTheControllerRestartsThenBringsUpAgain) {
   Rig rig;
   rig.bring_up();
-  rig.sim->inject_error_frame(0x040);
+  rig.sim->inject_bus_off(rig.clock.now_us(), 400000);  // "restarted" after 400 ms
   CHECK(rig.run_until(PanTiltState::kBusOff, 100));
+  CHECK_TEXT(rig.message_has("CAN bus-off"), rig.pt->status().message);
+  const std::uint32_t records_in = rig.sim->counters().records_in;
+  // recover() runs every bus_recover_delay_ms (100) but the bus stays bus-off: nothing is sent.
+  rig.run_ms(350);
+  CHECK(rig.sim->bus_off());
+  CHECK_EQUAL(static_cast<int>(PanTiltState::kBusOff), static_cast<int>(rig.pt->status().state));
+  CHECK(rig.bus.state() == CanBusState::kBusOff);
+  CHECK_EQUAL(records_in, rig.sim->counters().records_in);
+  CHECK(rig.pt->busy());
+  CHECK(rig.pt->move_to(0.1, 0.1) == Status::kDeviceUnavailable);
   CHECK(rig.run_until(PanTiltState::kReady, 3000));
+  CHECK(!rig.sim->bus_off());
   const PanTiltCounters& c = rig.pt->status().counters;
   CHECK_EQUAL(1u, c.bus_offs);
   CHECK_EQUAL(1u, c.bus_recoveries);
   CHECK_EQUAL(4u, c.bring_ups);
+  CHECK_EQUAL(1u, rig.bus.counters().recoveries);
   CHECK(rig.pt->move_to(0.1, 0.1) == Status::kOk);
   CHECK(rig.settle());
   DOUBLES_EQUAL(0.1, rig.pt->status().axes[1].position_rad, 2e-4);
+}
+
+TEST(CanopenPanTilt, BusOffEndsWhenFramesArriveAgainWithoutARestartedFrame) {
+  Rig rig;
+  rig.bring_up();
+  rig.sim->inject_error_frame(0x040);  // the drives' heartbeats keep coming: the bus is back
+  CHECK(rig.run_until(PanTiltState::kBusOff, 100));
+  CHECK(rig.run_until(PanTiltState::kReady, 3000));
+  CHECK_EQUAL(1u, rig.pt->status().counters.bus_recoveries);
+}
+
+TEST(CanopenPanTilt, CutCableEndsInAClearStatusWithoutAHang) {
+  Rig rig;
+  rig.bring_up();
+  CHECK(rig.pt->move_to(0.5, 0.2) == Status::kOk);
+  rig.run_ms(20);
+  rig.sim->cut_cable();
+  CHECK(rig.settle(2000));  // not busy: an adopted socket cannot be reopened
+  const PanTiltStatus& s = rig.pt->status();
+  CHECK_EQUAL(static_cast<int>(PanTiltState::kBusLost), static_cast<int>(s.state));
+  CHECK(s.error == Status::kDeviceUnavailable);
+  CHECK_TEXT(rig.message_has("CAN interface lost"), s.message);
+  CHECK_TEXT(rig.message_has("cannot be reopened"), s.message);
+  CHECK_EQUAL(1u, s.counters.bus_losses);
+  CHECK(s.counters.moves_failed >= 1);
+  CHECK(rig.bus.state() == CanBusState::kClosed);
+  CHECK_EQUAL(1u, rig.bus.counters().device_losses);
+  CHECK(rig.pt->move_to(0.0, 0.0) == Status::kDeviceUnavailable);
+  rig.run_ms(300);  // retries go on, quietly
+  CHECK_EQUAL(static_cast<int>(PanTiltState::kBusLost), static_cast<int>(rig.pt->status().state));
+}
+
+TEST(CanopenPanTilt, ConnectReadsStatusWithoutEnablingAndDisableSendsShutdown) {
+  Rig rig;
+  CHECK(rig.pt->connect() == Status::kOk);
+  CHECK(rig.settle());
+  CHECK_EQUAL(static_cast<int>(PanTiltState::kDisabled), static_cast<int>(rig.pt->status().state));
+  rig.run_ms(200);
+  for (SimCia402Drive* d : {&rig.pan(), &rig.tilt()}) {
+    CHECK(d->drive_state() == cia402::DriveState::kSwitchOnDisabled);
+    CHECK(d->nmt_state() == canopen::NmtState::kOperational);
+    CHECK_EQUAL(0, d->controlword());
+  }
+  CHECK(rig.pt->status().axes[0].drive_state == cia402::DriveState::kSwitchOnDisabled);
+  CHECK(rig.pt->status().axes[1].heartbeat_ok);
+  CHECK(rig.pt->disable() == Status::kOk);
+  CHECK(rig.settle());
+  CHECK_EQUAL(static_cast<int>(PanTiltState::kDisabled), static_cast<int>(rig.pt->status().state));
+  CHECK_EQUAL(cia402::kCwShutdown, rig.pan().controlword());
+  CHECK(rig.pan().drive_state() == cia402::DriveState::kReadyToSwitchOn);
 }
 
 TEST(CanopenPanTilt, DriveRebootIsDetectedAndTheDriveBroughtUpAgain) {
@@ -241,6 +303,28 @@ TEST(CanopenPanTilt, DriveRebootIsDetectedAndTheDriveBroughtUpAgain) {
   CHECK(rig.pt->move_to(0.3, 0.3) == Status::kOk);
   CHECK(rig.settle());
   DOUBLES_EQUAL(0.3, rig.pt->status().axes[1].position_rad, 2e-4);
+}
+
+TEST(CanopenPanTilt, DriveRebootAndHeartbeatLossRecoveriesAllocateNothing) {
+  static Rig* rig = nullptr;
+  rig = new Rig();
+  rig->bring_up();
+  test::HeapGuard guard;
+  rig->tilt().set_heartbeat_paused(true);
+  const bool lost = rig->run_until(PanTiltState::kNoResponse, 1000);
+  rig->tilt().set_heartbeat_paused(false);
+  const bool back = rig->run_until(PanTiltState::kReady, 2000);
+  rig->pan().reboot(rig->clock.now_us());
+  rig->run_ms(20);
+  const bool rebooted_back = rig->run_until(PanTiltState::kReady, 2000);
+  const std::size_t allocations = guard.stop();
+  CHECK(lost);
+  CHECK(back);
+  CHECK(rebooted_back);
+  CHECK_EQUAL(1u, rig->pt->status().counters.heartbeat_losses);
+  CHECK_EQUAL(1u, rig->pt->status().counters.reboots);
+  CHECK_EQUAL(0u, allocations);
+  delete rig;
 }
 
 TEST(CanopenPanTilt, SteadyStateServiceAndMovesAllocateNothing) {

@@ -3,8 +3,11 @@
 #include <stdio.h>
 #include <sys/wait.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <string>
+
+#include "hybridloc/hal/cia402.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>
@@ -28,6 +31,7 @@ Run run_ptu(const std::string& args) {
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 #else
   (void)args;
+  FAIL("HYBRIDLOC_PTU_BINARY is not defined: the end-to-end test cannot find hybridloc-ptu");
 #endif
   return r;
 }
@@ -36,15 +40,27 @@ bool has(const Run& r, const char* text) {
   return r.output.find(text) != std::string::npos;
 }
 
+// Every controlword (0x6040) the trace shows written by an expedited 2-byte SDO download
+// ("60N#2B406000LLHH...", little-endian), in order.
+std::string controlwords_written(const Run& r) {
+  std::string list;
+  for (std::size_t at = r.output.find("#2B406000"); at != std::string::npos;
+       at = r.output.find("#2B406000", at + 1)) {
+    const std::string lo = r.output.substr(at + 9, 2);
+    const std::string hi = r.output.substr(at + 11, 2);
+    const unsigned long cw = std::strtoul((hi + lo).c_str(), nullptr, 16);
+    list += hybridloc::hal::cia402::controlword_command_name(
+        hybridloc::hal::cia402::decode_controlword_command(static_cast<std::uint16_t>(cw)));
+    list += ";";
+  }
+  return list;
+}
+
 }  // namespace
 
 TEST_GROUP(PtuEndToEnd){};
 
 TEST(PtuEndToEnd, GotoMovesTheSimulatedAxesAndStatusReportsThePositions) {
-#ifndef HYBRIDLOC_PTU_BINARY
-  UT_PRINT("skipped: hybridloc-ptu not built in this configuration");
-  return;
-#endif
   const Run r = run_ptu("--sim goto 45 20 status");
   CHECK_EQUAL(0, r.exit_code);
   CHECK_TEXT(has(r, "at pan 45.00 deg tilt 20.00 deg"), r.output.c_str());
@@ -54,9 +70,6 @@ TEST(PtuEndToEnd, GotoMovesTheSimulatedAxesAndStatusReportsThePositions) {
 }
 
 TEST(PtuEndToEnd, TraceWritesCandumpLinesOfEveryFrame) {
-#ifndef HYBRIDLOC_PTU_BINARY
-  return;
-#endif
   const Run r = run_ptu("--sim --trace - home");
   CHECK_EQUAL(0, r.exit_code);
   CHECK_TEXT(has(r, " sim0 000#8205"), r.output.c_str());              // NMT reset communication
@@ -67,9 +80,6 @@ TEST(PtuEndToEnd, TraceWritesCandumpLinesOfEveryFrame) {
 }
 
 TEST(PtuEndToEnd, ClearErrorsAndExitCodes) {
-#ifndef HYBRIDLOC_PTU_BINARY
-  return;
-#endif
   const Run limits = run_ptu("--sim goto 200 0");
   CHECK_EQUAL(5, limits.exit_code);
   CHECK_TEXT(has(limits, "outside the limits"), limits.output.c_str());
@@ -78,4 +88,36 @@ TEST(PtuEndToEnd, ClearErrorsAndExitCodes) {
   const Run missing = run_ptu("--bus hlnocan3 status");
   CHECK_EQUAL(2, missing.exit_code);
   CHECK_TEXT(has(missing, "cannot open CAN interface 'hlnocan3'"), missing.output.c_str());
+}
+
+TEST(PtuEndToEnd, StatusReadsWithoutEverSendingEnableOperation) {
+  const Run r = run_ptu("--sim --trace - status");
+  CHECK_EQUAL(0, r.exit_code);
+  CHECK_TEXT(has(r, "state: disabled"), r.output.c_str());
+  CHECK_TEXT(has(r, "pan: node 5 position 0.00 deg (0 counts) drive 'switch on disabled'"), r.output.c_str());
+  CHECK_TEXT(has(r, " sim0 000#0105"), r.output.c_str());      // NMT start
+  CHECK_TEXT(has(r, " sim0 605#40416000"), r.output.c_str());  // statusword read
+  CHECK_TEXT(!has(r, "#2B4060000F00"), r.output.c_str());      // no controlword 0x000F
+  STRCMP_EQUAL("", controlwords_written(r).c_str());           // no controlword at all
+}
+
+TEST(PtuEndToEnd, DisableSendsShutdownOnly) {
+  const Run r = run_ptu("--sim --trace - disable");
+  CHECK_EQUAL(0, r.exit_code);
+  CHECK_TEXT(has(r, "disabled"), r.output.c_str());
+  STRCMP_EQUAL("shutdown;shutdown;", controlwords_written(r).c_str());
+}
+
+TEST(PtuEndToEnd, EnableThenGotoStillEnablesOperation) {
+  const Run r = run_ptu("--sim --trace - goto 10 5");
+  CHECK_EQUAL(0, r.exit_code);
+  CHECK_TEXT(has(r, "#2B4060000F00"), r.output.c_str());
+  CHECK_TEXT(has(r, "at pan 10.00 deg tilt 5.00 deg"), r.output.c_str());
+}
+
+TEST(PtuEndToEnd, GotoFailsWhenADriveRebootsMidMoveEvenThoughItComesBack) {
+  const Run r = run_ptu("--sim --sim-reboot-tilt 100 goto 45 20 status");
+  CHECK_EQUAL(4, r.exit_code);
+  CHECK_TEXT(has(r, "move failed: node 6 rebooted"), r.output.c_str());
+  CHECK_TEXT(!has(r, "at pan 45.00 deg"), r.output.c_str());
 }

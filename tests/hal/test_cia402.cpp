@@ -43,3 +43,39 @@ TEST(Cia402, StateNames) {
   STRCMP_EQUAL("switch on disabled", drive_state_name(DriveState::kSwitchOnDisabled));
   STRCMP_EQUAL("unknown", drive_state_name(DriveState::kUnknown));
 }
+
+TEST(Cia402, EncodedStatuswordDecodesToTheSameStateWhateverTheFlags) {
+  const DriveState states[] = {DriveState::kNotReadyToSwitchOn,  DriveState::kSwitchOnDisabled,
+                               DriveState::kReadyToSwitchOn,     DriveState::kSwitchedOn,
+                               DriveState::kOperationEnabled,    DriveState::kQuickStopActive,
+                               DriveState::kFaultReactionActive, DriveState::kFault};
+  const std::uint16_t flag_sets[] = {0x0000, 0x0200, 0x0200 | kSwTargetReached, 0xFFFF,
+                                     kSwSetPointAck | kSwFollowingError | kSwWarning};
+  for (const DriveState s : states) {
+    for (const std::uint16_t f : flag_sets) {
+      const std::uint16_t sw = encode_statusword(s, f);
+      CHECK_TEXT(decode_statusword(sw) == s, drive_state_name(s));
+      CHECK_EQUAL(f & 0xFF80, sw & 0xFF80);  // the flags above the state bits survive
+    }
+  }
+  // The vector of the SDO read (protocols.md): operation enabled, remote, target reached.
+  CHECK_EQUAL(0x0637, encode_statusword(DriveState::kOperationEnabled, 0x0200 | kSwTargetReached));
+  CHECK_EQUAL(0x0240, encode_statusword(DriveState::kSwitchOnDisabled, 0x0200));
+  CHECK_EQUAL(0x0008, encode_statusword(DriveState::kFault, 0));
+  CHECK(decode_statusword(encode_statusword(DriveState::kUnknown, 0x0200)) != DriveState::kOperationEnabled);
+}
+
+TEST(Cia402, ControlwordCommandsDecodeAndRoundTripTheConstants) {
+  CHECK(decode_controlword_command(kCwShutdown) == ControlwordCommand::kShutdown);
+  CHECK(decode_controlword_command(kCwSwitchOn) == ControlwordCommand::kSwitchOn);
+  CHECK(decode_controlword_command(kCwEnableOperation) == ControlwordCommand::kEnableOperation);
+  CHECK(decode_controlword_command(kCwDisableVoltage) == ControlwordCommand::kDisableVoltage);
+  CHECK(decode_controlword_command(0x0002) == ControlwordCommand::kQuickStop);
+  CHECK(decode_controlword_command(kCwFaultReset) == ControlwordCommand::kFaultReset);
+  CHECK(decode_controlword_command(kCwFaultReset | kCwEnableOperation) == ControlwordCommand::kFaultReset);
+  // Profile position bits (4-6, 8) do not change the command.
+  CHECK(decode_controlword_command(kCwEnableOperation | kCwNewSetPoint | kCwChangeImmediately | kCwHalt) ==
+        ControlwordCommand::kEnableOperation);
+  CHECK(decode_controlword_command(kCwShutdown | 0x0008) == ControlwordCommand::kShutdown);
+  STRCMP_EQUAL("enable operation", controlword_command_name(ControlwordCommand::kEnableOperation));
+}

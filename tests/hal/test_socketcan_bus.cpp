@@ -50,6 +50,10 @@ long enobufs_write(int fd, const void* buf, std::size_t n) {
   }
   return static_cast<long>(::write(fd, buf, n));
 }
+long enodev_write(int, const void*, std::size_t) {
+  errno = ENODEV;
+  return -1;
+}
 int counting_poll(int fd, short events, int timeout_ms, short* revents) {
   if (fd < 0) ++g_sleeps;
   return default_socketcan_syscalls().poll_one(fd, events, timeout_ms, revents);
@@ -122,7 +126,7 @@ TEST(SocketCanBus, SoftwareFiltersPassOnlyMatchingIds) {
   CHECK(bus.set_filters(too_many) == Status::kCapacityExceeded);
 }
 
-TEST(SocketCanBus, BusOffErrorFrameRefusesSendsUntilRecovered) {
+TEST(SocketCanBus, BusOffStaysUntilTheControllerSaysRestartedAfterRecover) {
   SocketCanBus bus;
   CHECK(bus.adopt(fds[0]) == Status::kOk);
   peer_write(fds[1], frame("20000040#0000000000000000"));
@@ -132,9 +136,30 @@ TEST(SocketCanBus, BusOffErrorFrameRefusesSendsUntilRecovered) {
   CHECK(bus.state() == CanBusState::kBusOff);
   CHECK(bus.send(frame("000#0105"), 10) == Status::kDeviceUnavailable);
   CHECK_EQUAL(1u, bus.counters().bus_off_events);
+  // recover() does not restart a controller: still bus-off, still refusing.
   CHECK(bus.recover() == Status::kOk);
+  CHECK(bus.state() == CanBusState::kBusOff);
+  CHECK(bus.send(frame("000#0105"), 10) == Status::kDeviceUnavailable);
+  CHECK_EQUAL(0u, bus.counters().recoveries);
+  peer_write(fds[1], frame("20000100#0000000000000000"));  // restarted
+  CHECK(bus.receive(&got, 100) == Status::kOk);
   CHECK(bus.state() == CanBusState::kActive);
   CHECK(bus.send(frame("000#0105"), 10) == Status::kOk);
+  CHECK(peer_read(fds[1]) == frame("000#0105"));
+  CHECK_EQUAL(1u, bus.counters().recoveries);
+}
+
+TEST(SocketCanBus, AnyReceivedFrameEndsBusOff) {
+  SocketCanBus bus;
+  CHECK(bus.adopt(fds[0]) == Status::kOk);
+  peer_write(fds[1], frame("20000040#0000000000000000"));
+  peer_write(fds[1], frame("705#05"));
+  CanFrame got;
+  CHECK(bus.receive(&got, 100) == Status::kOk);
+  CHECK(bus.state() == CanBusState::kBusOff);
+  CHECK(bus.receive(&got, 100) == Status::kOk);
+  CHECK(got == frame("705#05"));
+  CHECK(bus.state() == CanBusState::kActive);
   CHECK_EQUAL(1u, bus.counters().recoveries);
 }
 
@@ -194,13 +219,43 @@ TEST(SocketCanBus, FullQueueTimesOutInsteadOfBlocking) {
   CHECK(bus.send(frame("123#00"), 2) == Status::kTimeout);
 }
 
-TEST(SocketCanBus, PeerGoneIsAnIoError) {
+TEST(SocketCanBus, PeerGoneIsAnIoErrorAndClosesTheBus) {
   SocketCanBus bus;
   CHECK(bus.adopt(fds[0]) == Status::kOk);
   ::close(fds[1]);
   fds[1] = -1;
   CanFrame got;
   CHECK(bus.receive(&got, 50) == Status::kIoError);
+  CHECK(bus.state() == CanBusState::kClosed);
+  CHECK_EQUAL(1u, bus.counters().device_losses);
+  CHECK(std::strstr(bus.last_message(), "closed by its peer") != nullptr);
+  CHECK(bus.send(frame("000#0105"), 10) == Status::kDeviceUnavailable);
+  // An adopted socket cannot be reopened: said clearly.
+  CHECK(bus.recover() == Status::kDeviceUnavailable);
+  CHECK_TEXT(std::strstr(bus.last_message(), "cannot be reopened") != nullptr, bus.last_message());
+}
+
+TEST(SocketCanBus, WriteToAGonePeerClosesTheBusWithoutASignal) {
+  SocketCanBus bus;
+  CHECK(bus.adopt(fds[0]) == Status::kOk);
+  ::close(fds[1]);
+  fds[1] = -1;
+  CHECK(bus.send(frame("000#0105"), 10) == Status::kDeviceUnavailable);  // EPIPE, no SIGPIPE
+  CHECK(bus.state() == CanBusState::kClosed);
+  CHECK_EQUAL(1u, bus.counters().device_losses);
+}
+
+TEST(SocketCanBus, UnpluggedAdapterClosesTheBusWithAClearMessage) {
+  SocketCanSyscalls sys = default_socketcan_syscalls();
+  sys.write_fn = enodev_write;
+  SocketCanBus bus(SocketCanConfig(), &sys);
+  CHECK(bus.adopt(fds[0]) == Status::kOk);
+  CHECK(bus.send(frame("000#0105"), 10) == Status::kDeviceUnavailable);
+  CHECK(bus.state() == CanBusState::kClosed);
+  CHECK_EQUAL(1u, bus.counters().device_losses);
+  CHECK_TEXT(std::strstr(bus.last_message(), "No such device") != nullptr, bus.last_message());
+  CanFrame got;
+  CHECK(bus.receive(&got, 0) == Status::kDeviceUnavailable);
 }
 
 TEST(SocketCanBus, InvalidFramesAndClosedBusAreRefused) {

@@ -23,6 +23,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint32_t kCommandTimeoutMs = 15000;
+constexpr double kPositionToleranceRad = 0.1 * kPi / 180.0;        // read-back vs target after a move
 constexpr std::uint64_t kSimEpochUs = 1700000000ull * 1000000ull;  // stamps of simulated traces
 
 void usage(std::FILE* err) {
@@ -31,7 +32,8 @@ void usage(std::FILE* err) {
                "  enable | disable | goto PAN_DEG TILT_DEG | home | status | trace SECONDS\n"
                "  --bus IFACE   SocketCAN interface (default can0)\n"
                "  --sim         simulated drives (pan node 5, tilt node 6) in this process\n"
-               "  --trace FILE  candump log of every frame ('-' = stdout)\n");
+               "  --trace FILE  candump log of every frame ('-' = stdout)\n"
+               "  --sim-reboot-tilt MS  (--sim) reboot the simulated tilt drive MS ms into the first move\n");
 }
 
 struct Command {
@@ -45,6 +47,7 @@ struct Session {
   hal::PanTilt* pt = nullptr;
   std::function<void()> round;
   std::function<std::uint64_t()> now_ms;
+  std::function<void()> move_started;  // --sim fault injection hook (may be empty)
 };
 
 int exit_for(const hal::PanTiltStatus& s) {
@@ -54,6 +57,7 @@ int exit_for(const hal::PanTiltStatus& s) {
     case hal::PanTiltState::kFault:
       return kPtuFault;
     case hal::PanTiltState::kBusOff:
+    case hal::PanTiltState::kBusLost:
       return kPtuNoInterface;
     default:
       return kPtuOk;
@@ -87,9 +91,36 @@ int report_failure(std::FILE* err, const hal::PanTiltStatus& s) {
   return exit_for(s);
 }
 
+// Runs rounds until both read-back positions are within kPositionToleranceRad of the targets (the
+// final 0x6064 read of a move may still be under way when the axes report ready).
+bool wait_position(Session& s, const double target_rad[hal::kPanTiltAxes]) {
+  for (int i = 0; i < 500; ++i) {
+    const hal::PanTiltStatus& st = s.pt->status();
+    if (std::fabs(st.axes[0].position_rad - target_rad[0]) <= kPositionToleranceRad &&
+        std::fabs(st.axes[1].position_rad - target_rad[1]) <= kPositionToleranceRad) {
+      return true;
+    }
+    s.round();
+  }
+  return false;
+}
+
 int run_commands(Session& s, const std::vector<Command>& commands, std::FILE* out, std::FILE* err) {
   hal::PanTilt& pt = *s.pt;
   bool enabled = false;
+  bool connected = false;
+  // Communication only (configuration, NMT start, SDO reads): never Enable Operation.
+  auto ensure_connected = [&]() -> int {
+    if (connected || enabled) return kPtuOk;
+    pt.connect();
+    if (!wait_idle(s)) {
+      std::fprintf(err, "hybridloc-ptu: bring-up did not finish in %u ms\n", kCommandTimeoutMs);
+      return kPtuNoAnswer;
+    }
+    if (pt.status().state != hal::PanTiltState::kDisabled) return report_failure(err, pt.status());
+    connected = true;
+    return kPtuOk;
+  };
   auto ensure_enabled = [&]() -> int {
     if (enabled) return kPtuOk;
     pt.enable();
@@ -99,6 +130,7 @@ int run_commands(Session& s, const std::vector<Command>& commands, std::FILE* ou
     }
     if (pt.status().state != hal::PanTiltState::kReady) return report_failure(err, pt.status());
     enabled = true;
+    connected = true;
     return kPtuOk;
   };
   for (const Command& c : commands) {
@@ -107,12 +139,13 @@ int run_commands(Session& s, const std::vector<Command>& commands, std::FILE* ou
       while (s.now_ms() < end) s.round();
       continue;
     }
-    int rc = ensure_enabled();
+    const bool comms_only = c.name == "status" || c.name == "disable";
+    const int rc = comms_only ? ensure_connected() : ensure_enabled();
     if (rc != kPtuOk) return rc;
     if (c.name == "enable") {
       std::fprintf(out, "enabled\n");
     } else if (c.name == "disable") {
-      pt.disable();
+      pt.disable();  // controlword Shutdown only
       wait_idle(s);
       enabled = false;
       if (pt.status().state != hal::PanTiltState::kDisabled) return report_failure(err, pt.status());
@@ -121,7 +154,15 @@ int run_commands(Session& s, const std::vector<Command>& commands, std::FILE* ou
       for (int i = 0; i < 120; ++i) s.round();  // fresh read-backs and heartbeats
       print_status(out, pt.status());
     } else if (c.name == "goto" || c.name == "home") {
-      const Status st = c.name == "home" ? pt.home() : pt.move_to(c.a * kPi / 180.0, c.b * kPi / 180.0);
+      const std::uint32_t failed_before = pt.status().counters.moves_failed;
+      double target_rad[hal::kPanTiltAxes] = {c.a * kPi / 180.0, c.b * kPi / 180.0};
+      if (c.name == "home") {  // the tool runs the default configuration
+        const hal::CanopenPanTiltConfig config;
+        target_rad[0] = config.axes[0].home_rad;
+        target_rad[1] = config.axes[1].home_rad;
+      }
+      const Status st = c.name == "home" ? pt.home() : pt.move_to(target_rad[0], target_rad[1]);
+      if (st == Status::kOk && s.move_started) s.move_started();
       if (st == Status::kOutOfRange || st == Status::kNonFiniteInput) {
         const hal::AxisLimits p = pt.limits(hal::PanTiltAxis::kPan);
         const hal::AxisLimits t = pt.limits(hal::PanTiltAxis::kTilt);
@@ -137,9 +178,24 @@ int run_commands(Session& s, const std::vector<Command>& commands, std::FILE* ou
         std::fprintf(err, "hybridloc-ptu: move did not finish in %u ms\n", kCommandTimeoutMs);
         return kPtuNoAnswer;
       }
-      if (pt.status().state != hal::PanTiltState::kReady) return report_failure(err, pt.status());
-      std::fprintf(out, "at pan %.2f deg tilt %.2f deg\n", pt.status().axes[0].position_rad * 180.0 / kPi,
-                   pt.status().axes[1].position_rad * 180.0 / kPi);
+      const hal::PanTiltStatus& ps = pt.status();
+      if (ps.state != hal::PanTiltState::kReady) return report_failure(err, ps);
+      // A drive that rebooted (or failed) mid-move is brought up again and reports ready: the move
+      // still failed.
+      if (ps.error != Status::kOk || ps.counters.moves_failed != failed_before) {
+        std::fprintf(err, "hybridloc-ptu: move failed: %s\n",
+                     ps.message[0] != '\0' ? ps.message : status_message(ps.error));
+        return kPtuFault;
+      }
+      if (!wait_position(s, target_rad)) {
+        std::fprintf(
+            err, "hybridloc-ptu: move ended at pan %.2f deg tilt %.2f deg, not at the target %.2f/%.2f deg\n",
+            ps.axes[0].position_rad * 180.0 / kPi, ps.axes[1].position_rad * 180.0 / kPi,
+            target_rad[0] * 180.0 / kPi, target_rad[1] * 180.0 / kPi);
+        return kPtuFault;
+      }
+      std::fprintf(out, "at pan %.2f deg tilt %.2f deg\n", ps.axes[0].position_rad * 180.0 / kPi,
+                   ps.axes[1].position_rad * 180.0 / kPi);
     }
   }
   return kPtuOk;
@@ -162,6 +218,7 @@ std::uint64_t wall_us() {
 int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
   std::string iface = "can0";
   bool sim = false;
+  double reboot_tilt_ms = -1.0;  // < 0: no injected reboot
   std::string trace_path;
   std::vector<Command> commands;
   for (int i = 1; i < argc; ++i) {
@@ -171,6 +228,11 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
       iface = argv[++i];
     } else if (arg == "--sim") {
       sim = true;
+    } else if (arg == "--sim-reboot-tilt" && need(1)) {
+      if (!parse_number(argv[++i], &reboot_tilt_ms) || reboot_tilt_ms < 0) {
+        std::fprintf(err, "hybridloc-ptu: --sim-reboot-tilt needs milliseconds\n");
+        return kPtuUsage;
+      }
     } else if (arg == "--trace" && need(1)) {
       trace_path = argv[++i];
     } else if (arg == "-h" || arg == "--help") {
@@ -239,8 +301,21 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
     TracingCanBus traced(bus, clock, kSimEpochUs, "sim0", trace);
     auto pt = std::make_unique<hal::CanopenPanTilt>(traced, clock);
     session.pt = pt.get();
+    std::uint64_t reboot_at_us = 0;
+    bool reboot_armed = false;
+    if (reboot_tilt_ms >= 0) {
+      session.move_started = [&]() {
+        if (reboot_at_us != 0) return;  // the first move only
+        reboot_at_us = clock.now_us() + static_cast<std::uint64_t>(reboot_tilt_ms * 1000.0) + 1;
+        reboot_armed = true;
+      };
+    }
     session.round = [&]() {
       pt->service(0);
+      if (reboot_armed && clock.now_us() >= reboot_at_us) {
+        reboot_armed = false;
+        sim_bus->drive(6)->reboot(clock.now_us());
+      }
       sim_bus->step(clock.now_us());
       clock.advance_us(1000);
     };

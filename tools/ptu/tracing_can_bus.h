@@ -16,6 +16,7 @@ class TracingCanBus final : public hal::CanBus {
                 std::FILE* log);
   hal::CanBusState state() const override { return inner_.state(); }
   const hal::CanBusCounters& counters() const override { return inner_.counters(); }
+  const char* last_message() const override { return inner_.last_message(); }
 
  private:
   Status do_send(const hal::CanFrame& frame, std::uint32_t timeout_ms) override;

@@ -15,10 +15,11 @@ int clamp_timeout_ms(std::uint64_t ms) {
 
 int remaining_ms(std::uint64_t now_us, std::uint64_t deadline_us) {
   if (now_us >= deadline_us) return 0;
-  return clamp_timeout_ms((deadline_us - now_us + 999u) / 1000u);
+  const std::uint64_t left_us = deadline_us - now_us;
+  return clamp_timeout_ms(left_us / 1000u + (left_us % 1000u != 0 ? 1u : 0u));  // no overflow near 2^64
 }
 
-int poll_one(int fd, short events, int timeout_ms, short* revents) {
+int poll_one(int fd, short events, int timeout_ms, short* revents, std::uint32_t* interrupted) {
   const MonotonicClock clock;
   const std::uint64_t deadline_us =
       clock.now_us() + static_cast<std::uint64_t>(timeout_ms < 0 ? 0 : timeout_ms) * 1000u;
@@ -32,10 +33,13 @@ int poll_one(int fd, short events, int timeout_ms, short* revents) {
     }
     if (r == 0) return 0;
     if (errno != EINTR) return -errno;
+    if (interrupted != nullptr) ++*interrupted;
     wait_ms = remaining_ms(clock.now_us(), deadline_us);  // interrupted: wait for what is left
   }
 }
 
-bool is_device_gone(int err) { return err == EIO || err == ENODEV || err == ENXIO || err == ENETDOWN; }
+bool is_device_gone(int err) {
+  return err == EIO || err == ENODEV || err == ENXIO || err == ENETDOWN;
+}
 
 }  // namespace hybridloc::hal::linux_io

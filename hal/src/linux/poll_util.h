@@ -15,8 +15,9 @@ int remaining_ms(std::uint64_t now_us, std::uint64_t deadline_us);
 
 // poll() one descriptor for `events` for at most timeout_ms (< 0 is treated as 0),
 // retrying on EINTR with the time that is left (CLOCK_MONOTONIC). Returns 1 and
-// sets *revents when ready, 0 on timeout, or -errno.
-int poll_one(int fd, short events, int timeout_ms, short* revents);
+// sets *revents when ready, 0 on timeout, or -errno. Each EINTR retry adds 1 to *interrupted
+// when given (a driver's counter).
+int poll_one(int fd, short events, int timeout_ms, short* revents, std::uint32_t* interrupted = nullptr);
 
 // EIO, ENODEV, ENXIO, ENETDOWN: the device was unplugged or its link went away.
 bool is_device_gone(int err);

@@ -11,10 +11,10 @@
 #include <string.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "hybridloc/hal/can_error.h"
+#include "poll_util.h"
 
 namespace hybridloc::hal {
 
@@ -22,35 +22,30 @@ namespace {
 
 static_assert(sizeof(struct can_frame) == kCanRecordBytes, "the record codec matches the kernel");
 
+// send() with MSG_NOSIGNAL: a peer that went away is EPIPE, never a SIGPIPE.
 long real_write(int fd, const void* buf, std::size_t n) {
-  return static_cast<long>(::write(fd, buf, n));
+  const ssize_t r = ::send(fd, buf, n, MSG_NOSIGNAL);
+  if (r < 0 && errno == ENOTSOCK) return static_cast<long>(::write(fd, buf, n));
+  return static_cast<long>(r);
 }
 long real_read(int fd, void* buf, std::size_t n) {
   return static_cast<long>(::read(fd, buf, n));
 }
+// Like poll(): -1 with errno on failure (linux_io::poll_one returns -errno and retries EINTR).
 int real_poll_one(int fd, short events, int timeout_ms, short* revents) {
-  pollfd p{};
-  p.fd = fd;
-  p.events = events;
-  const int r = ::poll(&p, 1, timeout_ms);
-  if (revents != nullptr) *revents = p.revents;
+  const int r = linux_io::poll_one(fd, events, timeout_ms, revents);
+  if (r < 0) {
+    errno = -r;
+    return -1;
+  }
   return r;
 }
 
 const SocketCanSyscalls kRealSyscalls{real_write, real_read, real_poll_one};
 
-std::uint64_t now_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1000u + static_cast<std::uint64_t>(ts.tv_nsec) / 1000000u;
-}
-
-// Milliseconds left until `deadline_ms` (0 when passed).
-int remaining_ms(std::uint64_t deadline_ms) {
-  const std::uint64_t now = now_ms();
-  if (now >= deadline_ms) return 0;
-  const std::uint64_t left = deadline_ms - now;
-  return left > 0x7FFFFFFF ? 0x7FFFFFFF : static_cast<int>(left);
+// The peer of an adopted socket closed its end (the cut cable of the socketpair bus).
+bool is_peer_gone(int err) {
+  return err == EPIPE || err == ECONNRESET || err == ENOTCONN;
 }
 
 // Reads larger than a record are detected (and refused) with this buffer.
@@ -69,6 +64,30 @@ SocketCanBus::~SocketCanBus() {
   close();
 }
 
+int SocketCanBus::remaining_ms(std::uint64_t deadline_us) const {
+  return linux_io::remaining_ms(clock_.now_us(), deadline_us);
+}
+
+std::uint64_t SocketCanBus::deadline_us(std::uint32_t timeout_ms) const {
+  return clock_.now_us() + static_cast<std::uint64_t>(timeout_ms) * 1000u;
+}
+
+Status SocketCanBus::lose_device(const char* what, int err) {
+  ++counters_.io_errors;
+  ++counters_.device_losses;
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  state_ = CanBusState::kClosed;
+  const char* sep = err != 0 ? ": " : "";
+  const char* why = err != 0 ? strerror(err) : "";
+  if (adopted_) {
+    snprintf(message_, sizeof message_, "%s: the adopted socket is closed%s%s", what, sep, why);
+  } else {
+    snprintf(message_, sizeof message_, "%s: CAN interface '%s' is gone%s%s", what, ifname_, sep, why);
+  }
+  return Status::kDeviceUnavailable;
+}
+
 Status SocketCanBus::fail(Status s, const char* what, int err) {
   if (err != 0) {
     snprintf(message_, sizeof message_, "%s (%s)", what, strerror(err));
@@ -82,6 +101,8 @@ void SocketCanBus::close() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
   state_ = CanBusState::kClosed;
+  adopted_ = false;
+  awaiting_restart_ = false;
 }
 
 Status SocketCanBus::open(const char* ifname) {
@@ -181,6 +202,15 @@ bool SocketCanBus::passes_filters(const CanFrame& frame) const {
   return false;
 }
 
+void SocketCanBus::leave_bus_off() {
+  awaiting_restart_ = false;
+  if (state_ == CanBusState::kBusOff) {
+    ++counters_.recoveries;
+    message_[0] = '\0';
+  }
+  state_ = CanBusState::kActive;
+}
+
 void SocketCanBus::note_error_frame(const CanFrame& frame) {
   ++counters_.error_frames;
   const Result<CanErrorInfo> info = decode_can_error(frame);
@@ -190,7 +220,7 @@ void SocketCanBus::note_error_frame(const CanFrame& frame) {
     state_ = CanBusState::kBusOff;
     fail(Status::kDeviceUnavailable, "CAN controller is bus-off", 0);
   } else if (info->restarted) {
-    state_ = CanBusState::kActive;
+    leave_bus_off();
   } else if (info->passive && state_ == CanBusState::kActive) {
     state_ = CanBusState::kPassive;
   }
@@ -201,7 +231,7 @@ Status SocketCanBus::do_send(const CanFrame& frame, std::uint32_t timeout_ms) {
   if (state_ == CanBusState::kBusOff) return Status::kDeviceUnavailable;
   std::uint8_t record[kCanRecordBytes];
   HL_TRY(encode_can_record(frame, Span<std::uint8_t>(record, sizeof record)));
-  const std::uint64_t deadline = now_ms() + timeout_ms;
+  const std::uint64_t deadline = deadline_us(timeout_ms);
   std::uint8_t enobufs_retries = 0;
   for (;;) {
     const long n = sys_->write_fn(fd_, record, sizeof record);
@@ -238,17 +268,15 @@ Status SocketCanBus::do_send(const CanFrame& frame, std::uint32_t timeout_ms) {
       sys_->poll_one(-1, 0, static_cast<int>(wait), nullptr);  // back off: a sleep, never a spin
       continue;
     }
+    if (linux_io::is_device_gone(err) || is_peer_gone(err)) return lose_device("write failed", err);
     ++counters_.io_errors;
-    if (err == ENETDOWN || err == ENODEV || err == ENXIO) {
-      return fail(Status::kDeviceUnavailable, "CAN interface is down", err);
-    }
     return fail(Status::kIoError, "write to the CAN socket failed", err);
   }
 }
 
 Status SocketCanBus::do_receive(CanFrame& out, std::uint32_t timeout_ms) {
   if (fd_ < 0) return Status::kDeviceUnavailable;
-  const std::uint64_t deadline = now_ms() + timeout_ms;
+  const std::uint64_t deadline = deadline_us(timeout_ms);
   std::uint8_t buf[kReadBufferBytes];
   for (;;) {
     const long n = sys_->read_fn(fd_, buf, sizeof buf);
@@ -259,7 +287,11 @@ Status SocketCanBus::do_receive(CanFrame& out, std::uint32_t timeout_ms) {
       } else if (!passes_filters(f.value())) {
         ++counters_.rx_filtered;
       } else {
-        if (f->error) note_error_frame(f.value());
+        if (f->error) {
+          note_error_frame(f.value());
+        } else if (state_ == CanBusState::kBusOff) {
+          leave_bus_off();  // a frame came in: the controller is back on the bus
+        }
         ++counters_.rx_frames;
         out = f.value();
         return Status::kOk;
@@ -268,8 +300,8 @@ Status SocketCanBus::do_receive(CanFrame& out, std::uint32_t timeout_ms) {
       continue;
     }
     if (n == 0) {
-      ++counters_.io_errors;
-      return fail(Status::kIoError, "the CAN socket was closed by its peer", 0);
+      lose_device("the CAN socket was closed by its peer", 0);
+      return Status::kIoError;
     }
     if (n > 0) {
       ++counters_.rx_bad_records;  // not exactly one record
@@ -284,31 +316,41 @@ Status SocketCanBus::do_receive(CanFrame& out, std::uint32_t timeout_ms) {
       const int r = sys_->poll_one(fd_, POLLIN, left, &revents);
       if (r == 0) return Status::kTimeout;
       if (r > 0 && (revents & POLLIN) == 0 && (revents & (POLLHUP | POLLERR | POLLNVAL)) != 0) {
-        ++counters_.io_errors;
-        return fail(Status::kIoError, "the CAN socket hung up", 0);
+        lose_device("the CAN socket hung up", 0);
+        return Status::kIoError;
       }
       continue;
     }
+    if (linux_io::is_device_gone(err) || is_peer_gone(err)) return lose_device("read failed", err);
     ++counters_.io_errors;
-    if (err == ENETDOWN || err == ENODEV || err == ENXIO) {
-      return fail(Status::kDeviceUnavailable, "CAN interface is down", err);
-    }
     return fail(Status::kIoError, "read from the CAN socket failed", err);
   }
 }
 
 Status SocketCanBus::do_recover() {
+  if (state_ == CanBusState::kActive || state_ == CanBusState::kPassive) return Status::kOk;
   if (adopted_) {
-    if (fd_ < 0) return Status::kDeviceUnavailable;
-    state_ = CanBusState::kActive;
-    ++counters_.recoveries;
-    return Status::kOk;
+    // Bus-off on the socketpair: the peer models the controller and says "restarted" (or sends a
+    // frame) when it is back; there is nothing to reopen.
+    if (fd_ >= 0) return Status::kOk;
+    return fail(Status::kDeviceUnavailable, "the adopted CAN socket is gone: it cannot be reopened", 0);
   }
   if (ifname_[0] == '\0') return fail(Status::kDeviceUnavailable, "no CAN interface to reopen", 0);
+  const bool was_bus_off = state_ == CanBusState::kBusOff;
+  if (was_bus_off && awaiting_restart_ && fd_ >= 0) return Status::kOk;  // reopened once already
   char name[kCanIfaceNameCapacity];
   snprintf(name, sizeof name, "%s", ifname_);
   HL_TRY(open(name));
-  ++counters_.recoveries;
+  if (was_bus_off) {
+    awaiting_restart_ = true;
+    // Reopening the socket does not restart the controller: the kernel does (restart-ms) or an
+    // operator does (ip link set IFACE type can restart). Stay bus-off until it says so.
+    state_ = CanBusState::kBusOff;
+    fail(Status::kDeviceUnavailable,
+         "bus-off: waiting for the controller restart (ip link ... restart-ms 100)", 0);
+    return Status::kOk;
+  }
+  ++counters_.recoveries;  // the interface came back after it was gone
   return Status::kOk;
 }
 

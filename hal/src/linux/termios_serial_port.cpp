@@ -4,8 +4,9 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <termios.h>
-#include <time.h>
 #include <unistd.h>
+
+#include "poll_util.h"
 
 namespace hybridloc::hal {
 
@@ -27,22 +28,12 @@ speed_t speed_of(std::uint32_t baud) {
   return B0;
 }
 
-std::uint64_t monotonic_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000u + static_cast<std::uint64_t>(ts.tv_nsec) / 1000u;
-}
-
 // After read() returned 0: EIO when the tty reports a hang-up, else EAGAIN (no data yet).
 int hung_up(int fd) {
   pollfd p{};
   p.fd = fd;
   p.events = POLLIN;
   return ::poll(&p, 1, 0) > 0 && (p.revents & (POLLHUP | POLLERR | POLLNVAL)) != 0 ? EIO : EAGAIN;
-}
-
-bool is_unplug_errno(int e) {
-  return e == EIO || e == ENODEV || e == ENXIO;
 }
 
 Status configure(int fd, std::uint32_t baud) {
@@ -59,7 +50,7 @@ Status configure(int fd, std::uint32_t baud) {
   const speed_t speed = speed_of(baud);
   if (cfsetispeed(&tio, speed) != 0 || cfsetospeed(&tio, speed) != 0) return Status::kInvalidArgument;
   if (tcsetattr(fd, TCSANOW, &tio) != 0)
-    return is_unplug_errno(errno) ? Status::kDeviceUnavailable : Status::kIoError;
+    return linux_io::is_device_gone(errno) ? Status::kDeviceUnavailable : Status::kIoError;
   // Read back: a driver may refuse a speed silently.
   termios check{};
   if (tcgetattr(fd, &check) != 0) return Status::kIoError;
@@ -110,31 +101,25 @@ Status TermiosSerialPort::lost_device() {
 
 Status TermiosSerialPort::wait(short events, std::uint64_t deadline_us) {
   for (;;) {
-    const std::uint64_t now_us = monotonic_us();
-    const std::uint64_t left_us = deadline_us > now_us ? deadline_us - now_us : 0;
-    pollfd p{};
-    p.fd = fd_;
-    p.events = events;
-    const int r = ::poll(&p, 1, static_cast<int>((left_us + 999) / 1000));
+    // remaining_ms clamps: a timeout of weeks never wraps into poll's "wait forever".
+    short revents = 0;
+    const int r = linux_io::poll_one(fd_, events, linux_io::remaining_ms(clock_.now_us(), deadline_us),
+                                     &revents, &counters_.interrupted);
     if (r < 0) {
-      if (errno == EINTR) {
-        ++counters_.interrupted;
-        continue;  // retry the poll with the time that is left
-      }
       ++counters_.io_errors;
       return Status::kIoError;
     }
     if (r == 0) {
-      if (monotonic_us() >= deadline_us) return Status::kTimeout;
-      continue;
+      if (clock_.now_us() >= deadline_us) return Status::kTimeout;
+      continue;  // woke early (the clamp, or rounding): wait for what is left
     }
-    if ((p.revents & events) != 0) return Status::kOk;  // data first: a hang-up is seen by the next call
-    if ((p.revents & (POLLHUP | POLLERR | POLLNVAL)) != 0) return lost_device();
+    if ((revents & events) != 0) return Status::kOk;  // data first: a hang-up is seen by the next call
+    if ((revents & (POLLHUP | POLLERR | POLLNVAL)) != 0) return lost_device();
   }
 }
 
 Result<std::size_t> TermiosSerialPort::read_impl(Span<std::uint8_t> buffer, std::uint32_t timeout_ms) {
-  const std::uint64_t deadline_us = monotonic_us() + static_cast<std::uint64_t>(timeout_ms) * 1000u;
+  const std::uint64_t deadline_us = clock_.now_us() + static_cast<std::uint64_t>(timeout_ms) * 1000u;
   for (;;) {
     const ssize_t n = ::read(fd_, buffer.data(), buffer.size());
     if (n > 0) {
@@ -146,7 +131,7 @@ Result<std::size_t> TermiosSerialPort::read_impl(Span<std::uint8_t> buffer, std:
       ++counters_.interrupted;
       continue;
     }
-    if (is_unplug_errno(e)) return lost_device();
+    if (linux_io::is_device_gone(e)) return lost_device();
     if (e != EAGAIN && e != EWOULDBLOCK) {
       ++counters_.io_errors;
       return Status::kIoError;
@@ -161,7 +146,7 @@ Result<std::size_t> TermiosSerialPort::read_impl(Span<std::uint8_t> buffer, std:
 }
 
 Result<std::size_t> TermiosSerialPort::write_impl(Span<const std::uint8_t> bytes, std::uint32_t timeout_ms) {
-  const std::uint64_t deadline_us = monotonic_us() + static_cast<std::uint64_t>(timeout_ms) * 1000u;
+  const std::uint64_t deadline_us = clock_.now_us() + static_cast<std::uint64_t>(timeout_ms) * 1000u;
   std::size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
@@ -175,7 +160,7 @@ Result<std::size_t> TermiosSerialPort::write_impl(Span<const std::uint8_t> bytes
       ++counters_.interrupted;
       continue;
     }
-    if (is_unplug_errno(e)) return lost_device();
+    if (linux_io::is_device_gone(e)) return lost_device();
     if (e != EAGAIN && e != EWOULDBLOCK) {
       ++counters_.io_errors;
       return Status::kIoError;
@@ -192,7 +177,7 @@ Result<std::size_t> TermiosSerialPort::write_impl(Span<const std::uint8_t> bytes
 
 Status TermiosSerialPort::flush_impl() {
   if (tcflush(fd_, TCIOFLUSH) != 0) {
-    if (is_unplug_errno(errno)) return lost_device();
+    if (linux_io::is_device_gone(errno)) return lost_device();
     ++counters_.io_errors;
     return Status::kIoError;
   }

@@ -9,6 +9,8 @@
 
 #include <cerrno>
 
+#include "poll_util.h"
+
 namespace hybridloc::hal {
 
 int LinuxV4l2Io::open(const char* path, int flags) {
@@ -40,14 +42,10 @@ int LinuxV4l2Io::munmap(void* addr, std::size_t length) {
 }
 
 int LinuxV4l2Io::poll(int fd, short events, int timeout_ms, short* revents) {
-  struct pollfd p = {fd, events, 0};
-  int r;
-  do {
-    r = ::poll(&p, 1, timeout_ms);
-  } while (r < 0 && errno == EINTR);
-  if (r < 0) return -errno;
-  *revents = p.revents;
-  return r > 0 ? 1 : 0;
+  // EINTR retries with the time that is left, not the whole timeout again.
+  const int r = linux_io::poll_one(fd, events, timeout_ms, revents);
+  if (r == 0) *revents = 0;
+  return r;
 }
 
 }  // namespace hybridloc::hal

@@ -8,17 +8,18 @@
 #include <cerrno>
 #include <cstring>
 
+#include "poll_util.h"
+
 namespace hybridloc::hal {
 namespace {
 
 constexpr std::size_t kMaxSpuriousWakeups = 2;  // poll ready but DQBUF says EAGAIN
+constexpr std::size_t kMaxInterrupts = 8;       // -EINTR from a (simulated) V4l2Io, retried
 
+// The device is gone (r is a V4l2Io result, -errno). EIO is not: for V4L2 it is a transient capture
+// error (signal loss, a corrupt transfer) and the stream goes on (V4L2 spec, VIDIOC_DQBUF).
 bool lost_errno(int r) {
-  return r == -ENODEV || r == -ENXIO;
-}
-
-std::uint32_t ceil_ms(std::uint64_t us) {
-  return static_cast<std::uint32_t>((us + 999) / 1000);
+  return r < 0 && r != -EIO && linux_io::is_device_gone(-r);
 }
 
 }  // namespace
@@ -173,6 +174,24 @@ Status V4l2StereoCamera::requeue(std::uint32_t index) {
   return r < 0 ? Status::kIoError : Status::kOk;
 }
 
+Status V4l2StereoCamera::requeue_dequeued() {
+  // No buffer is held between captures, so one that is neither queued nor done is the driver's.
+  for (std::size_t i = 0; i < buffer_count_; ++i) {
+    v4l2_buffer buf;
+    std::memset(&buf, 0, sizeof(buf));
+    buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+    buf.memory = V4L2_MEMORY_MMAP;
+    buf.index = static_cast<std::uint32_t>(i);
+    const int r = io_.ioctl(fd_, VIDIOC_QUERYBUF, &buf);
+    if (lost_errno(r)) return Status::kDeviceUnavailable;
+    if (r < 0) return Status::kIoError;
+    if ((buf.flags & (V4L2_BUF_FLAG_QUEUED | V4L2_BUF_FLAG_DONE)) != 0) continue;
+    const Status s = requeue(static_cast<std::uint32_t>(i));
+    if (s != Status::kOk) return s;
+  }
+  return Status::kOk;
+}
+
 void V4l2StereoCamera::close_device() {
   if (fd_ < 0) return;
   int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -211,11 +230,15 @@ Status V4l2StereoCamera::do_capture(StereoFrameRef& frame, std::uint32_t timeout
   const std::uint64_t deadline_us = clock_.now_us() + static_cast<std::uint64_t>(timeout_ms) * 1000;
   std::size_t spurious = 0;
   std::size_t dropped = 0;
-  while (dropped <= kCameraMaxDropsPerCapture && spurious <= kMaxSpuriousWakeups) {
-    const std::uint64_t now_us = clock_.now_us();
-    const std::uint32_t remaining_ms = deadline_us > now_us ? ceil_ms(deadline_us - now_us) : 0;
+  std::size_t interrupts = 0;
+  while (dropped <= kCameraMaxDropsPerCapture && spurious <= kMaxSpuriousWakeups &&
+         interrupts <= kMaxInterrupts) {
     short revents = 0;
-    int r = io_.poll(fd_, POLLIN, static_cast<int>(remaining_ms), &revents);
+    int r = io_.poll(fd_, POLLIN, linux_io::remaining_ms(clock_.now_us(), deadline_us), &revents);
+    if (r == -EINTR) {  // poll again with the time that is left
+      ++interrupts;
+      continue;
+    }
     if (lost_errno(r)) return lost("device unplugged (poll)");
     if (r < 0) {
       ++mutable_counters().io_errors;
@@ -232,6 +255,10 @@ Status V4l2StereoCamera::do_capture(StereoFrameRef& frame, std::uint32_t timeout
     buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     buf.memory = V4L2_MEMORY_MMAP;
     r = io_.ioctl(fd_, VIDIOC_DQBUF, &buf);
+    if (r == -EINTR) {
+      ++interrupts;
+      continue;
+    }
     if (r == -EAGAIN) {
       // Readable without a frame: an error condition if poll said so, else a spurious wake-up.
       if ((revents & (POLLERR | POLLHUP)) != 0) return lost("device reports an error: reopening");
@@ -242,6 +269,11 @@ Status V4l2StereoCamera::do_capture(StereoFrameRef& frame, std::uint32_t timeout
     if (r == -EIO) {  // a transient capture error: the next buffer may be fine
       ++mutable_counters().io_errors;
       ++dropped;
+      // The driver may have dequeued a buffer despite the error: give it back, or repeated EIOs
+      // would drain the queue and the stream would stall.
+      const Status q = requeue_dequeued();
+      if (q == Status::kDeviceUnavailable) return lost("device unplugged (VIDIOC_QBUF)");
+      if (q != Status::kOk) return fail(q, "VIDIOC_QBUF failed");
       continue;
     }
     if (r < 0) {
@@ -266,6 +298,10 @@ Status V4l2StereoCamera::do_capture(StereoFrameRef& frame, std::uint32_t timeout
     const Status s =
         split_side_by_side_yuyv(Span<const std::uint8_t>(static_cast<const std::uint8_t*>(m.addr), used),
                                 width_px_, height_px_, bytes_per_line_, frame);
+    // Stamped with the driver's Clock at dequeue, not buf.timestamp: the buffer time stamp is
+    // CLOCK_MONOTONIC-based (a different time base from a simulated or stepped Clock) and some UVC
+    // devices leave it empty (no V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC); the dequeue is at most a
+    // frame period after the exposure.
     frame.stamp_us = clock_.now_us();
     const Status q = requeue(buf.index);
     if (q == Status::kDeviceUnavailable) {
@@ -276,6 +312,11 @@ Status V4l2StereoCamera::do_capture(StereoFrameRef& frame, std::uint32_t timeout
     }
     if (s != Status::kOk) message_ = "frame does not fit the caller's frame";
     return s;
+  }
+  if (interrupts > kMaxInterrupts) {
+    message_ = "interrupted (EINTR) too often";
+    ++mutable_counters().io_errors;
+    return Status::kIoError;
   }
   message_ = "only unusable (short or corrupt) frames arrived";
   return Status::kProtocolError;

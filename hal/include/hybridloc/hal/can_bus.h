@@ -3,8 +3,10 @@
 //
 // Error frames (when enabled, see CanBusConfig::receive_error_frames) are delivered by receive()
 // like any other frame (CanFrame::error set) after the bus has decoded them with decode_can_error:
-// a bus-off error frame puts the bus in CanBusState::kBusOff, a "restarted" one back to kActive.
-// While bus-off, send() refuses frames with kDeviceUnavailable until recover() succeeds.
+// a bus-off error frame puts the bus in CanBusState::kBusOff, a "restarted" one (or any frame
+// received) back to kActive. While bus-off, send() refuses frames with kDeviceUnavailable.
+// A device that goes away (unplugged adapter, link down) leaves the bus kClosed. recover() starts
+// the way back from either; state() says when the bus is back.
 //
 // Public methods check their arguments; implementations override the private virtuals.
 #pragma once
@@ -56,7 +58,8 @@ struct CanBusCounters {
   std::uint32_t rx_filtered = 0;     // frames dropped by the receive filters
   std::uint32_t error_frames = 0;    // error frames received
   std::uint32_t bus_off_events = 0;  // transitions into bus-off
-  std::uint32_t recoveries = 0;      // successful recover() calls
+  std::uint32_t recoveries = 0;      // returns to active after a bus-off or a lost device
+  std::uint32_t device_losses = 0;   // the device went away (unplugged, link down, peer closed)
   std::uint32_t io_errors = 0;       // other failed system calls
 };
 
@@ -73,11 +76,14 @@ class CanBus {
   Status receive(CanFrame* out, std::uint32_t timeout_ms);
   // Replaces the receive filters (at most kCanMaxFilters; an empty span passes everything).
   Status set_filters(Span<const CanFilter> filters);
-  // Brings a bus-off (or closed) bus back: see the implementation for how.
+  // Starts bringing a bus-off (or lost) bus back; kOk means under way or done (see state()), an
+  // error that it cannot be done now. See the implementation for how.
   Status recover() { return do_recover(); }
 
   virtual CanBusState state() const = 0;
   virtual const CanBusCounters& counters() const = 0;
+  // The last failure in words ("" when none or not known).
+  virtual const char* last_message() const { return ""; }
 
  private:
   virtual Status do_send(const CanFrame& frame, std::uint32_t timeout_ms) = 0;

@@ -11,8 +11,13 @@
 // configured and enabled again. A boot-up while running (a drive reboot) -> brought up again
 // (auto_recover). SDO timeout -> kNoResponse until enable() or a boot-up; SDO abort -> kFault with
 // the decoded text; EMCY -> recorded (code and name in the message); drive fault -> kFault until
-// enable() (fault reset). Bus-off -> kBusOff, recover() after bus_recover_delay_ms, then a full
-// bring-up if the axes had been enabled.
+// enable() (fault reset). Bus-off -> kBusOff; interface gone (unplugged, link down, socket closed)
+// -> kBusLost. Either way nothing is sent, recover() is called every bus_recover_delay_ms until the
+// bus reports itself active again (for bus-off: after the controller's restart, see
+// socketcan_bus.h), then a full bring-up if the axes had been connected or enabled. When recover()
+// fails (an adopted socket that is gone, a missing interface) busy() is false and the message says
+// why; retries go on.
+// connect(): bring-up without Enable Operation (kDisabled), for reading status.
 #pragma once
 
 #include <cstdint>
@@ -99,6 +104,7 @@ class CanopenPanTilt final : public PanTilt {
   };
 
   Status do_enable() override;
+  Status do_connect() override;
   Status do_disable() override;
   Status do_move_to(double pan_rad, double tilt_rad) override;
   Status do_home() override;
@@ -115,7 +121,9 @@ class CanopenPanTilt final : public PanTilt {
   void send(const CanFrame& frame);
   void pump(std::size_t i);
   void update_state();
-  void enter_bus_off();
+  void check_bus();
+  void enter_bus_down(bool lost);
+  void service_bus_down();
 
   CanBus& bus_;
   const Clock& clock_;
@@ -127,7 +135,10 @@ class CanopenPanTilt final : public PanTilt {
   std::uint64_t last_time_us_ = 0;
   bool time_started_ = false;
   bool want_enabled_ = false;
-  bool bus_off_ = false;
+  bool want_connected_ = false;  // connect() or enable(): keep communication up
+  bool bus_off_ = false;         // the bus is down (bus-off or lost): nothing is sent
+  bool bus_lost_ = false;        // down because the interface went away (else bus-off)
+  bool bus_recovering_ = true;   // the last recover() was accepted (false: it cannot be done now)
   std::uint64_t recover_at_us_ = 0;
 };
 

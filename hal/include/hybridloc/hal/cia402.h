@@ -51,6 +51,24 @@ enum class DriveState : std::uint8_t {
 // The state by the (mask, value) pairs of CiA 402.
 DriveState decode_statusword(std::uint16_t statusword);
 const char* drive_state_name(DriveState state);
+
+// The statusword a drive in `state` reports: the state's pattern (with bit 4 "voltage enabled" set
+// where the power stage is on) ORed with `flags` (e.g. remote 0x0200, kSwTargetReached); bits 0-6
+// (the state and "voltage enabled") are taken from the pattern, not from `flags`. kUnknown -> flags
+// with bits 0-3, 5 and 6 clear. decode_statusword(encode_statusword(s, f)) == s for every known state.
+std::uint16_t encode_statusword(DriveState state, std::uint16_t flags);
+
+// The device-control command a controlword carries (bits 0-3 and 7, as the CiA 402 table reads it).
+enum class ControlwordCommand : std::uint8_t {
+  kDisableVoltage,   // xxxx xx0x
+  kQuickStop,        // xxxx x01x
+  kShutdown,         // xxxx x110
+  kSwitchOn,         // xxxx 0111
+  kEnableOperation,  // xxxx 1111
+  kFaultReset,       // bit 7 set (acts on its rising edge)
+};
+ControlwordCommand decode_controlword_command(std::uint16_t controlword);
+const char* controlword_command_name(ControlwordCommand command);
 constexpr bool is_fault(DriveState s) {
   return s == DriveState::kFault || s == DriveState::kFaultReactionActive;
 }

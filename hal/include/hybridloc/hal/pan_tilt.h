@@ -1,8 +1,8 @@
 // PanTilt: the camera's two-axis mount. Angles in radians in the mount frame: pan about the robot's
 // z axis (positive counter-clockwise seen from above), tilt about the camera's y axis (positive up);
-// 0/0 looks straight ahead. Non-blocking: enable(), move_to(), home() and disable() start work that
-// service() carries on; poll busy() and status() from a loop that calls service(timeout_ms).
-// Public methods check their arguments; implementations override the private virtuals.
+// 0/0 looks straight ahead. Non-blocking: enable(), connect(), move_to(), home() and disable() start work
+// that service() carries on; poll busy() and status() from a loop that calls service(timeout_ms). Public
+// methods check their arguments; implementations override the private virtuals.
 #pragma once
 
 #include <cmath>
@@ -32,6 +32,7 @@ enum class PanTiltState : std::uint8_t {
   kFault,       // a drive reported a fault, aborted an SDO, or a move failed: see message
   kNoResponse,  // a node stopped answering (SDO timeout, heartbeat lost, no boot-up)
   kBusOff,      // the CAN bus is bus-off; recovery is under way
+  kBusLost,     // the CAN interface went away (unplugged, link down); reopened when it returns
 };
 const char* pan_tilt_state_name(PanTiltState state);
 
@@ -56,8 +57,9 @@ struct PanTiltCounters {
   std::uint32_t heartbeat_losses = 0;
   std::uint32_t reboots = 0;  // unexpected boot-up messages (a drive restarted)
   std::uint32_t bus_offs = 0;
-  std::uint32_t bus_recoveries = 0;
-  std::uint32_t tx_failures = 0;  // frames the bus refused
+  std::uint32_t bus_losses = 0;      // the CAN interface went away (unplugged, link down, closed)
+  std::uint32_t bus_recoveries = 0;  // the bus came back (after a bus-off or a loss)
+  std::uint32_t tx_failures = 0;     // frames the bus refused
 };
 
 struct PanTiltStatus {
@@ -74,6 +76,9 @@ class PanTilt {
 
   // Brings the axes up (or back, after a fault, a reboot or a disable) and enables them.
   Status enable() { return do_enable(); }
+  // Brings communication up (configuration, read-back) and keeps reading status and position
+  // without enabling the power stage (kDisabled when done); enable() later enables.
+  Status connect() { return do_connect(); }
   Status disable() { return do_disable(); }
   // Absolute move of both axes. kNonFiniteInput, kOutOfRange outside limits(); the implementation
   // refuses it while not ready (kDeviceUnavailable) or while busy (kInvalidArgument).
@@ -98,6 +103,7 @@ class PanTilt {
 
  private:
   virtual Status do_enable() = 0;
+  virtual Status do_connect() = 0;
   virtual Status do_disable() = 0;
   virtual Status do_move_to(double pan_rad, double tilt_rad) = 0;
   virtual Status do_home() = 0;
@@ -122,6 +128,8 @@ inline const char* pan_tilt_state_name(PanTiltState state) {
       return "no response";
     case PanTiltState::kBusOff:
       return "bus-off";
+    case PanTiltState::kBusLost:
+      return "CAN interface lost";
   }
   return "unknown";
 }

@@ -9,9 +9,16 @@
 //     spin; EAGAIN waits for POLLOUT;
 //   - error frames are decoded with decode_can_error: bus-off -> kBusOff (send refused), restarted ->
 //     kActive, error passive -> kPassive.
-// Recovery: recover() on a named interface closes and reopens the socket (filters re-applied; with
-// `ip link set can0 type can restart-ms N` the kernel restarts the controller); on an adopted fd it
-// cannot reopen anything: it clears the bus-off state (the peer models the controller) and counts.
+// Bus-off: reopening a socket does not restart a bus-off controller. recover() on a named interface
+// reopens the socket (filters re-applied) but the state stays kBusOff until a "restarted" error
+// frame (class 0x100) or any received frame shows the controller is back; the interface must be set
+// up to restart by itself (`ip link set can0 type can restart-ms 100`) or restarted by hand
+// (`ip link set can0 type can restart`). On an adopted fd recover() reopens nothing: the peer
+// models the controller and ends bus-off the same way (the simulator sends "restarted").
+// Device gone (ENODEV/ENETDOWN/ENXIO/EIO, or the peer of an adopted socket closed it): the socket is
+// closed, state -> kClosed, counted (device_losses), last_message() says so. recover() reopens a
+// named interface (kDeviceUnavailable while it is still missing); an adopted fd cannot be reopened:
+// recover() returns kDeviceUnavailable and says so.
 // Filters: on a named interface CAN_RAW_FILTER (kernel); on an adopted fd in software, same rule.
 #pragma once
 
@@ -19,6 +26,7 @@
 #include <cstdint>
 
 #include "hybridloc/hal/can_bus.h"
+#include "hybridloc/hal/clock.h"
 #include "hybridloc/hal/config.h"
 
 namespace hybridloc::hal {
@@ -61,7 +69,7 @@ class SocketCanBus final : public CanBus {
   bool adopted() const { return adopted_; }
   const char* interface_name() const { return ifname_; }  // "" when adopted
   // The last failure in words ("" when none), e.g. "no CAN interface 'can0' (No such device)".
-  const char* last_message() const { return message_; }
+  const char* last_message() const override { return message_; }
 
   CanBusState state() const override { return state_; }
   const CanBusCounters& counters() const override { return counters_; }
@@ -76,9 +84,15 @@ class SocketCanBus final : public CanBus {
   bool passes_filters(const CanFrame& frame) const;
   void note_error_frame(const CanFrame& frame);
   Status fail(Status s, const char* what, int err);
+  Status lose_device(const char* what, int err);
+  void leave_bus_off();
+  bool awaiting_restart_ = false;  // reopened after a bus-off, waiting for the controller
+  int remaining_ms(std::uint64_t deadline_us) const;
+  std::uint64_t deadline_us(std::uint32_t timeout_ms) const;
 
   SocketCanConfig config_;
   const SocketCanSyscalls* sys_;
+  MonotonicClock clock_;
   int fd_ = -1;
   bool adopted_ = false;
   CanBusState state_ = CanBusState::kClosed;

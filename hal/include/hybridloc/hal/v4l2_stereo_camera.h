@@ -5,9 +5,12 @@
 // and mmap each -> VIDIOC_QBUF all -> VIDIOC_STREAMON.
 // capture(): poll with the timeout -> VIDIOC_DQBUF -> check bytesused -> split the side-by-side YUYV
 // frame into left/right gray (Y) -> VIDIOC_QBUF. A short frame (bytesused < sizeimage) or one flagged
-// V4L2_BUF_FLAG_ERROR is requeued and counted, and the wait goes on. ENODEV (unplug) unmaps, closes
-// and returns kDeviceUnavailable; later captures reopen (at most once per reopen_interval_ms on the
-// Clock) and redo format, buffers and mappings. No heap: buffers are the driver's mappings.
+// V4L2_BUF_FLAG_ERROR is requeued and counted, and the wait goes on. DQBUF failing with EIO (a
+// transient capture error) is counted and every buffer the driver dequeued anyway (neither QUEUED
+// nor DONE in VIDIOC_QUERYBUF) is requeued, so repeated EIOs cannot drain the queue. -EINTR from the
+// V4l2Io is retried (bounded). Frames are stamped with the Clock at dequeue (see capture()). ENODEV (unplug)
+// unmaps, closes and returns kDeviceUnavailable; later captures reopen (at most once per reopen_interval_ms
+// on the Clock) and redo format, buffers and mappings. No heap: buffers are the driver's mappings.
 #pragma once
 
 #include <cstddef>
@@ -58,6 +61,7 @@ class V4l2StereoCamera final : public StereoCamera {
   Status lost(const char* what);  // ENODEV: close and report the unplug
   Status fail(Status s, const char* what);
   Status requeue(std::uint32_t index);
+  Status requeue_dequeued();  // after a DQBUF error: QBUF every buffer neither queued nor done
 
   V4l2Io& io_;
   const Clock& clock_;

@@ -161,6 +161,14 @@ class SimCanBus {
   void inject_error_frame(std::uint32_t class_bits, std::uint8_t controller = 0);
   // While set, frames from the master are read and dropped (a cut cable).
   void set_disconnected(bool cut) { disconnected_ = cut; }
+  // The master's controller goes bus-off: a bus-off error frame (0x40) now; until now_us +
+  // restart_after_us nothing passes either way (frames from the master are read, counted in
+  // records_in, and dropped; the drives' frames are dropped), then a "restarted" error frame
+  // (0x100), as the kernel sends with restart-ms, and traffic flows again.
+  void inject_bus_off(std::uint64_t now_us, std::uint64_t restart_after_us);
+  bool bus_off() const { return bus_off_; }
+  // Closes the simulator's end of the socketpair (the adapter unplugged): the master sees its peer go.
+  void cut_cable();
   const SimCanBusCounters& counters() const { return counters_; }
 
  private:
@@ -168,6 +176,8 @@ class SimCanBus {
 
   int fd_;
   bool disconnected_ = false;
+  bool bus_off_ = false;
+  std::uint64_t restart_at_us_ = 0;
   std::vector<std::unique_ptr<SimCia402Drive>> drives_;
   SimCanBusCounters counters_;
 };

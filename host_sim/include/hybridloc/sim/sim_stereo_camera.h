@@ -1,7 +1,11 @@
 // The simulated stereo camera at the V4L2 boundary: SimV4l2Device implements hal::V4l2Io with the
 // ioctl semantics of a UVC capture device (QUERYCAP, S_FMT that adjusts the size, REQBUFS, QUERYBUF,
 // mmap over its own buffers, QBUF/DQBUF queues, STREAMON/OFF, poll readiness), so the real
-// hal::V4l2StereoCamera runs unchanged against it. Faults: short frames, unplug and replug.
+// hal::V4l2StereoCamera runs unchanged against it. Faults: short frames, DQBUF failing with EIO
+// (optionally after dequeuing a buffer, as the V4L2 spec allows), -EINTR from poll/ioctl, unplug and
+// replug. Buffer memory is a pool allocated at construction (room for one set of buffers plus one
+// set orphaned by an unplug): after construction no call allocates, so HeapGuard tests can cover
+// the driver's reopen path.
 // Time is simulated: a frame is produced when the test says so, or (auto_produce) when the driver
 // polls with nothing ready; poll never sleeps. Frames come from a SimFrameSource.
 #pragma once
@@ -74,6 +78,17 @@ class SimV4l2Device final : public hal::V4l2Io {
   // Device side (the test or the simulator).
   bool produce_frame();  // fills the oldest queued buffer; false if none or not streaming
   void inject_short_frames(std::uint32_t count) { short_frames_pending_ += count; }
+  // The next `count` DQBUFs with a frame ready fail with -EIO; with `dequeue` the frame's buffer
+  // is dequeued anyway (left with the application, neither QUEUED nor DONE).
+  void inject_dqbuf_eio(std::uint32_t count, bool dequeue) {
+    dqbuf_eio_pending_ += count;
+    dqbuf_eio_dequeues_ = dequeue;
+  }
+  // The next `count` poll() calls, then the next `count` ioctl() calls, return -EINTR.
+  void inject_eintr(std::uint32_t polls, std::uint32_t ioctls) {
+    eintr_polls_pending_ += polls;
+    eintr_ioctls_pending_ += ioctls;
+  }
   void unplug();  // open descriptors answer ENODEV; open() fails with ENOENT
   void replug();  // open() works again (descriptors from before stay dead)
   void set_auto_produce(bool on) { config_.auto_produce = on; }
@@ -85,6 +100,7 @@ class SimV4l2Device final : public hal::V4l2Io {
   std::uint32_t frames_produced() const { return produced_; }
   std::uint32_t short_frames_produced() const { return short_produced_; }
   std::size_t buffer_count() const { return buffers_.size(); }
+  std::size_t queued_buffers() const;  // QUEUED or DONE: the driver's side of the queue
   int last_poll_timeout_ms() const { return last_poll_timeout_ms_; }
 
   // hal::V4l2Io.
@@ -98,7 +114,9 @@ class SimV4l2Device final : public hal::V4l2Io {
  private:
   enum class BufState { kUser, kQueued, kDone };
   struct Buffer {
-    std::vector<std::uint8_t> bytes;
+    std::uint8_t* data = nullptr;  // a slot of pool_
+    std::size_t size = 0;
+    int slot = -1;
     BufState state = BufState::kUser;
     std::uint64_t ticket = 0;
     std::uint32_t bytesused = 0;
@@ -116,6 +134,7 @@ class SimV4l2Device final : public hal::V4l2Io {
   std::uint32_t bytes_per_line() const { return 2 * config_.width_px + config_.line_padding_bytes; }
   std::uint32_t size_image() const { return bytes_per_line() * config_.height_px; }
   void stream_off();
+  void release(Buffer& b);  // frees its pool slot
 
   SimV4l2Config config_;
   SimFrameSource& source_;
@@ -123,6 +142,8 @@ class SimV4l2Device final : public hal::V4l2Io {
   std::vector<std::uint8_t> right_storage_;
   hal::GrayImageRef left_;
   hal::GrayImageRef right_;
+  std::vector<std::uint8_t> pool_;  // 2 * max_buffers slots of size_image() bytes
+  std::vector<bool> slot_used_;
   std::vector<Buffer> buffers_;
   std::vector<Buffer> orphans_;  // buffers of an unplugged device, still mapped
   std::vector<Descriptor> descriptors_;
@@ -137,6 +158,10 @@ class SimV4l2Device final : public hal::V4l2Io {
   std::uint32_t short_frames_pending_ = 0;
   std::uint32_t stream_sequence_ = 0;
   int last_poll_timeout_ms_ = -1;
+  std::uint32_t dqbuf_eio_pending_ = 0;
+  bool dqbuf_eio_dequeues_ = false;
+  std::uint32_t eintr_polls_pending_ = 0;
+  std::uint32_t eintr_ioctls_pending_ = 0;
 };
 
 // The simulated camera as a whole: the device, a clock and the real driver over it.
