@@ -58,10 +58,12 @@ inline float positive_part(float v) {
   return 0.5f * (v + std::fabs(v));
 }
 
+// Bounded work whatever the angle (a subtraction loop never ends once |a| is so
+// large that a - 2π == a in float).
 float wrap_float(float a) {
-  const float two_pi = static_cast<float>(2.0 * kPi);
-  while (a > static_cast<float>(kPi)) a -= two_pi;
-  while (a <= -static_cast<float>(kPi)) a += two_pi;
+  if (a > static_cast<float>(kPi) || a <= -static_cast<float>(kPi)) {
+    a = static_cast<float>(wrap_angle_rad(static_cast<double>(a)));
+  }
   return a;
 }
 
@@ -168,6 +170,12 @@ Status FinePoseEstimator::validate(const Map& map, Span<const FineSeed> seeds,
   const double params[] = {config.e_x_mm, config.e_y_mm, config.e_theta_rad, config.rho, config.default_rho};
   for (double p : params) {
     if (!(p >= 0.0) || !std::isfinite(p)) return Status::kInvalidArgument;
+  }
+  // Spreads beyond these are meaningless and would overflow the float samples.
+  const double spread = config.rho > config.default_rho ? config.rho : config.default_rho;
+  if (config.e_x_mm * spread > kMaxSeedOffsetMm || config.e_y_mm * spread > kMaxSeedOffsetMm ||
+      config.e_theta_rad > kPi) {
+    return Status::kInvalidArgument;
   }
   const double positive[] = {config.K, config.d_threshold_mm, config.default_K,
                              config.default_d_threshold_mm};
@@ -561,6 +569,7 @@ Status FinePoseEstimator::estimate(const Map& map, Span<const FineSeed> seeds,
       pose = refined;
     }
   }
+  if (!is_finite(pose)) return Status::kNonFiniteInput;  // never report ok with a NaN or infinite pose
   out->node = node;
   out->pose = pose;
   out->filter_pose = filter_pose;

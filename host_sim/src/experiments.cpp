@@ -30,7 +30,7 @@ double percentile(std::vector<double> v, double q) {
 ErrorStats error_stats(const std::vector<Trial>& trials) {
   std::vector<double> ex, ey, et;
   for (const Trial& t : trials) {
-    if (t.status != Status::kOk) continue;
+    if (t.status != Status::kOk || t.true_node < 0) continue;
     ex.push_back(std::fabs(t.error.x_mm));
     ey.push_back(std::fabs(t.error.y_mm));
     et.push_back(std::fabs(t.error.theta_deg));
@@ -87,6 +87,7 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
   for (const auto& c : result.candidates) t.candidates += c.candidate ? 1 : 0;
   if (t.status == Status::kOk) {
     t.estimated_node = result.node;
+    t.filter_node = result.filter_node;
     t.estimate_in_node = result.pose;
     t.converged = result.converged;
     t.iterations = result.iterations;
@@ -247,6 +248,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
       }
       if (recognized.size() == 1 && recognized[0] == keep) {
         rep.exp2_obs_seed = obs_seed + static_cast<std::uint64_t>(round);
+        rep.exp2_single_object = true;
         break;
       }
       for (int k : recognized) {

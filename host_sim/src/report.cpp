@@ -45,6 +45,19 @@ double correct_rate(const std::vector<Trial>& t) {
   return t.empty() ? 0.0 : static_cast<double>(ok) / static_cast<double>(t.size());
 }
 
+// The node the samples converged into, before the region hand-over.
+double filter_correct_rate(const std::vector<Trial>& t) {
+  int ok = 0;
+  for (const Trial& x : t) ok += (x.status == Status::kOk && x.filter_node == x.true_node) ? 1 : 0;
+  return t.empty() ? 0.0 : static_cast<double>(ok) / static_cast<double>(t.size());
+}
+
+int with_pose(const std::vector<Trial>& t) {
+  int n = 0;
+  for (const Trial& x : t) n += (x.status == Status::kOk && x.true_node >= 0) ? 1 : 0;
+  return n;
+}
+
 std::vector<double> times(const std::vector<Trial>& t) {
   std::vector<double> v;
   for (const Trial& x : t) v.push_back(x.localize_ms);
@@ -123,9 +136,12 @@ std::string json_error(const PoseError& e) {
 }
 
 std::string json_single(const Trial& t) {
+  // A failed localization has no error to report: null, not a zero that looks perfect.
+  const bool has_error = t.status == Status::kOk && t.true_node >= 0;
   return "{\"true_node\": " + std::to_string(t.true_node) +
          ", \"estimated_node\": " + std::to_string(t.estimated_node) + ", \"status\": \"" +
-         status_message(t.status) + "\", \"error\": " + json_error(t.error) + "}";
+         status_message(t.status) +
+         "\", \"error\": " + (has_error ? json_error(t.error) : std::string("null")) + "}";
 }
 
 std::string json_exp3(const std::vector<Trial>& t) {
@@ -380,6 +396,8 @@ bool write_report(const ReportData& r, std::string* error) {
   md << " mm; objects removed: ";
   for (std::size_t k = 0; k < r.exp2_removed.size(); ++k) md << (k ? ", " : "") << r.exp2_removed[k];
   md << (r.exp2_removed.empty() ? "none" : "") << "; recognized: ";
+  if (!r.exp2_single_object)
+    md << "(the removals did not reach a single recognized object in 64 observations) ";
   for (std::size_t k = 0; k < r.exp2_result[0].recognized.size(); ++k)
     md << (k ? ", " : "") << r.exp2_result[0].recognized[k].text;
   md << "; candidate nodes: ";
@@ -410,19 +428,27 @@ bool write_report(const ReportData& r, std::string* error) {
 
   // Experiment 3.
   md << "\n## Experiment 3: " << r.exp3[0].size() << " random free positions\n\n";
-  md << "| variant | correct node | median \\|e\\| x / y [mm], θ [°] | mean | 95th percentile | localize ms "
-        "median / p95 |\n"
-        "|---|---|---|---|---|---|\n";
+  md << "| variant | correct node | samples' node (before hand-over) | poses | median \\|e\\| x / y [mm], θ "
+        "[°] | "
+        "mean | 95th percentile | localize ms median / p95 |\n"
+        "|---|---|---|---|---|---|---|---|\n";
   for (int v = 0; v < 2; ++v) {
     const ErrorStats s = error_stats(r.exp3[v]);
     const std::vector<double> ms = times(r.exp3[v]);
     md << "| " << (v == 0 ? vp : vo) << " | " << fmt(100.0 * correct_rate(r.exp3[v]), 1) << " % | "
-       << fmt(s.median.x_mm, 1) << " / " << fmt(s.median.y_mm, 1) << ", " << fmt(s.median.theta_deg, 2)
-       << " | " << fmt(s.mean.x_mm, 1) << " / " << fmt(s.mean.y_mm, 1) << ", " << fmt(s.mean.theta_deg, 2)
-       << " | " << fmt(s.p95.x_mm, 1) << " / " << fmt(s.p95.y_mm, 1) << ", " << fmt(s.p95.theta_deg, 2)
-       << " | " << fmt(percentile(ms, 0.5), 1) << " / " << fmt(percentile(ms, 0.95), 1) << " |\n";
+       << fmt(100.0 * filter_correct_rate(r.exp3[v]), 1) << " % | " << with_pose(r.exp3[v]) << " / "
+       << r.exp3[v].size() << " | " << fmt(s.median.x_mm, 1) << " / " << fmt(s.median.y_mm, 1) << ", "
+       << fmt(s.median.theta_deg, 2) << " | " << fmt(s.mean.x_mm, 1) << " / " << fmt(s.mean.y_mm, 1) << ", "
+       << fmt(s.mean.theta_deg, 2) << " | " << fmt(s.p95.x_mm, 1) << " / " << fmt(s.p95.y_mm, 1) << ", "
+       << fmt(s.p95.theta_deg, 2) << " | " << fmt(percentile(ms, 0.5), 1) << " / "
+       << fmt(percentile(ms, 0.95), 1) << " |\n";
   }
-  md << "| the paper (real robot) | - | 30.72 / 32.48, 3.71 | 39.1 / 40.21, 4.05 | - | - |\n";
+  md << "| the paper (real robot) | - | - | 150 | 30.72 / 32.48, 3.71 | 39.1 / 40.21, 4.05 | - | - |\n";
+  md << "\nError statistics cover the positions with a pose (\"poses\"); the others are failures, listed "
+        "below. "
+        "The default variant hands a pose over to the node whose area holds it (docs/decisions.md); the "
+        "third "
+        "column is the node its samples converged into before that.\n";
   md << "\n(localize ms: the whole `Localizer::localize` call from features and scan, this machine, one "
         "thread; mean "
      << fmt(mean_ms(r.exp3[0]), 1) << " ms for " << vp << ".)\n";

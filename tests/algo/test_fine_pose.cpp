@@ -411,6 +411,16 @@ TEST(FinePose, BadInputGivesItsError) {
   CHECK(g_estimator.estimate(g_map, one, Span<const Point2>(long_scan, kMaxScanPoints + 1), c, none, &r) ==
         Status::kCapacityExceeded);
   CHECK(g_estimator.estimate(g_map, one, scan(), c, none, nullptr) == Status::kInvalidArgument);
+  // Absurd spreads are refused up front (a 1e9 rad θ noise once made the angle wrap loop forever,
+  // a 1e300 mm x noise overflowed the float samples into an infinite pose).
+  for (FineVariant v : {FineVariant::kPaper, FineVariant::kDefault}) {
+    FinePoseConfig huge = config_for(v);
+    huge.e_theta_rad = 1e9;
+    CHECK(g_estimator.estimate(g_map, one, scan(), huge, none, &r) == Status::kInvalidArgument);
+    huge = config_for(v);
+    huge.e_x_mm = 1e300;
+    CHECK(g_estimator.estimate(g_map, one, scan(), huge, none, &r) == Status::kInvalidArgument);
+  }
   static Map unfinalized;
   unfinalized.clear();
   CHECK(unfinalized.add_node("n", scan()) == Status::kOk);

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <string>
 
+#include <unistd.h>
+
 #include "hybridloc/sim/experiments.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
@@ -45,7 +47,9 @@ bool run_main_job(const std::string& dir, std::uint64_t seed) {
 TEST_GROUP(Experiments){};
 
 TEST(Experiments, WritesTheReportTheJsonAndTheFiguresDeterministically) {
-  const std::string base = (std::filesystem::temp_directory_path() / "hybridloc_exp_test").string();
+  const std::string base =
+      (std::filesystem::temp_directory_path() / ("hybridloc_exp_test_" + std::to_string(::getpid())))
+          .string();
   std::filesystem::remove_all(base);
   CHECK(run_main_job(base + "/a", 3));
   CHECK(run_main_job(base + "/b", 3));

@@ -37,6 +37,7 @@ struct Trial {
   algo::Pose2 truth_in_node;  // truth in the true node's frame
   Status status = Status::kOk;
   int estimated_node = -1;
+  int filter_node = -1;          // where the samples converged, before any region hand-over
   algo::Pose2 estimate_in_node;  // in the estimated node's frame
   PoseError error;               // estimate minus truth, in the true node's frame
   bool converged = false;
@@ -52,7 +53,8 @@ struct ErrorStats {
   PoseError median, mean, p95;  // of absolute errors
 };
 
-// Median / mean / 95th percentile of |error| over the trials that returned a pose.
+// Median / mean / 95th percentile of |error| over the trials that returned a pose at a
+// place with a true node (the others are failures, counted apart).
 ErrorStats error_stats(const std::vector<Trial>& trials);
 double percentile(std::vector<double> values, double q);  // q in [0, 1], linear interpolation
 

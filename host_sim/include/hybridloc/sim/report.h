@@ -33,6 +33,7 @@ struct ReportData {
   std::vector<std::string> exp2_removed;
   std::string exp2_kept;
   std::uint64_t exp2_obs_seed = 0;
+  bool exp2_single_object = false;  // the removals reached exactly one recognized object
   std::vector<algo::Point2> exp2_scan;
   Trial exp2[2];
   algo::LocalizationResult exp2_result[2];
