@@ -9,6 +9,8 @@
 #include "hybridloc/hal/socketcan_bus.h"
 #include "hybridloc/sim/sim_cia402_drive.h"
 
+#include "support/can_text.h"
+
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>
 
@@ -18,11 +20,7 @@ using namespace hybridloc::sim;
 
 namespace {
 
-CanFrame frame(const char* s) {
-  const Result<CanFrame> f = parse_can_frame_text(Span<const char>(s, std::strlen(s)));
-  CHECK_TEXT(f.ok(), s);
-  return f.value();
-}
+using test::frame;
 
 const char* text(const CanFrame& f) {
   static char buf[kCandumpLineCapacity];

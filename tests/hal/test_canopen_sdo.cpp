@@ -4,6 +4,8 @@
 
 #include "hybridloc/hal/candump.h"
 
+#include "support/can_text.h"
+
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>
 
@@ -13,17 +15,9 @@ using namespace hybridloc::hal::canopen;
 
 namespace {
 
-const char* notation(const Result<CanFrame>& f) {
-  static char buf[kCandumpLineCapacity];
-  if (!f.ok() || !format_can_frame_text(f.value(), buf).ok()) return "<invalid>";
-  return buf;
-}
+using test::notation;
 
-CanFrame frame(const char* s) {
-  const Result<CanFrame> f = parse_can_frame_text(Span<const char>(s, std::strlen(s)));
-  CHECK_TEXT(f.ok(), s);
-  return f.value();
-}
+using test::frame;
 
 constexpr std::uint8_t kNode = 5;
 constexpr SdoAddress kModes{0x6060, 0};

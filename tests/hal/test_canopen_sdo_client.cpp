@@ -4,6 +4,8 @@
 
 #include "hybridloc/hal/candump.h"
 
+#include "support/can_text.h"
+
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>
 
@@ -13,11 +15,7 @@ using namespace hybridloc::hal::canopen;
 
 namespace {
 
-CanFrame frame(const char* s) {
-  const Result<CanFrame> f = parse_can_frame_text(Span<const char>(s, std::strlen(s)));
-  CHECK_TEXT(f.ok(), s);
-  return f.value();
-}
+using test::frame;
 
 // The frame the client wants to send, in candump notation, or "<none>".
 const char* sent(SdoClient& c) {

@@ -11,6 +11,8 @@
 
 #include "hybridloc/hal/candump.h"
 
+#include "support/can_text.h"
+
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>
 
@@ -19,11 +21,7 @@ using namespace hybridloc::hal;
 
 namespace {
 
-CanFrame frame(const char* s) {
-  const Result<CanFrame> f = parse_can_frame_text(Span<const char>(s, std::strlen(s)));
-  CHECK_TEXT(f.ok(), s);
-  return f.value();
-}
+using test::frame;
 
 void peer_write(int fd, const CanFrame& f) {
   std::uint8_t rec[kCanRecordBytes];
