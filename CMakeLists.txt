@@ -16,6 +16,12 @@ option(HYBRIDLOC_EIGEN_CHECKS "Route Eigen asserts to a hook; enables EIGEN_RUNT
 
 include(cmake/warnings.cmake)
 
+# ccache, when installed, speeds up rebuilds (and builds of other worktrees with CCACHE_BASEDIR set).
+find_program(HYBRIDLOC_CCACHE ccache)
+if(HYBRIDLOC_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${HYBRIDLOC_CCACHE})
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_subdirectory(base)

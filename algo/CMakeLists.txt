@@ -1,15 +1,6 @@
 # algo: pure computation. Sees Eigen and base only: no hal, no OS headers.
-add_library(hybridloc_algo STATIC
-  src/eigen_hook.cpp
-  src/map_model.cpp
-  src/grid_image.cpp
-  src/recognition.cpp
-  src/spectral_matching.cpp
-  src/vicinity.cpp
-  src/rigid_fit.cpp
-  src/fine_pose.cpp
-  src/localizer.cpp
-)
+file(GLOB ALGO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(hybridloc_algo STATIC ${ALGO_SOURCES})
 target_include_directories(hybridloc_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hybridloc_algo
   PUBLIC hybridloc_base Eigen3::Eigen

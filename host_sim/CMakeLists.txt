@@ -4,6 +4,10 @@ file(GLOB HOST_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c
 add_library(hybridloc_host_sim STATIC ${HOST_SIM_SOURCES})
 target_include_directories(hybridloc_host_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hybridloc_host_sim PUBLIC hybridloc_algo PRIVATE hybridloc_warnings)
+# Picture files (textures, the vision tool's inputs): Debian's libstb (stb_image, stb_image_write).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+target_link_libraries(hybridloc_host_sim PRIVATE PkgConfig::STB)
 if(TARGET hybridloc_hal)
   # The simulated devices speak the hal's wire protocols from the device side.
   target_link_libraries(hybridloc_host_sim PUBLIC hybridloc_hal)

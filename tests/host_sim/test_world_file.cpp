@@ -244,9 +244,7 @@ TEST(WorldFile, LoadWorldReportsAMissingFile) {
 }
 
 TEST(WorldFile, TheDocumentedHomeExcerptParsesAndMatchesTheBuiltinHome) {
-  // docs/world-format.md, relative to this file (tests/host_sim/).
-  const std::string here = __FILE__;
-  const std::string doc_path = here.substr(0, here.rfind('/')) + "/../../docs/world-format.md";
+  const std::string doc_path = std::string(HYBRIDLOC_SOURCE_DIR) + "/docs/world-format.md";
   std::ifstream f(doc_path);
   CHECK_TRUE(static_cast<bool>(f));
   std::stringstream ss;
