@@ -1,10 +1,12 @@
-# libFuzzer targets for the hal decoders. Needs clang (-fsanitize=fuzzer,address,undefined).
+# libFuzzer targets for the hal decoders and the host text formats (world files, CARMEN logs and
+# relations). Needs clang (-fsanitize=fuzzer,address,undefined).
 #
 # Two ways in:
 #   - standalone (what scripts/fuzz.sh does):  cmake -S fuzz -B build/fuzz -DCMAKE_CXX_COMPILER=clang++-14
 #   - from the top level, once it has:  if(HYBRIDLOC_BUILD_FUZZERS) add_subdirectory(fuzz) endif()
 #     configured with -DHYBRIDLOC_BUILD_FUZZERS=ON and a clang compiler.
-# The hal sources are compiled again here, instrumented; the firmware build of hal is untouched.
+# The hal sources (and the readers of the text formats) are compiled again here, instrumented; the
+# firmware and host builds are untouched.
 cmake_minimum_required(VERSION 3.22)
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   project(hybridloc_fuzz LANGUAGES CXX)
@@ -43,10 +45,25 @@ set(HYBRIDLOC_FUZZ_TARGETS
   fuzz_lms_scan
   fuzz_pgm_header
 )
+# The readers of the host text formats: host code (the standard library), header-only algo parts.
+add_library(hybridloc_text_fuzz STATIC
+  ${HYBRIDLOC_FUZZ_ROOT}/host_sim/src/world_file.cpp
+  ${HYBRIDLOC_FUZZ_ROOT}/host_sim/src/world.cpp
+  ${HYBRIDLOC_FUZZ_ROOT}/tools/carmen/src/text_fields.cpp
+  ${HYBRIDLOC_FUZZ_ROOT}/tools/carmen/src/log_reader.cpp
+  ${HYBRIDLOC_FUZZ_ROOT}/tools/carmen/src/relations.cpp
+  ${HYBRIDLOC_FUZZ_ROOT}/tools/carmen/src/scan_points.cpp)
+target_include_directories(hybridloc_text_fuzz PUBLIC ${HYBRIDLOC_FUZZ_ROOT}/host_sim/include
+  ${HYBRIDLOC_FUZZ_ROOT}/tools/carmen/include ${HYBRIDLOC_FUZZ_ROOT}/algo/include ${HYBRIDLOC_FUZZ_ROOT}/base/include
+  PRIVATE ${HYBRIDLOC_FUZZ_ROOT}/host_sim/src ${HYBRIDLOC_FUZZ_ROOT}/tools/carmen/src)
+target_compile_options(hybridloc_text_fuzz PRIVATE ${HYBRIDLOC_FUZZ_FLAGS}
+                                                   -fsanitize=fuzzer-no-link,address,undefined)
+list(APPEND HYBRIDLOC_FUZZ_TARGETS fuzz_world_file fuzz_carmen_log fuzz_carmen_relations)
+
 foreach(t IN LISTS HYBRIDLOC_FUZZ_TARGETS)
   add_executable(${t} ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${t} PRIVATE ${HYBRIDLOC_FUZZ_FLAGS} -fsanitize=fuzzer,address,undefined)
   target_link_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(${t} PRIVATE hybridloc_hal_fuzz)
+  target_link_libraries(${t} PRIVATE hybridloc_hal_fuzz hybridloc_text_fuzz)
 endforeach()

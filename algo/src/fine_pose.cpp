@@ -164,7 +164,8 @@ Status paper_weights(Span<const std::uint32_t> overlap_counts, double K, Span<fl
 Status FinePoseEstimator::validate(const Map& map, Span<const FineSeed> seeds,
                                    Span<const Point2> robot_scan_mm, const FinePoseConfig& config) const {
   if (!map.finalized()) return Status::kMapNotFinalized;
-  if (config.samples == 0 || config.samples > kMaxParticles || config.max_iterations == 0) {
+  if (config.samples == 0 || config.samples > kMaxParticles || config.max_iterations == 0 ||
+      config.max_iterations > kMaxFineIterations) {
     return Status::kInvalidArgument;
   }
   const double params[] = {config.e_x_mm, config.e_y_mm, config.e_theta_rad, config.rho, config.default_rho};

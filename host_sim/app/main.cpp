@@ -65,8 +65,14 @@ int main(int argc, char** argv) {
   }
   if (opt.out_dir.empty()) return usage("--out DIR is required");
   std::string error;
-  if (!hybridloc::sim::run_experiments(opt, std::cout, &error)) {
+  const bool ran = hybridloc::sim::run_experiments(opt, std::cout, &error);
+  std::cout.flush();
+  if (!ran) {
     std::cerr << "hybridloc-sim: " << error << "\n";
+    return 1;
+  }
+  if (!std::cout) {
+    std::cerr << "hybridloc-sim: cannot write the progress and the summary to standard output\n";
     return 1;
   }
   return 0;

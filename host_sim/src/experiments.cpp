@@ -1,3 +1,4 @@
+// The paper's three experiments in a simulated world: free-pose draws, localizations, failure causes.
 #include "hybridloc/sim/experiments.h"
 
 #include <algorithm>
@@ -5,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -41,10 +43,38 @@ ErrorStats error_stats(const std::vector<Trial>& trials) {
     return v.empty() ? 0.0 : s / static_cast<double>(v.size());
   };
   ErrorStats s;
+  s.count = static_cast<int>(ex.size());
   s.median = PoseError{percentile(ex, 0.5), percentile(ey, 0.5), percentile(et, 0.5)};
   s.mean = PoseError{mean(ex), mean(ey), mean(et)};
   s.p95 = PoseError{percentile(ex, 0.95), percentile(ey, 0.95), percentile(et, 0.95)};
   return s;
+}
+
+std::string failure_cause(const Trial& t) {
+  if (t.observation_overflow) {
+    return "scene beyond the localizer's observation (more than " + std::to_string(algo::kMaxSceneFeatures) +
+           " features or " + std::to_string(algo::kMaxScanPoints) + " scan points)";
+  }
+  if (t.true_node < 0) return "outside every node region";
+  if (t.status == Status::kEmptyInput) return "nothing observed (no scene feature or no scan point)";
+  if (t.status != Status::kOk) return status_message(t.status);
+  return t.estimated_node == t.true_node ? std::string() : std::string("wrong node");
+}
+
+std::string failure_counts(const std::vector<Trial>& trials) {
+  std::map<std::string, int> counts;
+  for (const Trial& t : trials) {
+    const std::string cause = failure_cause(t);
+    if (!cause.empty()) ++counts[cause];
+  }
+  std::vector<std::pair<int, std::string>> sorted;
+  for (const auto& [cause, n] : counts) sorted.push_back({-n, cause});
+  std::sort(sorted.begin(), sorted.end());
+  std::string out;
+  for (const auto& [minus_n, cause] : sorted) {
+    out += (out.empty() ? "" : ", ") + std::to_string(-minus_n) + " " + cause;
+  }
+  return out.empty() ? "none" : out;
 }
 
 namespace {
@@ -108,14 +138,26 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
 
 }  // namespace
 
-Pose2 random_free_pose(const Simulator& sim, algo::Rng& rng, double clearance_mm) {
+bool random_free_pose(const Simulator& sim, algo::Rng& rng, Pose2* out, std::string* error,
+                      double clearance_mm) {
   const World& w = sim.world();
-  for (int attempt = 0; attempt < 100000; ++attempt) {
+  int free_draws = 0;
+  for (int attempt = 0; attempt < kFreePoseDraws; ++attempt) {
     const Vec2 p{rng.uniform(0.0, w.width_mm), rng.uniform(0.0, w.height_mm)};
-    if (!sim.is_free(p, clearance_mm) || sim.region_of(p) < 0) continue;
-    return Pose2{p.x_mm, p.y_mm, rng.uniform(-algo::kPi, algo::kPi)};
+    if (!sim.is_free(p, clearance_mm)) continue;
+    ++free_draws;
+    if (sim.region_of(p) < 0) continue;
+    *out = Pose2{p.x_mm, p.y_mm, rng.uniform(-algo::kPi, algo::kPi)};
+    return true;
   }
-  return Pose2{w.width_mm / 2, w.height_mm / 2, 0.0};
+  if (error != nullptr) {
+    *error = "no free place to put the robot in world '" + w.name + "': of " +
+             std::to_string(kFreePoseDraws) + " uniform draws, " + std::to_string(free_draws) + " were " +
+             std::to_string(static_cast<int>(clearance_mm)) +
+             " mm clear of every obstacle and person and none of them inside a node region" +
+             (w.nodes.empty() ? " (the world has no nodes)" : "");
+  }
+  return false;
 }
 
 bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::string* error) {
@@ -139,7 +181,8 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
   MapBuildReport map_report;
   const Status ms = build_map(sim, mo, b.map.get(), &map_report);
   if (ms != Status::kOk) {
-    *error = std::string("map building failed: ") + status_message(ms);
+    *error = "map building failed: " +
+             (map_report.failure.empty() ? std::string(status_message(ms)) : map_report.failure);
     return false;
   }
   log << "world '" << world.name << "': " << world.nodes.size() << " nodes, " << world.objects.size()
@@ -158,10 +201,17 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
   rep.other = other;
 
   // Experiment 1: a random location; prefer one where several nodes are candidates (Table 1 has four).
+  // When nothing is recognized at any draw, the first draw is kept: a free place, and the
+  // report says why it got no pose.
   algo::Rng pick(opt.seed * 7919u + 1u);
   int best_candidates = -1;
   for (int i = 0; i < 60 && best_candidates < 4; ++i) {
-    const Pose2 p = random_free_pose(sim, pick);
+    Pose2 p;
+    if (!random_free_pose(sim, pick, &p, error)) return false;
+    if (i == 0) {
+      rep.exp1_pose = p;
+      rep.exp1_obs_seed = opt.seed * 104729u;
+    }
     algo::Rng r(opt.seed * 104729u + static_cast<std::uint64_t>(i));
     (void)sim.observe(p, r, b.obs.get());
     algo::RecognitionResult rr;
@@ -187,9 +237,15 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
                               b.snapshots.begin() + rep.exp1_result[0].snapshots_written);
     rep.exp1[1] = localize_once(b, sim, rep.exp1_pose, other, opt.seed, &rep.exp1_result[1], false);
   }
-  log << "experiment 1: true node " << rep.exp1[0].true_node << ", estimated " << rep.exp1[0].estimated_node
-      << ", error " << rep.exp1[0].error.x_mm << " mm, " << rep.exp1[0].error.y_mm << " mm, "
-      << rep.exp1[0].error.theta_deg << " deg\n";
+  if (rep.exp1[0].has_pose()) {
+    log << "experiment 1: true node " << rep.exp1[0].true_node << ", estimated " << rep.exp1[0].estimated_node
+        << ", error " << rep.exp1[0].error.x_mm << " mm, " << rep.exp1[0].error.y_mm << " mm, "
+        << rep.exp1[0].error.theta_deg << " deg\n";
+  } else {
+    log << "experiment 1: no pose at world (" << rep.exp1_pose.x_mm << " mm, " << rep.exp1_pose.y_mm
+        << " mm): " << failure_cause(rep.exp1[0])
+        << (best_candidates < 0 ? "; recognition failed at every drawn place" : "") << "\n";
+  }
 
   // Experiment 2: the same location, three people around the robot, objects removed
   // until exactly one is recognized.
@@ -265,23 +321,40 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     rep.exp2[0] = localize_once(b, dyn, rep.exp1_pose, primary, opt.seed, &rep.exp2_result[0], false);
     rep.exp2[1] = localize_once(b, dyn, rep.exp1_pose, other, opt.seed, &rep.exp2_result[1], false);
   }
-  log << "experiment 2: kept object " << rep.exp2_kept << ", removed " << rep.exp2_removed.size()
-      << ", estimated node " << rep.exp2[0].estimated_node << " (true " << rep.exp2[0].true_node << ")\n";
+  if (rep.exp2[0].has_pose()) {
+    log << "experiment 2: kept object " << rep.exp2_kept << ", removed " << rep.exp2_removed.size()
+        << ", estimated node " << rep.exp2[0].estimated_node << " (true " << rep.exp2[0].true_node << ")\n";
+  } else {
+    log << "experiment 2: "
+        << (rep.exp2_kept.empty() ? "no object recognized, none kept" : "kept object " + rep.exp2_kept)
+        << "; no pose: " << failure_cause(rep.exp2[0]) << "\n";
+  }
 
   // Experiment 3: N random free positions, the same observations for both variants.
   algo::Rng pos_rng(opt.seed * 49979687u + 11u);
   for (int i = 0; i < opt.positions; ++i) {
-    const Pose2 p = random_free_pose(sim, pos_rng);
+    Pose2 p;
+    if (!random_free_pose(sim, pos_rng, &p, error)) return false;
     algo::Rng r(opt.seed * 86028121u + static_cast<std::uint64_t>(i));
-    (void)sim.observe(p, r, b.obs.get());
-    rep.exp3[0].push_back(
-        localize_once(b, sim, p, primary, opt.seed + static_cast<std::uint64_t>(i), nullptr, false));
-    rep.exp3[1].push_back(
-        localize_once(b, sim, p, other, opt.seed + static_cast<std::uint64_t>(i), nullptr, false));
+    const Status observed = sim.observe(p, r, b.obs.get());
+    for (int v = 0; v < 2; ++v) {
+      Trial t = localize_once(b, sim, p, v == 0 ? primary : other, opt.seed + static_cast<std::uint64_t>(i),
+                              nullptr, false);
+      if (observed != Status::kOk) {  // part of the scene was cut off: no honest pose from it
+        t.status = observed;
+        t.observation_overflow = true;
+      }
+      rep.exp3[v].push_back(t);
+    }
   }
   if (!write_report(rep, error)) return false;
   log << "wrote " << opt.out_dir << "/report.md, results.json and figures\n";
   log << summary_line(rep) << "\n";
+  if (error_stats(rep.exp3[0]).count == 0) {
+    *error = "nothing measured: no position of experiment 3 got a pose (" + failure_counts(rep.exp3[0]) +
+             "); see " + opt.out_dir + "/report.md";
+    return false;
+  }
   return true;
 }
 

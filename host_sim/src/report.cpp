@@ -1,3 +1,4 @@
+// The experiments' report: report.md, results.json and the SVG figures, from ReportData.
 #include "hybridloc/sim/report.h"
 
 #include <algorithm>
@@ -113,12 +114,13 @@ Pose2 particle_world(const World& w, const algo::Particle& p) {
 
 bool save(const std::string& path, const std::string& text, std::string* error) {
   std::ofstream f(path);
+  if (f) f << text;
+  if (f) f.close();  // a full disk shows here, not before
   if (!f) {
     *error = "cannot write " + path;
     return false;
   }
-  f << text;
-  return static_cast<bool>(f);
+  return true;
 }
 
 std::string candidate_labels(const algo::Map& map, const algo::CandidateReport& c) {
@@ -144,13 +146,45 @@ std::string json_single(const Trial& t) {
          "\", \"error\": " + (has_error ? json_error(t.error) : std::string("null")) + "}";
 }
 
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) >= 0x20) out += c;
+  }
+  return out + "\"";
+}
+
+// Failures by cause: {"wrong node": 3, ...}.
+std::string json_failures(const std::vector<Trial>& t) {
+  std::vector<std::string> causes;
+  std::vector<int> counts;
+  for (const Trial& x : t) {
+    const std::string c = failure_cause(x);
+    if (c.empty()) continue;
+    const auto it = std::find(causes.begin(), causes.end(), c);
+    if (it == causes.end()) {
+      causes.push_back(c);
+      counts.push_back(1);
+    } else {
+      ++counts[static_cast<std::size_t>(it - causes.begin())];
+    }
+  }
+  std::string j = "{";
+  for (std::size_t i = 0; i < causes.size(); ++i)
+    j += (i ? ", " : "") + json_string(causes[i]) + ": " + std::to_string(counts[i]);
+  return j + "}";
+}
+
 std::string json_exp3(const std::vector<Trial>& t) {
   const ErrorStats s = error_stats(t);
   const std::vector<double> ms = times(t);
-  return "{\"positions\": " + std::to_string(t.size()) +
-         ", \"correct_node_rate\": " + fmt(correct_rate(t), 4) +
-         ", \"median_error\": " + json_error(s.median) + ", \"mean_error\": " + json_error(s.mean) +
-         ", \"p95_error\": " + json_error(s.p95) +
+  // Statistics over no pose at all are null, not zeros that look perfect.
+  auto stat = [&](const PoseError& e) { return s.count > 0 ? json_error(e) : std::string("null"); };
+  return "{\"positions\": " + std::to_string(t.size()) + ", \"poses\": " + std::to_string(s.count) +
+         ", \"correct_node_rate\": " + (t.empty() ? std::string("null") : fmt(correct_rate(t), 4)) +
+         ", \"failures\": " + json_failures(t) + ", \"median_error\": " + stat(s.median) +
+         ", \"mean_error\": " + stat(s.mean) + ", \"p95_error\": " + stat(s.p95) +
          ", \"localize_ms\": {\"median\": " + fmt(percentile(ms, 0.5), 3) +
          ", \"p95\": " + fmt(percentile(ms, 0.95), 3) + "}}";
 }
@@ -316,10 +350,15 @@ std::string summary_line(const ReportData& r) {
   std::ostringstream o;
   o << "experiment 3 (" << algo::fine_variant_name(r.primary) << ", world " << r.world.name << ", seed "
     << r.options.seed << ", " << r.exp3[0].size() << " positions): correct node "
-    << fmt(100.0 * correct_rate(r.exp3[0]), 1) << " %, median |error| x " << fmt(s.median.x_mm, 1)
-    << " mm, y " << fmt(s.median.y_mm, 1) << " mm, theta " << fmt(s.median.theta_deg, 2) << " deg, p95 "
-    << fmt(s.p95.x_mm, 1) << " / " << fmt(s.p95.y_mm, 1) << " mm / " << fmt(s.p95.theta_deg, 2)
-    << " deg, localize median " << fmt(percentile(ms, 0.5), 1) << " ms";
+    << fmt(100.0 * correct_rate(r.exp3[0]), 1) << " %, ";
+  if (s.count == 0) {
+    o << "no pose at any position";
+  } else {
+    o << "median |error| x " << fmt(s.median.x_mm, 1) << " mm, y " << fmt(s.median.y_mm, 1) << " mm, theta "
+      << fmt(s.median.theta_deg, 2) << " deg, p95 " << fmt(s.p95.x_mm, 1) << " / " << fmt(s.p95.y_mm, 1)
+      << " mm / " << fmt(s.p95.theta_deg, 2) << " deg over " << s.count << " poses";
+  }
+  o << ", localize median " << fmt(percentile(ms, 0.5), 1) << " ms; failures: " << failure_counts(r.exp3[0]);
   return o.str();
 }
 
@@ -375,6 +414,10 @@ bool write_report(const ReportData& r, std::string* error) {
         "|---|---|---|---|---|---|---|---|\n";
   for (int v = 0; v < 2; ++v) {
     const Trial& t = r.exp1[v];
+    if (t.status != Status::kOk) {
+      md << "| " << (v == 0 ? vp : vo) << " | no pose: " << failure_cause(t) << " | | | | | | |\n";
+      continue;
+    }
     md << "| " << (v == 0 ? vp : vo) << " | " << node_name(w, t.estimated_node) << " | "
        << fmt(t.estimate_in_node.x_mm) << " | " << fmt(t.estimate_in_node.y_mm) << " | "
        << fmt(algo::rad_to_deg(t.estimate_in_node.theta_rad)) << " | " << t.iterations << " | "
@@ -384,6 +427,10 @@ bool write_report(const ReportData& r, std::string* error) {
      << fmt(e1.truth_in_node.y_mm) << " | " << fmt(algo::rad_to_deg(e1.truth_in_node.theta_rad))
      << " | | | |\n";
   for (int v = 0; v < 2; ++v) {
+    if (!r.exp1[v].has_pose()) {
+      md << "| error (" << (v == 0 ? vp : vo) << ") | | no pose | | | | | |\n";
+      continue;
+    }
     md << "| error (" << (v == 0 ? vp : vo) << ") | | " << fmt(r.exp1[v].error.x_mm) << " | "
        << fmt(r.exp1[v].error.y_mm) << " | " << fmt(r.exp1[v].error.theta_deg) << " | | | |\n";
   }
@@ -415,6 +462,10 @@ bool write_report(const ReportData& r, std::string* error) {
   }
   for (int v = 0; v < 2; ++v) {
     const Trial& t = r.exp2[v];
+    if (t.status != Status::kOk) {
+      md << "| fine pose (" << (v == 0 ? vp : vo) << ") | no pose: " << failure_cause(t) << " | | | | | |\n";
+      continue;
+    }
     md << "| fine pose (" << (v == 0 ? vp : vo) << ", node " << node_name(w, t.estimated_node) << ") | "
        << fmt(t.estimate_in_node.x_mm) << " | " << fmt(t.estimate_in_node.y_mm) << " | "
        << fmt(algo::rad_to_deg(t.estimate_in_node.theta_rad)) << " | | | |\n";
@@ -422,6 +473,10 @@ bool write_report(const ReportData& r, std::string* error) {
   md << "| ground truth | " << fmt(r.exp2[0].truth_in_node.x_mm) << " | " << fmt(r.exp2[0].truth_in_node.y_mm)
      << " | " << fmt(algo::rad_to_deg(r.exp2[0].truth_in_node.theta_rad)) << " | | | |\n";
   for (int v = 0; v < 2; ++v) {
+    if (!r.exp2[v].has_pose()) {
+      md << "| error (" << (v == 0 ? vp : vo) << ") | no pose | | | | | |\n";
+      continue;
+    }
     md << "| error (" << (v == 0 ? vp : vo) << ") | " << fmt(r.exp2[v].error.x_mm) << " | "
        << fmt(r.exp2[v].error.y_mm) << " | " << fmt(r.exp2[v].error.theta_deg) << " | | | |\n";
   }
@@ -437,11 +492,16 @@ bool write_report(const ReportData& r, std::string* error) {
     const std::vector<double> ms = times(r.exp3[v]);
     md << "| " << (v == 0 ? vp : vo) << " | " << fmt(100.0 * correct_rate(r.exp3[v]), 1) << " % | "
        << fmt(100.0 * filter_correct_rate(r.exp3[v]), 1) << " % | " << with_pose(r.exp3[v]) << " / "
-       << r.exp3[v].size() << " | " << fmt(s.median.x_mm, 1) << " / " << fmt(s.median.y_mm, 1) << ", "
-       << fmt(s.median.theta_deg, 2) << " | " << fmt(s.mean.x_mm, 1) << " / " << fmt(s.mean.y_mm, 1) << ", "
-       << fmt(s.mean.theta_deg, 2) << " | " << fmt(s.p95.x_mm, 1) << " / " << fmt(s.p95.y_mm, 1) << ", "
-       << fmt(s.p95.theta_deg, 2) << " | " << fmt(percentile(ms, 0.5), 1) << " / "
-       << fmt(percentile(ms, 0.95), 1) << " |\n";
+       << r.exp3[v].size() << " | ";
+    if (s.count == 0) {
+      md << "no pose | no pose | no pose | " << fmt(percentile(ms, 0.5), 1) << " / "
+         << fmt(percentile(ms, 0.95), 1) << " |\n";
+      continue;
+    }
+    md << fmt(s.median.x_mm, 1) << " / " << fmt(s.median.y_mm, 1) << ", " << fmt(s.median.theta_deg, 2)
+       << " | " << fmt(s.mean.x_mm, 1) << " / " << fmt(s.mean.y_mm, 1) << ", " << fmt(s.mean.theta_deg, 2)
+       << " | " << fmt(s.p95.x_mm, 1) << " / " << fmt(s.p95.y_mm, 1) << ", " << fmt(s.p95.theta_deg, 2)
+       << " | " << fmt(percentile(ms, 0.5), 1) << " / " << fmt(percentile(ms, 0.95), 1) << " |\n";
   }
   md << "| the paper (real robot) | - | - | 150 | 30.72 / 32.48, 3.71 | 39.1 / 40.21, 4.05 | - | - |\n";
   md << "\nError statistics cover the positions with a pose (\"poses\"); the others are failures, listed "
@@ -462,15 +522,20 @@ bool write_report(const ReportData& r, std::string* error) {
       ++nf;
       rows << "| " << i << " | " << fmt(t.truth_world.x_mm, 0) << ", " << fmt(t.truth_world.y_mm, 0) << ", "
            << fmt(algo::rad_to_deg(t.truth_world.theta_rad), 1) << " | " << node_name(w, t.true_node) << " | "
-           << node_name(w, t.estimated_node) << " | " << status_message(t.status) << " | " << t.recognized
-           << " | " << t.candidates << " | " << fmt(t.error.x_mm, 0) << ", " << fmt(t.error.y_mm, 0) << ", "
-           << fmt(t.error.theta_deg, 1) << " |\n";
+           << node_name(w, t.estimated_node) << " | " << failure_cause(t) << " | " << t.recognized << " | "
+           << t.candidates << " | ";
+      if (t.has_pose()) {
+        rows << fmt(t.error.x_mm, 0) << ", " << fmt(t.error.y_mm, 0) << ", " << fmt(t.error.theta_deg, 1)
+             << " |\n";
+      } else {
+        rows << "no pose |\n";
+      }
     }
     if (nf == 0) {
       md << "none.\n";
     } else {
-      md << nf
-         << ".\n\n| # | truth (world x, y mm, θ °) | true node | estimated node | status | recognized | "
+      md << nf << " (" << failure_counts(r.exp3[v])
+         << ").\n\n| # | truth (world x, y mm, θ °) | true node | estimated node | cause | recognized | "
             "candidates | "
             "error x, y mm, θ ° |\n|---|---|---|---|---|---|---|---|\n"
          << rows.str();

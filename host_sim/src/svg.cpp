@@ -109,7 +109,12 @@ bool SvgCanvas::save(const std::string& path, std::string* error) const {
     return false;
   }
   f << str();
-  return static_cast<bool>(f);
+  if (f) f.close();  // a full disk shows here, not before
+  if (!f) {
+    if (error) *error = "cannot write " + path;
+    return false;
+  }
+  return true;
 }
 
 std::string svg_histogram(const double* values, int count, double lo, double hi, int bins,

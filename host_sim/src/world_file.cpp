@@ -1,11 +1,15 @@
 // The world file: a line-oriented text format (docs/world-format.md). Parsing
 // never throws and never crashes on bad input: the first problem is reported as
 // "FILE:LINE: message" and the function returns false.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
+#include <cstring>
 #include <set>
 #include <sstream>
 #include <string>
@@ -22,10 +26,47 @@ namespace {
 // without bound (also documented in docs/world-format.md).
 constexpr double kMaxWorldSizeMm = 1.0e6;   // 1 km
 constexpr double kMaxCoordinateMm = 1.0e7;  // any x or y in the file
-constexpr int kMaxBeamsPerLaser = 3600;
 constexpr int kMaxCameraDirections = 36;
 constexpr double kMaxClutterPerM = 100.0;
 constexpr std::size_t kMaxPolygonVertices = 1000;
+constexpr std::size_t kMaxTokenBytes = 64;                  // any one field: a number, a name, KEY=VALUE
+constexpr std::size_t kMaxFileBytes = 64u * 1024u * 1024u;  // a world file (the home is 5 KB)
+
+// What the localizer can hold (algo/config.h): a record beyond these would only fail later, when the
+// map is built, without naming the record.
+constexpr std::size_t kMaxNodes = algo::kMaxNodes;
+constexpr std::size_t kMaxRegionVertices = algo::kMaxRegionVertices;
+constexpr std::size_t kMaxBeams = algo::kMaxScanPoints;  // over all lasers: one merged scan
+
+// A decimal number as the format allows it: [+-] digits [. digits] [(e|E) [+-] digits], or with the
+// digits only after the point. No hexadecimal, no "inf" or "nan", nothing after the last digit.
+bool is_decimal(const std::string& t, bool integer_only) {
+  std::size_t i = 0;
+  const std::size_t n = t.size();
+  if (i < n && (t[i] == '+' || t[i] == '-')) ++i;
+  std::size_t digits = 0;
+  while (i < n && t[i] >= '0' && t[i] <= '9') ++i, ++digits;
+  if (integer_only) return digits > 0 && i == n;
+  if (i < n && t[i] == '.') {
+    ++i;
+    while (i < n && t[i] >= '0' && t[i] <= '9') ++i, ++digits;
+  }
+  if (digits == 0) return false;
+  if (i < n && (t[i] == 'e' || t[i] == 'E')) {
+    ++i;
+    if (i < n && (t[i] == '+' || t[i] == '-')) ++i;
+    std::size_t exp_digits = 0;
+    while (i < n && t[i] >= '0' && t[i] <= '9') ++i, ++exp_digits;
+    if (exp_digits == 0) return false;
+  }
+  return i == n;
+}
+
+bool is_non_finite_word(std::string t) {
+  if (!t.empty() && (t[0] == '+' || t[0] == '-')) t.erase(0, 1);
+  for (char& c : t) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  return t == "inf" || t == "infinity" || t == "nan";
+}
 
 class LineParser {
  public:
@@ -42,12 +83,14 @@ class LineParser {
 
   bool number(std::size_t i, const char* field, double* out) {
     const std::string& t = tokens_[i];
+    if (is_non_finite_word(t)) return fail(std::string(field) + ": '" + t + "' is not a finite number");
+    if (!is_decimal(t, false))
+      return fail(std::string(field) + ": '" + t + "' is not a number (decimal digits only)");
     errno = 0;
     char* end = nullptr;
     const double v = std::strtod(t.c_str(), &end);
-    if (end == t.c_str() || *end != '\0') return fail(std::string(field) + ": '" + t + "' is not a number");
-    if (!std::isfinite(v) || errno == ERANGE) {
-      return fail(std::string(field) + ": '" + t + "' is not a finite number");
+    if (end != t.c_str() + t.size() || !std::isfinite(v) || errno == ERANGE) {
+      return fail(std::string(field) + ": '" + t + "' is not a finite number (out of range)");
     }
     *out = v;
     return true;
@@ -68,10 +111,13 @@ class LineParser {
   }
   bool integer(std::size_t i, const char* field, long long lo, long long hi, long long* out) {
     const std::string& t = tokens_[i];
+    if (!is_decimal(t, true))
+      return fail(std::string(field) + ": '" + t + "' is not an integer (decimal digits only)");
     errno = 0;
     char* end = nullptr;
     const long long v = std::strtoll(t.c_str(), &end, 10);
-    if (end == t.c_str() || *end != '\0') return fail(std::string(field) + ": '" + t + "' is not an integer");
+    if (end != t.c_str() + t.size())
+      return fail(std::string(field) + ": '" + t + "' is not an integer (decimal digits only)");
     if (errno == ERANGE || v < lo || v > hi) {
       return fail(std::string(field) + ": " + t + " is outside [" + std::to_string(lo) + ", " +
                   std::to_string(hi) + "]");
@@ -165,11 +211,12 @@ bool parse_laser(LineParser& p, LaserSpec* l) {
       !p.number_in(9, "SPURIOUS", 0.0, 1.0, &l->spurious_rate)) {
     return false;
   }
-  if (l->fov_deg / l->step_deg + 1.0 > kMaxBeamsPerLaser) {
-    return p.fail("laser has more than " + std::to_string(kMaxBeamsPerLaser) +
-                  " beams (FOV_DEG / STEP_DEG + 1)");
-  }
   return true;
+}
+
+// Beams of one laser, as the simulator casts them: floor(FOV / STEP) + 1.
+double laser_beams(const LaserSpec& l) {
+  return std::floor(l.fov_deg / l.step_deg + 1e-9) + 1.0;
 }
 
 bool parse_camera(LineParser& p, CameraSpec* c) {
@@ -296,6 +343,13 @@ bool parse_line(LineParser& p, World* w, bool* have_world, bool* have_camera, bo
   if (rec == "laser") {
     LaserSpec l;
     if (!parse_laser(p, &l)) return false;
+    double beams = laser_beams(l);
+    for (const LaserSpec& other : w->lasers) beams += laser_beams(other);
+    if (beams > static_cast<double>(kMaxBeams)) {
+      return p.fail("laser: " + LineParser::fmt(laser_beams(l)) + " beams (FOV_DEG / STEP_DEG + 1), " +
+                    LineParser::fmt(beams) + " over all lasers; the localizer's scan holds at most " +
+                    std::to_string(kMaxBeams) + " points (algo::kMaxScanPoints)");
+    }
     w->lasers.push_back(l);
     return true;
   }
@@ -322,6 +376,10 @@ bool parse_line(LineParser& p, World* w, bool* have_world, bool* have_camera, bo
     if (t.size() < 6 || t[5] != "region") {
       return p.fail("'node' needs NAME X_MM Y_MM THETA_DEG region X1 Y1 X2 Y2 X3 Y3 ...");
     }
+    if (w->nodes.size() >= kMaxNodes) {
+      return p.fail("node '" + t[1] + "': the localizer's map holds at most " + std::to_string(kMaxNodes) +
+                    " nodes (algo::kMaxNodes)");
+    }
     NodeSpec n;
     if (!p.label(1, "NAME", &n.name)) return false;
     for (const NodeSpec& other : w->nodes) {
@@ -331,6 +389,11 @@ bool parse_line(LineParser& p, World* w, bool* have_world, bool* have_camera, bo
         !p.number_in(3, "Y_MM", -kMaxCoordinateMm, kMaxCoordinateMm, &n.pose.y_mm) ||
         !p.angle_deg(4, "THETA_DEG", &n.pose.theta_rad) || !p.polygon(6, &n.region)) {
       return false;
+    }
+    if (n.region.vertices_mm.size() > kMaxRegionVertices) {
+      return p.fail("node '" + n.name + "': region has " + std::to_string(n.region.vertices_mm.size()) +
+                    " vertices; the localizer holds at most " + std::to_string(kMaxRegionVertices) +
+                    " (algo::kMaxRegionVertices)");
     }
     w->nodes.push_back(n);
     return true;
@@ -396,8 +459,25 @@ bool parse_world(const std::string& text, const std::string& source_name, World*
   int line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
+    const std::string where = source_name + ":" + std::to_string(line_no) + ": ";
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      const unsigned char c = static_cast<unsigned char>(line[i]);
+      if ((c < 0x20 && c != '\t' && c != '\r' && c != '\v' && c != '\f') || c == 0x7f) {
+        char buf[80];
+        std::snprintf(buf, sizeof buf, "byte 0x%02x at column %zu is not text", c, i + 1);
+        err = where + buf;
+        return false;
+      }
+    }
     std::vector<std::string> tokens = split_tokens(line);
     if (tokens.empty()) continue;
+    for (std::size_t i = 0; i < tokens.size(); ++i) {
+      if (tokens[i].size() > kMaxTokenBytes) {
+        err = where + "field " + std::to_string(i + 1) + " is " + std::to_string(tokens[i].size()) +
+              " bytes long; a field is at most " + std::to_string(kMaxTokenBytes) + " bytes";
+        return false;
+      }
+    }
     LineParser p(source_name, line_no, std::move(tokens));
     if (!parse_line(p, &w, &have_world, &have_camera, &have_clutter)) {
       err = p.error();
@@ -413,14 +493,40 @@ bool parse_world(const std::string& text, const std::string& source_name, World*
 }
 
 bool load_world(const std::string& path, World* out, std::string* error) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) {
-    if (error != nullptr) *error = path + ": cannot open file";
+  std::string local_error;
+  std::string& err = error != nullptr ? *error : local_error;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    err = path + ": cannot open file: " + std::strerror(errno);
     return false;
   }
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return parse_world(ss.str(), path, out, error);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
+    err = path + (S_ISDIR(st.st_mode) ? ": is a directory, not a world file" : ": cannot read file");
+    ::close(fd);
+    return false;
+  }
+  std::string text;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      err = path + ": cannot read file: " + std::strerror(errno);
+      ::close(fd);
+      return false;
+    }
+    if (n == 0) break;
+    if (text.size() + static_cast<std::size_t>(n) > kMaxFileBytes) {
+      err = path + ": longer than " + std::to_string(kMaxFileBytes / (1024 * 1024)) +
+            " MiB, the most a world file may hold";
+      ::close(fd);
+      return false;
+    }
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return parse_world(text, path, out, error);
 }
 
 std::string format_world(const World& w) {

@@ -121,3 +121,20 @@ TEST(PtuEndToEnd, GotoFailsWhenADriveRebootsMidMoveEvenThoughItComesBack) {
   CHECK_TEXT(has(r, "move failed: node 6 rebooted"), r.output.c_str());
   CHECK_TEXT(!has(r, "at pan 45.00 deg"), r.output.c_str());
 }
+
+TEST(PtuEndToEnd, AHugeRebootDelayOrTraceDurationIsAUsageErrorNotAnOverflow) {
+  Run r = run_ptu("--sim --sim-reboot-tilt 1e300 goto 10 5");
+  LONGS_EQUAL_TEXT(1, r.exit_code, r.output.c_str());
+  CHECK_TEXT(has(r, "--sim-reboot-tilt needs milliseconds in [0, 600000]"), r.output.c_str());
+  r = run_ptu("--sim trace 1e19");
+  LONGS_EQUAL_TEXT(1, r.exit_code, r.output.c_str());
+  CHECK_TEXT(has(r, "trace needs a duration in seconds in [0, 86400]"), r.output.c_str());
+  r = run_ptu("--sim trace -1");
+  LONGS_EQUAL_TEXT(1, r.exit_code, r.output.c_str());
+}
+
+TEST(PtuEndToEnd, ATraceThatCannotBeWrittenIsAFailureNotSuccess) {
+  const Run r = run_ptu("--sim --trace /dev/full status");
+  LONGS_EQUAL_TEXT(6, r.exit_code, r.output.c_str());
+  CHECK_TEXT(has(r, "writing the trace to /dev/full failed: frames were lost"), r.output.c_str());
+}

@@ -275,7 +275,8 @@ TEST(CarmenEval, CommandLineRejectsBadArgumentsClearly) {
   LONGS_EQUAL(2, run_cli({"hybridloc-carmen", "frob"}, &out, &err));
   LONGS_EQUAL(
       1, run_cli({"hybridloc-carmen", "eval", "--log", "/nonexistent.log", "--relations", "x"}, &out, &err));
-  CHECK_TEXT(err.find("cannot open /nonexistent.log") != std::string::npos, err.c_str());
+  CHECK_TEXT(err.find("/nonexistent.log: cannot open: No such file or directory") != std::string::npos,
+             err.c_str());
 }
 
 TEST(CarmenEval, EvalPrintsOurSummaryLastAndWritesJsonAndTsv) {

@@ -219,7 +219,8 @@ TEST(CarmenLog, AnEmptyInputIsAnEmptyLogAndAMissingFileAClearError) {
   LONGS_EQUAL(3, log.comment_lines);
   CHECK_FALSE(read_log("/nonexistent/dir/x.log", &log, &e));
   LONGS_EQUAL(0, e.line);
-  CHECK_TEXT(e.to_string().find("cannot open /nonexistent/dir/x.log") != std::string::npos,
+  CHECK_TEXT(e.to_string().find("/nonexistent/dir/x.log: cannot open: No such file or directory") !=
+                 std::string::npos,
              e.to_string().c_str());
 }
 

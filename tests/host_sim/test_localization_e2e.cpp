@@ -41,7 +41,10 @@ const sim::Simulator& home() {
 }
 
 Pose2 random_free(const sim::Simulator& s, Rng& rng) {
-  return sim::random_free_pose(s, rng);
+  Pose2 p;
+  std::string error;
+  CHECK_TEXT(sim::random_free_pose(s, rng, &p, &error), error.c_str());
+  return p;
 }
 
 // Error of the estimate in the true node's frame.

@@ -84,7 +84,11 @@ int run_localize(int argc, char** argv) {
   algo::Rng rng(seed * 7919u + 1u);
   algo::Pose2 pose;
   for (int attempt = 0; attempt < 1000; ++attempt) {
-    pose = sim::random_free_pose(simulator, rng);
+    std::string error;
+    if (!sim::random_free_pose(simulator, rng, &pose, &error)) {
+      std::fprintf(stderr, "hybridloc-bench: %s\n", error.c_str());
+      return 1;
+    }
     algo::Rng r(seed);
     (void)simulator.observe(pose, r, obs.get());
     algo::LocalizerConfig cfg;

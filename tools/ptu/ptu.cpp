@@ -25,6 +25,9 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint32_t kCommandTimeoutMs = 15000;
 constexpr double kPositionToleranceRad = 0.1 * kPi / 180.0;        // read-back vs target after a move
 constexpr std::uint64_t kSimEpochUs = 1700000000ull * 1000000ull;  // stamps of simulated traces
+// Command-line ranges: checked before any conversion to an integer count of ms or us.
+constexpr double kMaxTraceS = 86400.0;        // one day
+constexpr double kMaxRebootDelayMs = 600000;  // ten minutes
 
 void usage(std::FILE* err) {
   std::fprintf(err,
@@ -33,7 +36,8 @@ void usage(std::FILE* err) {
                "  --bus IFACE   SocketCAN interface (default can0)\n"
                "  --sim         simulated drives (pan node 5, tilt node 6) in this process\n"
                "  --trace FILE  candump log of every frame ('-' = stdout)\n"
-               "  --sim-reboot-tilt MS  (--sim) reboot the simulated tilt drive MS ms into the first move\n");
+               "  --sim-reboot-tilt MS  (--sim) reboot the simulated tilt drive MS ms into the first move\n"
+               "ranges: trace SECONDS in [0, 86400], --sim-reboot-tilt MS in [0, 600000]\n");
 }
 
 struct Command {
@@ -229,8 +233,10 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
     } else if (arg == "--sim") {
       sim = true;
     } else if (arg == "--sim-reboot-tilt" && need(1)) {
-      if (!parse_number(argv[++i], &reboot_tilt_ms) || reboot_tilt_ms < 0) {
-        std::fprintf(err, "hybridloc-ptu: --sim-reboot-tilt needs milliseconds\n");
+      if (!parse_number(argv[++i], &reboot_tilt_ms) || reboot_tilt_ms < 0 ||
+          reboot_tilt_ms > kMaxRebootDelayMs) {
+        std::fprintf(err, "hybridloc-ptu: --sim-reboot-tilt needs milliseconds in [0, %.0f]\n",
+                     kMaxRebootDelayMs);
         return kPtuUsage;
       }
     } else if (arg == "--trace" && need(1)) {
@@ -250,8 +256,8 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
       commands.push_back(c);
     } else if (arg == "trace" && need(1)) {
       Command c{arg};
-      if (!parse_number(argv[i + 1], &c.a) || c.a < 0) {
-        std::fprintf(err, "hybridloc-ptu: trace needs a duration in seconds\n");
+      if (!parse_number(argv[i + 1], &c.a) || c.a < 0 || c.a > kMaxTraceS) {
+        std::fprintf(err, "hybridloc-ptu: trace needs a duration in seconds in [0, %.0f]\n", kMaxTraceS);
         return kPtuUsage;
       }
       ++i;
@@ -274,8 +280,13 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
       return kPtuUsage;
     }
   }
+  // Lost trace lines are a failure: a trace is only worth something whole.
+  bool trace_failed = false;
   auto close_trace = [&]() {
-    if (trace != nullptr && trace != out) std::fclose(trace);
+    if (trace == nullptr) return;
+    if (std::ferror(trace) != 0 || std::fflush(trace) != 0) trace_failed = true;
+    if (trace != out && std::fclose(trace) != 0) trace_failed = true;
+    trace = nullptr;
   };
 
   hal::SocketCanBus bus;
@@ -338,6 +349,15 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
     rc = run_commands(session, commands, out, err);
   }
   close_trace();
+  if (trace_failed) {
+    std::fprintf(err, "hybridloc-ptu: writing the trace to %s failed: frames were lost\n",
+                 trace_path.c_str());
+    return rc != kPtuOk ? rc : kPtuOutput;
+  }
+  if (std::fflush(out) != 0 || std::ferror(out) != 0) {
+    std::fprintf(err, "hybridloc-ptu: writing to standard output failed\n");
+    return rc != kPtuOk ? rc : kPtuOutput;
+  }
   return rc;
 }
 

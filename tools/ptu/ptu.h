@@ -15,6 +15,7 @@ enum PtuExit : int {
   kPtuNoAnswer = 3,     // a node does not answer (no boot-up, SDO timeout, heartbeat lost)
   kPtuFault = 4,        // a drive fault, an SDO abort (decoded), a failed move
   kPtuRefused = 5,      // a target outside the limits
+  kPtuOutput = 6,       // the trace or the standard output could not be written (frames or lines lost)
 };
 
 int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err);

@@ -1,9 +1,11 @@
+// The hybridloc-carmen command line: arguments range-checked, the eval and info runs, exit codes.
 #include "hybridloc/carmen/eval_cli.h"
 
 #include <cmath>
 #include <cstdio>
 #include <memory>
 
+#include "hybridloc/algo/config.h"
 #include "hybridloc/carmen/eval_output.h"
 #include "hybridloc/carmen/fine_pose_aligner.h"
 #include "hybridloc/carmen/log.h"
@@ -16,9 +18,32 @@ namespace hybridloc::carmen {
 
 namespace {
 
+// Ranges of the command-line values (docs/carmen.md): every value is checked before use.
+constexpr double kMaxTimeOffsetS = 1.0e10;  // beyond year 2286
+constexpr double kMaxToleranceS = 3600.0;
+constexpr double kMaxRangeM = 1000.0;
+constexpr double kMaxSigmaMm = 10000.0;
+constexpr double kMaxSigmaDeg = 180.0;
+constexpr std::uint64_t kMaxPairs = 1000000000;
+
+std::string shown(const std::string& text) {
+  return text.size() > 32 ? "'" + text.substr(0, 32) + "...'" : "'" + text + "'";
+}
+
 bool parse_number(const std::string& flag, const std::string& text, double* out, std::string* error) {
   if (!detail::parse_double(text, out)) {
-    *error = flag + ": not a number: '" + text + "'";
+    *error = flag + ": not a number: " + shown(text);
+    return false;
+  }
+  return true;
+}
+
+bool parse_number_in(const std::string& flag, const std::string& text, double lo, double hi, bool lo_open,
+                     double* out, std::string* error) {
+  if (!parse_number(flag, text, out, error)) return false;
+  if (*out < lo || *out > hi || (lo_open && *out <= lo)) {
+    *error = flag + ": " + shown(text) + " is outside " + (lo_open ? "(" : "[") +
+             detail::strprintf("%g", lo) + ", " + detail::strprintf("%g", hi) + "]";
     return false;
   }
   return true;
@@ -28,7 +53,7 @@ bool parse_unsigned(const std::string& flag, const std::string& text, std::uint6
                     std::string* error) {
   std::size_t v = 0;
   if (!detail::parse_count(text, static_cast<std::size_t>(1e12), &v)) {
-    *error = flag + ": not a non-negative whole number: '" + text + "'";
+    *error = flag + ": not a whole number in [0, 10^12]: " + shown(text);
     return false;
   }
   *out = v;
@@ -78,11 +103,12 @@ int run_info(const std::vector<std::string>& args, std::ostream& out, std::ostre
     } else if (flag == "--relations") {
       c.relations_path = args[i + 1];
     } else if (flag == "--time-offset") {
-      good = parse_number(flag, args[i + 1], &c.match.time_offset_s, &error);
+      good = parse_number_in(flag, args[i + 1], -kMaxTimeOffsetS, kMaxTimeOffsetS, false,
+                             &c.match.time_offset_s, &error);
     } else if (flag == "--match-tolerance") {
-      good = parse_number(flag, args[i + 1], &c.match.tolerance_s, &error);
+      good = parse_number_in(flag, args[i + 1], 0.0, kMaxToleranceS, false, &c.match.tolerance_s, &error);
     } else if (flag == "--max-range") {
-      good = parse_number(flag, args[i + 1], &c.max_range_m, &error);
+      good = parse_number_in(flag, args[i + 1], 0.0, kMaxRangeM, true, &c.max_range_m, &error);
     } else {
       error = "info: unknown option '" + flag + "'";
       good = false;
@@ -117,12 +143,21 @@ int run_info(const std::vector<std::string>& args, std::ostream& out, std::ostre
       << " beams), " << log.rear_scans.size() << " RLASER, " << log.odometry.size() << " ODOM, "
       << log.comment_lines << " comment lines";
   for (const auto& kv : log.skipped_messages) out << ", " << kv.second << " " << kv.first << " skipped";
-  out << "\nmax range " << po.max_range_m << " m: "
-      << (log.scans.empty() ? 0.0 : static_cast<double>(points) / static_cast<double>(log.scans.size()))
-      << " returns per scan on average\n";
+  out << "\nmax range " << po.max_range_m << " m: ";
+  if (log.scans.empty()) {
+    out << "no FLASER scan, no returns\n";
+  } else {
+    out << static_cast<double>(points) / static_cast<double>(log.scans.size())
+        << " returns per scan on average\n";
+  }
   if (!c.relations_path.empty()) {
     out << c.relations_path << ": " << m.relations << " relations, " << m.matched << " matched, "
         << m.same_scan << " on the same scan, " << m.pairs.size() << " pairs\n";
+  }
+  out.flush();
+  if (!out) {
+    err << "error: cannot write to standard output\n";
+    return 1;
   }
   return 0;
 }
@@ -138,8 +173,11 @@ std::string usage() {
          "  hybridloc-carmen info --log FILE [--relations FILE] [--time-offset S] [--match-tolerance S]\n"
          "defaults: time offset 0 s, tolerance 0.006 s, sigma 100,100,5, seed 1, all pairs, both variants,\n"
          "max range from the log's PARAM robot_front_laser_max or 81.91 m (use --max-range 50 for ACES).\n"
-         "--fine keys: samples max_iterations e_x_mm e_y_mm e_theta_deg rho K d_threshold_mm default_rho\n"
-         "  default_K default_d_threshold_mm (applied to every variant).\n"
+         "--fine keys (applied to every variant): samples [1, 1024], max_iterations [1, 1000],\n"
+         "  e_x_mm e_y_mm [0, 10000], e_theta_deg [0, 180], rho default_rho [0, 100],\n"
+         "  K default_K (0, 1e6], d_threshold_mm default_d_threshold_mm (0, 1e5].\n"
+         "ranges: --sigma X,Y in [0, 10000] mm and DEG in [0, 180]; --time-offset |S| <= 1e10;\n"
+         "  --match-tolerance [0, 3600] s; --max-range (0, 1000] m; --seed, --max-pairs whole numbers.\n"
          "--ablation adds default-filter: the default variant's filter estimate before its refinement.\n";
 }
 
@@ -151,8 +189,9 @@ bool parse_sigma(const std::string& text, Sigma* out, std::string* error) {
     return false;
   }
   for (int i = 0; i < 3; ++i) {
-    if (!detail::parse_double(parts[static_cast<std::size_t>(i)], &v[i]) || v[i] < 0.0) {
-      *error = "--sigma: each of X_MM,Y_MM,DEG must be a number >= 0, got '" + text + "'";
+    const double hi = i < 2 ? kMaxSigmaMm : kMaxSigmaDeg;
+    if (!detail::parse_double(parts[static_cast<std::size_t>(i)], &v[i]) || v[i] < 0.0 || v[i] > hi) {
+      *error = "--sigma: X_MM,Y_MM must be numbers in [0, 10000] and DEG in [0, 180], got " + shown(text);
       return false;
     }
   }
@@ -161,18 +200,50 @@ bool parse_sigma(const std::string& text, Sigma* out, std::string* error) {
 }
 
 bool apply_fine_settings(const std::string& text, algo::FinePoseConfig* c, std::string* error) {
+  struct Range {
+    const char* key;
+    double lo, hi;
+    bool lo_open, whole;
+  };
+  static const Range kRanges[] = {
+      {"samples", 1, static_cast<double>(algo::kMaxParticles), false, true},
+      {"max_iterations", 1, static_cast<double>(algo::kMaxFineIterations), false, true},
+      {"e_x_mm", 0, kMaxSigmaMm, false, false},
+      {"e_y_mm", 0, kMaxSigmaMm, false, false},
+      {"e_theta_deg", 0, 180, false, false},
+      {"rho", 0, 100, false, false},
+      {"default_rho", 0, 100, false, false},
+      {"K", 0, 1e6, true, false},
+      {"default_K", 0, 1e6, true, false},
+      {"d_threshold_mm", 0, 1e5, true, false},
+      {"default_d_threshold_mm", 0, 1e5, true, false},
+  };
   for (const std::string& kv : split(text, ',')) {
     const std::size_t eq = kv.find('=');
     double v = 0.0;
     if (eq == std::string::npos || !detail::parse_double(kv.substr(eq + 1), &v)) {
-      *error = "--fine: expected KEY=NUMBER, got '" + kv + "'";
+      *error = "--fine: expected KEY=NUMBER, got " + shown(kv);
       return false;
     }
     const std::string key = kv.substr(0, eq);
-    const bool whole = v >= 0.0 && v == std::floor(v) && v <= 65535.0;
-    if (key == "samples" && whole) {
+    const Range* range = nullptr;
+    for (const Range& r : kRanges) {
+      if (key == r.key) range = &r;
+    }
+    if (range == nullptr) {
+      *error = "--fine: unknown key " + shown(key);
+      return false;
+    }
+    if (v < range->lo || v > range->hi || (range->lo_open && v <= range->lo) ||
+        (range->whole && v != std::floor(v))) {
+      *error = "--fine: " + key + " must be " + (range->whole ? "a whole number " : "") + "in " +
+               (range->lo_open ? "(" : "[") + detail::strprintf("%g", range->lo) + ", " +
+               detail::strprintf("%g", range->hi) + "], got " + shown(kv.substr(eq + 1));
+      return false;
+    }
+    if (key == "samples") {
       c->samples = static_cast<std::uint16_t>(v);
-    } else if (key == "max_iterations" && whole) {
+    } else if (key == "max_iterations") {
       c->max_iterations = static_cast<std::uint16_t>(v);
     } else if (key == "e_x_mm") {
       c->e_x_mm = v;
@@ -192,9 +263,6 @@ bool apply_fine_settings(const std::string& text, algo::FinePoseConfig* c, std::
       c->default_K = v;
     } else if (key == "default_d_threshold_mm") {
       c->default_d_threshold_mm = v;
-    } else {
-      *error = "--fine: unknown key or bad value '" + kv + "'";
-      return false;
     }
   }
   return true;
@@ -223,19 +291,20 @@ bool parse_eval_args(const std::vector<std::string>& args, EvalCommand* c, std::
     } else if (flag == "--relations") {
       c->relations_path = v;
     } else if (flag == "--time-offset") {
-      if (!parse_number(flag, v, &c->match.time_offset_s, error)) return false;
-    } else if (flag == "--match-tolerance") {
-      if (!parse_number(flag, v, &c->match.tolerance_s, error)) return false;
-      if (c->match.tolerance_s < 0.0) {
-        *error = "--match-tolerance must be >= 0";
+      if (!parse_number_in(flag, v, -kMaxTimeOffsetS, kMaxTimeOffsetS, false, &c->match.time_offset_s, error))
         return false;
-      }
+    } else if (flag == "--match-tolerance") {
+      if (!parse_number_in(flag, v, 0.0, kMaxToleranceS, false, &c->match.tolerance_s, error)) return false;
     } else if (flag == "--sigma") {
       if (!parse_sigma(v, &c->sigma, error)) return false;
     } else if (flag == "--seed") {
       if (!parse_unsigned(flag, v, &c->seed, error)) return false;
     } else if (flag == "--max-pairs") {
       if (!parse_unsigned(flag, v, &u, error)) return false;
+      if (u > kMaxPairs) {
+        *error = "--max-pairs: at most 10^9";
+        return false;
+      }
       c->max_pairs = static_cast<std::size_t>(u);
     } else if (flag == "--peer") {
       if (v != kPclIcpName) {
@@ -263,11 +332,7 @@ bool parse_eval_args(const std::vector<std::string>& args, EvalCommand* c, std::
     } else if (flag == "--fine") {
       if (!apply_fine_settings(v, &c->fine, error)) return false;
     } else if (flag == "--max-range") {
-      if (!parse_number(flag, v, &c->max_range_m, error)) return false;
-      if (c->max_range_m <= 0.0) {
-        *error = "--max-range must be > 0";
-        return false;
-      }
+      if (!parse_number_in(flag, v, 0.0, kMaxRangeM, true, &c->max_range_m, error)) return false;
     } else {
       *error = "unknown option '" + flag + "'";
       return false;
@@ -288,15 +353,29 @@ int run_eval(const EvalCommand& c, std::ostream& out, std::ostream& err) {
   const PointOptions points{c.max_range_m > 0.0 ? c.max_range_m : declared_max_range_m(log),
                             kDefaultNoReturnMarginM};
   const std::vector<PairCase> cases = make_cases(log, match, c.sigma, c.seed, c.max_pairs, points);
-  char buf[256];
-  std::snprintf(
-      buf, sizeof(buf),
+  out << detail::strprintf(
       "%zu scans, %zu relations: %zu matched (offset %.3f s, tolerance %.4f s), %zu on the same scan "
       "skipped, %zu pairs; evaluating %zu at sigma (%.0f mm, %.0f mm, %.1f deg), seed %llu\n",
       log.scans.size(), match.relations, match.matched, c.match.time_offset_s, c.match.tolerance_s,
       match.same_scan, match.pairs.size(), cases.size(), c.sigma.x_mm, c.sigma.y_mm, c.sigma.theta_deg,
       static_cast<unsigned long long>(c.seed));
-  out << buf;
+  if (cases.empty()) {  // nothing to measure: say why, and do not report a success rate of nothing
+    std::string why;
+    if (log.scans.empty()) {
+      why = c.log_path + " has no FLASER scan (" + std::to_string(log.lines) + " lines read)";
+    } else if (relations.empty()) {
+      why = c.relations_path + " has no relation";
+    } else if (match.matched == 0) {
+      why =
+          "no relation has both ends within the tolerance of a scan (check --time-offset and "
+          "--match-tolerance)";
+    } else {
+      why = "every matched relation has both ends on the same scan";
+    }
+    err << "error: nothing to evaluate: " << why << "\n";
+    return 1;
+  }
+  char buf[256];
 
   // Aligners: the non-primary variants, then the peer, then the primary (printed last).
   std::vector<std::unique_ptr<Aligner>> owned;
@@ -352,6 +431,7 @@ int run_eval(const EvalCommand& c, std::ostream& out, std::ostream& err) {
   for (const MethodRun& r : runs) out << summary_line(r) << "\n";
 
   std::string error;
+  const MethodRun& primary = runs.back();
   if (!c.json_path.empty() && !write_json(c.json_path, runs, &error)) {
     err << "error: " << error << "\n";
     return 1;
@@ -378,6 +458,16 @@ int run_eval(const EvalCommand& c, std::ostream& out, std::ostream& err) {
       err << "error: " << error << "\n";
       return 1;
     }
+  }
+  out.flush();
+  if (!out) {
+    err << "error: cannot write the results to standard output\n";
+    return 1;
+  }
+  if (primary.summary.estimated == 0) {
+    err << "error: nothing measured: " << primary.name << " gave no estimate for any of the " << cases.size()
+        << " pairs (" << failure_counts(primary) << ")\n";
+    return 1;
   }
   return 0;
 }

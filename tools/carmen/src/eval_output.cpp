@@ -41,6 +41,7 @@ std::string json_stats(const Stats& s) {
 bool write_text(const std::string& path, const std::string& text, std::string* error) {
   std::ofstream f(path, std::ios::binary);
   if (f) f << text;
+  if (f) f.close();  // a full disk shows here, not before
   if (!f) {
     *error = "cannot write " + path;
     return false;
@@ -56,7 +57,12 @@ std::string summary_line(const MethodRun& run) {
   std::ostringstream o;
   o << run.name << ": " << s.pairs << " pairs, success " << detail::strprintf("%.1f", 100.0 * s.success_rate)
     << " % (" << s.successes << ")";
-  if (s.estimated != s.pairs) o << ", " << (s.pairs - s.estimated) << " without estimate";
+  if (s.estimated != s.pairs)
+    o << ", " << (s.pairs - s.estimated) << " without estimate (" << failure_counts(run) << ")";
+  if (s.estimated == 0) {
+    o << ", no pose from any pair";
+    return o.str();
+  }
   o << ", trans_mm median " << detail::strprintf("%.1f", s.trans_mm.median) << " mean "
     << detail::strprintf("%.1f", s.trans_mm.mean) << " p95 " << detail::strprintf("%.1f", s.trans_mm.p95)
     << ", rot_deg median " << detail::strprintf("%.2f", s.rot_deg.median) << " mean "
@@ -65,6 +71,23 @@ std::string summary_line(const MethodRun& run) {
     << detail::strprintf("%.2f", s.wall_ms.median) << ", setup "
     << detail::strprintf("%.2f", s.setup_ms.median) << ")";
   return o.str();
+}
+
+std::string failure_counts(const MethodRun& run) {
+  std::vector<std::pair<std::string, std::size_t>> counts;  // in order of first appearance
+  for (const PairOutcome& o : run.outcomes) {
+    if (o.estimated) continue;
+    auto it = counts.begin();
+    while (it != counts.end() && it->first != o.error) ++it;
+    if (it == counts.end()) {
+      counts.push_back({o.error, 1});
+    } else {
+      ++it->second;
+    }
+  }
+  std::string out;
+  for (const auto& [cause, n] : counts) out += (out.empty() ? "" : ", ") + std::to_string(n) + " " + cause;
+  return out.empty() ? "none" : out;
 }
 
 std::string pair_table_header(const std::vector<std::string>& method_names) {

@@ -1,3 +1,4 @@
+// Reader of CARMEN laser logs: PARAM, FLASER/RLASER and ODOM lines, strictly, with file:line errors.
 #include "hybridloc/carmen/log.h"
 
 #include <sstream>
@@ -175,7 +176,7 @@ bool parse_log(std::istream& in, const std::string& source, Log* out, ParseError
       good = parse_param(fields, &p, &message);
       if (good) out->params.push_back(std::move(p));
     } else {
-      ++out->skipped_messages[std::string(tag)];
+      ++out->skipped_messages[tag.size() > 32 ? std::string(tag.substr(0, 32)) + "..." : std::string(tag)];
     }
     if (!good) {
       *error = ParseError{source, number, message};

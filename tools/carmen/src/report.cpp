@@ -16,6 +16,11 @@ namespace hybridloc::carmen {
 
 namespace {
 
+// A statistic for the tables: "no pose" when nothing was measured (NaN), never a zero.
+std::string stat_text(int digits, double v) {
+  return std::isnan(v) ? std::string("no pose") : detail::strprintf("%.*f", digits, v);
+}
+
 constexpr double kDrawRadiusMm = 8000.0;  // points farther than this from the reference are not drawn
 
 const char* method_color(const std::string& name) {
@@ -250,13 +255,11 @@ bool write_report(const std::string& dir, const ReportInput& in, std::string* er
     }
     const Summary& s = r.summary;
     md << "| " << r.name << " | " << s.pairs << " | " << detail::strprintf("%.1f", 100.0 * s.success_rate)
-       << " % | " << detail::strprintf("%.1f", s.trans_mm.median) << " | "
-       << detail::strprintf("%.1f", s.trans_mm.mean) << " | " << detail::strprintf("%.1f", s.trans_mm.p95)
-       << " | " << detail::strprintf("%.2f", s.rot_deg.median) << " | "
-       << detail::strprintf("%.2f", s.rot_deg.mean) << " | " << detail::strprintf("%.2f", s.rot_deg.p95)
-       << " | " << detail::strprintf("%.2f", s.ms.median) << " | "
-       << detail::strprintf("%.2f", s.wall_ms.median) << " | " << detail::strprintf("%.2f", s.setup_ms.median)
-       << " |\n";
+       << " % | " << stat_text(1, s.trans_mm.median) << " | " << stat_text(1, s.trans_mm.mean) << " | "
+       << stat_text(1, s.trans_mm.p95) << " | " << stat_text(2, s.rot_deg.median) << " | "
+       << stat_text(2, s.rot_deg.mean) << " | " << stat_text(2, s.rot_deg.p95) << " | "
+       << stat_text(2, s.ms.median) << " | " << stat_text(2, s.wall_ms.median) << " | "
+       << stat_text(2, s.setup_ms.median) << " |\n";
   }
   // Pairs whose relation agrees with the log's own corrected poses within the success bounds.
   std::vector<bool> agrees(cases.size());
@@ -280,8 +283,8 @@ bool write_report(const std::string& dir, const ReportInput& in, std::string* er
     }
     const Summary s = summarize(subset);
     md << "| " << r.name << " | " << detail::strprintf("%.1f", 100.0 * s.success_rate) << " % ("
-       << s.successes << "/" << s.pairs << ") | " << detail::strprintf("%.1f", s.trans_mm.median) << " | "
-       << detail::strprintf("%.2f", s.rot_deg.median) << " |\n";
+       << s.successes << "/" << s.pairs << ") | " << stat_text(1, s.trans_mm.median) << " | "
+       << stat_text(2, s.rot_deg.median) << " |\n";
   }
   md << "\n![error distributions](errors.svg)\n\n## Pairs drawn\n\n";
   const char* why[] = {"the pair nearest to the median translation error of ", "the worst pair of "};
@@ -340,6 +343,7 @@ bool write_report(const std::string& dir, const ReportInput& in, std::string* er
 
   std::ofstream f(dir + "/report.md", std::ios::binary);
   if (f) f << md.str();
+  if (f) f.close();  // a full disk shows here, not before
   if (!f) {
     *error = "cannot write " + dir + "/report.md";
     return false;

@@ -1,7 +1,9 @@
+// Order statistics of a sample (median, mean, 95th percentile); NaN for an empty one.
 #include "hybridloc/carmen/stats.h"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace hybridloc::carmen {
 
@@ -18,7 +20,10 @@ double percentile(std::vector<double> values, double q) {
 
 Stats describe(const std::vector<double>& values) {
   Stats s;
-  if (values.empty()) return s;
+  if (values.empty()) {  // nothing measured: NaN, written as null and "no pose", never as 0
+    s.median = s.mean = s.p95 = std::numeric_limits<double>::quiet_NaN();
+    return s;
+  }
   double sum = 0.0;
   for (double v : values) sum += v;
   s.mean = sum / static_cast<double>(values.size());

@@ -90,6 +90,7 @@ std::string Svg::str() const {
 bool Svg::save(const std::string& path, std::string* error) const {
   std::ofstream f(path, std::ios::binary);
   if (f) f << str();
+  if (f) f.close();  // a full disk shows here, not before
   if (!f) {
     *error = "cannot write " + path;
     return false;

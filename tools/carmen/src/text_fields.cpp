@@ -1,12 +1,16 @@
+// Strict field splitting and number reading for the CARMEN text formats; whole-file reads.
 #include "text_fields.h"
 
 #include "hybridloc/carmen/log.h"
+
+#include <sys/stat.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -127,15 +131,20 @@ bool read_text_file(const std::string& path, std::string* out, std::string* erro
     return false;
 #endif
   }
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+    *error = "is a directory, not a file";
+    return false;
+  }
   std::ifstream f(path, std::ios::binary);
   if (!f) {
-    *error = "cannot open " + path;
+    *error = std::string("cannot open: ") + std::strerror(errno);
     return false;
   }
   std::ostringstream ss;
   ss << f.rdbuf();
   if (f.bad()) {
-    *error = "cannot read " + path;
+    *error = "cannot read the file";
     return false;
   }
   *out = ss.str();

@@ -54,6 +54,8 @@ inline constexpr std::size_t kGridPointPool = kMaxNodes * (kMaxScanPoints + 1);
 inline constexpr std::size_t kMaxFineSeeds = kMaxNodes;  // candidate seeds per estimate() call
 inline constexpr std::size_t kMaxFilterPoints = 120;     // kDefault: robot points used inside the filter
 inline constexpr std::size_t kMaxRefineIterations = 30;  // kDefault: Gauss-Newton steps at the end
+// Largest FinePoseConfig::max_iterations accepted (the default is 60): a bound on the time of one estimate.
+inline constexpr std::size_t kMaxFineIterations = 1000;
 
 static_assert(kMaxScanPoints < 65535, "layout point indices are 16-bit in the field");
 static_assert(kMaxFilterPoints <= kMaxScanPoints, "the filter subsample is part of the scan");

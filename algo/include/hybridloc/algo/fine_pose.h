@@ -41,7 +41,7 @@ struct FinePoseConfig {
   double K = 5.0;                     // weighting factor (eq. 8), kPaper
   double d_threshold_mm = 150.0;      // convergence radius (eq. 11), kPaper
   std::uint16_t samples = 200;        // n_s, shared by all candidate nodes
-  std::uint16_t max_iterations = 60;  // >= 1
+  std::uint16_t max_iterations = 60;  // in [1, kMaxFineIterations]
   std::uint64_t seed = 1;
   // kDefault only. Its initial spread rho * B is sized for coarse poses within ~300 mm / 15°.
   double default_rho = 2.0;

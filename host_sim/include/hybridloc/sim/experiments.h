@@ -46,10 +46,19 @@ struct Trial {
   double localize_ms = 0.0;
   int recognized = 0;
   int candidates = 0;
+  bool observation_overflow = false;  // the scene did not fit the localizer's Observation: not localized
   bool correct() const { return status == Status::kOk && estimated_node == true_node; }
+  bool has_pose() const { return status == Status::kOk && true_node >= 0; }
 };
 
+// Why a trial is not a success, in words ("wrong node", "no candidate node (...)", ...); empty
+// when it is one.
+std::string failure_cause(const Trial& t);
+// Failures counted by cause, most frequent first: "3 wrong node, 1 did not converge"; "none".
+std::string failure_counts(const std::vector<Trial>& trials);
+
 struct ErrorStats {
+  int count = 0;                // trials with a pose; the statistics mean nothing when it is 0
   PoseError median, mean, p95;  // of absolute errors
 };
 
@@ -59,13 +68,17 @@ ErrorStats error_stats(const std::vector<Trial>& trials);
 double percentile(std::vector<double> values, double q);  // q in [0, 1], linear interpolation
 
 class Simulator;
-// A uniformly drawn free pose: clearance_mm from every obstacle, inside some node's
-// region, uniform heading (the test positions of experiment 3).
-algo::Pose2 random_free_pose(const Simulator& sim, algo::Rng& rng, double clearance_mm = 350.0);
+// Draws up to kFreePoseDraws uniform positions until one is free (clearance_mm from every
+// obstacle and person) and inside some node's region; uniform heading (the test positions of
+// experiment 3). False with the reason in *error when no draw was free: there is no fallback.
+inline constexpr int kFreePoseDraws = 100000;
+bool random_free_pose(const Simulator& sim, algo::Rng& rng, algo::Pose2* out, std::string* error,
+                      double clearance_mm = 350.0);
 
 // Runs everything, writes DIR/report.md, DIR/results.json and the SVG figures,
 // and prints progress to `log`; the last line printed is the experiment 3 summary.
-// Returns false with *error set when the world, the map or the output fails.
+// Returns false with *error set when the world, the map, a free-pose draw or the output
+// fails, and when no position of experiment 3 got a pose (the report is written first).
 bool run_experiments(const ExperimentOptions& options, std::ostream& log, std::string* error);
 
 }  // namespace hybridloc::sim

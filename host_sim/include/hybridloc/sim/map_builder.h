@@ -23,6 +23,8 @@ struct MapBuildReport {
     std::size_t scan_points = 0;
   };
   std::vector<NodeEntry> nodes;
+  // When build_map fails: which node, object or arc, and the localizer's limit it hit.
+  std::string failure;
 };
 
 struct MapBuildOptions {

@@ -10,7 +10,11 @@ namespace hybridloc::carmen {
 
 // "default: 111 pairs, success 95.5 % (106), trans_mm median .. mean .. p95 .., rot_deg .., ms median .."
 // or "pcl-icp: unavailable (reason)".
+// Statistics over no estimate at all read "no pose from any pair"; pairs without an estimate are
+// counted by cause.
 std::string summary_line(const MethodRun& run);
+// Pairs without an estimate, by cause: "110 invalid argument, 1 non-finite estimate"; "none".
+std::string failure_counts(const MethodRun& run);
 
 // Header and one line per pair: scans, then error / time of every method.
 std::string pair_table_header(const std::vector<std::string>& method_names);
@@ -18,7 +22,8 @@ std::string pair_table_line(std::size_t index, const PairCase& c,
                             const std::vector<const PairOutcome*>& outcomes);
 
 // {"<method>": {"pairs", "success_rate", "trans_mm": {"median", "mean", "p95"}, "rot_deg": {..}, "ms": {..},
-//  "estimated", "setup_ms": {..}}, ...}; an unavailable method: {"available": false, "reason": ".."}.
+//  "estimated", "setup_ms": {..}}, ...} (a statistic over no estimate is null); an unavailable method:
+//  {"available": false, "reason": ".."}.
 std::string to_json(const std::vector<MethodRun>& runs);
 bool write_json(const std::string& path, const std::vector<MethodRun>& runs, std::string* error);
 

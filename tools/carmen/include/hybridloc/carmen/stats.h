@@ -14,7 +14,7 @@ struct Stats {
 // Percentile q in [0, 1] by linear interpolation between order statistics
 // (q = 0.5 is the median). 0 for an empty sample.
 double percentile(std::vector<double> values, double q);
-// Median, mean and 95th percentile; all 0 for an empty sample.
+// Median, mean and 95th percentile; all NaN for an empty sample (nothing measured).
 Stats describe(const std::vector<double>& values);
 
 }  // namespace hybridloc::carmen
