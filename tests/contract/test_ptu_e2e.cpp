@@ -131,6 +131,10 @@ TEST(PtuEndToEnd, AHugeRebootDelayOrTraceDurationIsAUsageErrorNotAnOverflow) {
   CHECK_TEXT(has(r, "trace needs a duration in seconds in [0, 86400]"), r.output.c_str());
   r = run_ptu("--sim trace -1");
   LONGS_EQUAL_TEXT(1, r.exit_code, r.output.c_str());
+  r = run_ptu("--sim goto 1e308 0");  // refused as a usage error, not echoed with 300 digits
+  LONGS_EQUAL_TEXT(1, r.exit_code, r.output.c_str());
+  CHECK_TEXT(has(r, "goto needs two angles in degrees in [-360, 360]") && r.output.size() < 200,
+             r.output.c_str());
 }
 
 TEST(PtuEndToEnd, ATraceThatCannotBeWrittenIsAFailureNotSuccess) {

@@ -28,16 +28,19 @@ constexpr std::uint64_t kSimEpochUs = 1700000000ull * 1000000ull;  // stamps of 
 // Command-line ranges: checked before any conversion to an integer count of ms or us.
 constexpr double kMaxTraceS = 86400.0;        // one day
 constexpr double kMaxRebootDelayMs = 600000;  // ten minutes
+constexpr double kMaxAngleDeg = 360.0;        // a goto target beyond a turn is a typing error
 
 void usage(std::FILE* err) {
-  std::fprintf(err,
-               "usage: hybridloc-ptu [--bus IFACE | --sim] [--trace FILE] COMMAND [COMMAND ...]\n"
-               "  enable | disable | goto PAN_DEG TILT_DEG | home | status | trace SECONDS\n"
-               "  --bus IFACE   SocketCAN interface (default can0)\n"
-               "  --sim         simulated drives (pan node 5, tilt node 6) in this process\n"
-               "  --trace FILE  candump log of every frame ('-' = stdout)\n"
-               "  --sim-reboot-tilt MS  (--sim) reboot the simulated tilt drive MS ms into the first move\n"
-               "ranges: trace SECONDS in [0, 86400], --sim-reboot-tilt MS in [0, 600000]\n");
+  std::fprintf(
+      err,
+      "usage: hybridloc-ptu [--bus IFACE | --sim] [--trace FILE] COMMAND [COMMAND ...]\n"
+      "  enable | disable | goto PAN_DEG TILT_DEG | home | status | trace SECONDS\n"
+      "  --bus IFACE   SocketCAN interface (default can0)\n"
+      "  --sim         simulated drives (pan node 5, tilt node 6) in this process\n"
+      "  --trace FILE  candump log of every frame ('-' = stdout)\n"
+      "  --sim-reboot-tilt MS  (--sim) reboot the simulated tilt drive MS ms into the first move\n"
+      "ranges: PAN_DEG TILT_DEG in [-360, 360] (then the drive limits), trace SECONDS in [0, 86400],\n"
+      "  --sim-reboot-tilt MS in [0, 600000]\n");
 }
 
 struct Command {
@@ -248,8 +251,9 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
       commands.push_back({arg});
     } else if (arg == "goto" && need(2)) {
       Command c{arg};
-      if (!parse_number(argv[i + 1], &c.a) || !parse_number(argv[i + 2], &c.b)) {
-        std::fprintf(err, "hybridloc-ptu: goto needs two angles in degrees\n");
+      if (!parse_number(argv[i + 1], &c.a) || !parse_number(argv[i + 2], &c.b) ||
+          std::fabs(c.a) > kMaxAngleDeg || std::fabs(c.b) > kMaxAngleDeg) {
+        std::fprintf(err, "hybridloc-ptu: goto needs two angles in degrees in [-360, 360]\n");
         return kPtuUsage;
       }
       i += 2;
