@@ -358,6 +358,10 @@ TEST(FinePose, StopsAtMaxIterationsWithAnEstimate) {
   FinePoseResult r;
   CHECK(g_estimator.estimate(g_map, Span<const FineSeed>(&seed, 1), scan(), c, Span<ParticleSnapshot>(),
                              &r) == Status::kInvalidArgument);
+  // Beyond the documented maximum the estimate is refused up front, not run for minutes.
+  c.max_iterations = static_cast<std::uint16_t>(kMaxFineIterations + 1);
+  CHECK(g_estimator.estimate(g_map, Span<const FineSeed>(&seed, 1), scan(), c, Span<ParticleSnapshot>(),
+                             &r) == Status::kInvalidArgument);
 }
 
 TEST(FinePose, SameSeedGivesTheSameResult) {

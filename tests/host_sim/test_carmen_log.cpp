@@ -268,3 +268,9 @@ TEST(CarmenLog, ReadsTheFourRealLogs) {
     CHECK(returns > log.scans.size() * c.beams / 2);
   }
 }
+
+TEST(CarmenLog, ARangeBeyondAnyLaserIsRefusedNotReadAsInfinity) {
+  std::vector<double> ranges(180, 2.0);
+  ranges[7] = 1e300;  // finite as a double, infinite as the float a range is kept in
+  expect_error(laser_line("FLASER", ranges, 1.0), 1, "range 7 (field 9) is outside [-1e6, 1e6] m: '1e+300'");
+}

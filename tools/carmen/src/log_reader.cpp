@@ -1,6 +1,7 @@
 // Reader of CARMEN laser logs: PARAM, FLASER/RLASER and ODOM lines, strictly, with file:line errors.
 #include "hybridloc/carmen/log.h"
 
+#include <cmath>
 #include <sstream>
 #include <string_view>
 
@@ -19,6 +20,8 @@ constexpr std::size_t kLaserTrailingFields = 9;
 constexpr std::size_t kOdomFields = 9;
 // Larger beam counts are "not a whole number" rather than "unsupported" (no overflow).
 constexpr std::size_t kMaxCountValue = 1000000000;
+// Ranges are kept as float: a reading beyond this is refused rather than turned into infinity.
+constexpr double kMaxRangeValueM = 1.0e6;
 
 std::string quoted(std::string_view s) {
   constexpr std::size_t kMaxShown = 24;
@@ -73,6 +76,11 @@ bool parse_laser(const Fields& f, const char* tag, LaserScan* scan, std::string*
     if (!detail::parse_double(f[2 + i], &r)) {
       *error = std::string(tag) + ": range " + std::to_string(i) + " (field " + std::to_string(2 + i) +
                ") is not a number: " + quoted(f[2 + i]);
+      return false;
+    }
+    if (std::fabs(r) > kMaxRangeValueM) {  // beyond any laser, and beyond a float
+      *error = std::string(tag) + ": range " + std::to_string(i) + " (field " + std::to_string(2 + i) +
+               ") is outside [-1e6, 1e6] m: " + quoted(f[2 + i]);
       return false;
     }
     scan->ranges_m[i] = static_cast<float>(r);
