@@ -82,6 +82,13 @@ TEST(CarmenRelations, MalformedLinesGiveTheirLineNumber) {
   expect_error("1 2 0.5 0.25 0 0", 1, "found 6");  // truncated last line
 }
 
+TEST(CarmenRelations, AnOffsetBeyondAMillionMetresIsRefusedNotTurnedIntoInfinity) {
+  expect_error("# ok\n100 101 1e306 0 0 0 0 0\n", 2, "relation: x, y, z must be within [-1e6, 1e6] m");
+  std::vector<Relation> r;
+  ParseError e;
+  CHECK_TRUE(parse("100 101 1e6 -1e6 0 0 0 0\n", &r, &e));  // the limit itself is read
+}
+
 TEST(CarmenRelations, MatchesEachEndToTheNearestScanWithinTheTolerance) {
   // Log times are relative; relations are absolute: offset 100 s.
   const std::vector<LaserScan> scans = scans_at({10.0, 10.5, 11.0, 10.5});

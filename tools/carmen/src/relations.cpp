@@ -1,3 +1,4 @@
+// Ground-truth relations: the reader (strict, file:line errors) and their matching to the scans of a log.
 #include "hybridloc/carmen/relations.h"
 
 #include <algorithm>
@@ -13,6 +14,9 @@ namespace hybridloc::carmen {
 namespace {
 
 constexpr std::size_t kRelationFields = 8;
+// A relative pose beyond this is no relation between two scans of one building (and would not stay
+// finite in mm).
+constexpr double kMaxOffsetM = 1.0e6;
 
 // Index of the scan nearest to time t_s (relations' time base), or -1 when none is within tolerance.
 // `sorted` holds (ipc_timestamp + offset, scan index) sorted by time then index.
@@ -68,6 +72,10 @@ bool parse_relations(std::istream& in, const std::string& source, std::vector<Re
                                 ") is not a number: '" + std::string(f[i].substr(0, 24)) + "'"};
         return false;
       }
+    }
+    if (std::fabs(r.x_m) > kMaxOffsetM || std::fabs(r.y_m) > kMaxOffsetM || std::fabs(r.z_m) > kMaxOffsetM) {
+      *error = ParseError{source, number, "relation: x, y, z must be within [-1e6, 1e6] m"};
+      return false;
     }
     out->push_back(r);
   }
