@@ -157,3 +157,20 @@ TEST(ExperimentsNothingMeasured, AMapThatCannotBeBuiltNamesTheNodeAndTheReason) 
       "empty input",
       o.error.c_str());
 }
+
+TEST(ExperimentsNothingMeasured, MoreLandmarksThanANodeHoldsNamesTheNodeTheLandmarkAndTheLimit) {
+  std::string objects;  // 40 posters along the north wall, all seen from the node
+  for (int i = 0; i < 40; ++i) {
+    objects += "object O" + std::to_string(i) + " panel " + std::to_string(150 + i * 90) +
+               " 2890 1000 -90 80 20 800 60 " + std::to_string(i + 1) + "\n";
+  }
+  std::string text = room_world(objects);
+  const std::string node = "node room 800 800 0";
+  text.replace(text.find(node), node.size(), "node room 2000 1950 0");  // clear of the table
+  const Outcome o = run_world(text, "landmarks");
+  CHECK_FALSE(o.ok);
+  STRCMP_CONTAINS("map building failed: node 'room': landmark 'O", o.error.c_str());
+  STRCMP_CONTAINS("33 landmarks at this node", o.error.c_str());
+  STRCMP_CONTAINS("at most 32 landmarks a node", o.error.c_str());
+  STRCMP_CONTAINS("fixed capacity exceeded", o.error.c_str());
+}
