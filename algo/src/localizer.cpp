@@ -33,6 +33,8 @@ void reset(LocalizationResult* out) {
   out->converged = false;
   out->confidence = 0.0f;
   out->snapshots_written = 0;
+  out->handed_over = false;
+  out->filter_node = 0;
 }
 
 }  // namespace

@@ -84,6 +84,22 @@ TEST(Localizer, FullLocalizationAllocatesNothing) {
   CHECK(g_result.snapshots_written >= 1);
 }
 
+TEST(Localizer, AResultReusedForAFailedCallKeepsNothingOfThePreviousAnswer) {
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
+  // As if the previous answer had been handed over from another node.
+  g_result.handed_over = true;
+  g_result.filter_node = 3;
+  g_obs.scan_mm.clear();
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kEmptyInput);
+  CHECK_FALSE(g_result.handed_over);
+  LONGS_EQUAL(0, g_result.filter_node);
+  LONGS_EQUAL(0, g_result.candidates.size());
+  LONGS_EQUAL(0, g_result.recognized.size());
+  CHECK_FALSE(g_result.converged);
+  DOUBLES_EQUAL(0.0, g_result.confidence, 0.0);
+}
+
 TEST(Localizer, EmptyMapIsAnError) {
   static Map empty;
   empty.clear();
