@@ -40,7 +40,8 @@ Status Rectifier::build(const RectifyParams& p) {
     return Status::kInvalidArgument;
   }
   const RadialTangentialDistortion& d = p.distortion;
-  if (!std::isfinite(d.k1) || !std::isfinite(d.k2) || !std::isfinite(d.p1) || !std::isfinite(d.p2)) {
+  if (!std::isfinite(d.k1) || !std::isfinite(d.k2) || !std::isfinite(d.p1) || !std::isfinite(d.p2) ||
+      !std::isfinite(d.k3)) {
     return Status::kInvalidArgument;
   }
   if (p.width_px == 0 || p.height_px == 0 || p.width_px > kCameraMaxEyeWidthPx ||
@@ -70,7 +71,7 @@ Status Rectifier::build(const RectifyParams& p) {
       const double x = X / Z;
       const double y = Y / Z;
       const double r2 = x * x + y * y;
-      const double radial = 1.0 + r2 * (d.k1 + r2 * d.k2);
+      const double radial = 1.0 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3));
       const double xd = x * radial + 2.0 * d.p1 * x * y + d.p2 * (r2 + 2.0 * x * x);
       const double yd = y * radial + d.p1 * (r2 + 2.0 * y * y) + 2.0 * d.p2 * x * y;
       const double su = p.camera.fx_px * xd + p.camera.cx_px;

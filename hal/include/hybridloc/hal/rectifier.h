@@ -1,6 +1,6 @@
 // Rectification of one eye with a map precomputed at start-up.
 //
-// Model (OpenCV's pinhole + Brown-Conrady with k1, k2, p1, p2): a rectified output pixel
+// Model (OpenCV's pinhole + Brown-Conrady with k1, k2, p1, p2, k3): a rectified output pixel
 // (u, v) is the ray K_rect^-1 [u v 1]^T in the rectified eye frame; R_rect_from_cam^T takes it
 // into the camera frame (x right, y down, z forward), it is projected to (x, y) = (X/Z, Y/Z),
 // distorted and mapped through the camera matrix K to the source pixel. build() computes that
@@ -29,6 +29,7 @@ struct RadialTangentialDistortion {
   double k2 = 0.0;
   double p1 = 0.0;  // tangential
   double p2 = 0.0;
+  double k3 = 0.0;  // radial, r^6 term (OpenCV's fifth coefficient)
 };
 
 struct RectifyParams {
