@@ -1,6 +1,6 @@
 #include "hybridloc/hal/lms2xx_scanner.h"
 
-#include "linux/poll_util.h"
+#include "hybridloc/hal/deadline.h"
 
 namespace hybridloc::hal {
 
@@ -205,7 +205,7 @@ Status Lms2xxScanner::next_event(std::uint64_t deadline_us, lms2xx::Event* event
     rx_pos_ = rx_len_ = 0;  // everything was consumed
     const std::uint64_t now_us = clock_.now_us();
     if (now_us >= deadline_us) return Status::kTimeout;
-    std::uint32_t wait_ms = static_cast<std::uint32_t>(linux_io::remaining_ms(now_us, deadline_us));
+    std::uint32_t wait_ms = static_cast<std::uint32_t>(remaining_ms(now_us, deadline_us));
     const bool pending = parser_.buffered_bytes() > 0;
     if (pending && config_.inter_byte_gap_ms < wait_ms) wait_ms = config_.inter_byte_gap_ms;
     const Result<std::size_t> r = port_.read(Span<std::uint8_t>(rx_, sizeof(rx_)), wait_ms);

@@ -1,4 +1,4 @@
-// poll_util (hal/src/linux, private to the Linux drivers): clamped poll timeouts, deadlines rounded
+// poll_util (hal/linux/src, private to the Linux drivers): clamped poll timeouts, deadlines rounded
 // up, poll_one on a pipe and the errno values that mean "device gone".
 #include <errno.h>
 #include <poll.h>
@@ -7,7 +7,7 @@
 #include <climits>
 #include <cstdint>
 
-#include "../../hal/src/linux/poll_util.h"
+#include "../../hal/linux/src/poll_util.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>

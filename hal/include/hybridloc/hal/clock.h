@@ -26,7 +26,7 @@ class ManualClock final : public Clock {
   std::uint64_t now_us_;
 };
 
-// CLOCK_MONOTONIC (src/linux/monotonic_clock.cpp).
+// CLOCK_MONOTONIC (hal/linux/src/monotonic_clock.cpp; hybridloc_hal_linux).
 class MonotonicClock final : public Clock {
  public:
   std::uint64_t now_us() const override;

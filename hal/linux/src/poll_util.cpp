@@ -9,16 +9,6 @@
 
 namespace hybridloc::hal::linux_io {
 
-int clamp_timeout_ms(std::uint64_t ms) {
-  return ms > static_cast<std::uint64_t>(INT_MAX) ? INT_MAX : static_cast<int>(ms);
-}
-
-int remaining_ms(std::uint64_t now_us, std::uint64_t deadline_us) {
-  if (now_us >= deadline_us) return 0;
-  const std::uint64_t left_us = deadline_us - now_us;
-  return clamp_timeout_ms(left_us / 1000u + (left_us % 1000u != 0 ? 1u : 0u));  // no overflow near 2^64
-}
-
 int poll_one(int fd, short events, int timeout_ms, short* revents, std::uint32_t* interrupted) {
   const MonotonicClock clock;
   const std::uint64_t deadline_us =

@@ -25,7 +25,7 @@ class V4l2Io {
   virtual int poll(int fd, short events, int timeout_ms, short* revents) = 0;
 };
 
-// The real system calls (src/linux/v4l2_io.cpp); ioctl and poll retry on EINTR (poll with the time
+// The real system calls (hal/linux/src/v4l2_io.cpp); ioctl and poll retry on EINTR (poll with the time
 // that is left). A simulated V4l2Io may return -EINTR: V4l2StereoCamera retries those too.
 class LinuxV4l2Io final : public V4l2Io {
  public:

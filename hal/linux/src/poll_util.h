@@ -1,17 +1,16 @@
 // Shared by the Linux drivers (SocketCAN, termios, V4L2): bounded waits and the
-// errno values that mean "the device is gone". Private to hal/src/linux.
+// errno values that mean "the device is gone". Private to hal/linux/src.
 #pragma once
 
 #include <cstdint>
 
+#include "hybridloc/hal/deadline.h"
+
 namespace hybridloc::hal::linux_io {
 
-// A millisecond timeout for poll(): `ms` clamped to [0, INT_MAX] so a huge
-// timeout never wraps into poll's "wait forever" (-1).
-int clamp_timeout_ms(std::uint64_t ms);
-
-// Milliseconds from now_us until deadline_us, rounded up, clamped as above; 0 when past.
-int remaining_ms(std::uint64_t now_us, std::uint64_t deadline_us);
+// The deadline arithmetic is pure (hal/deadline.h); the drivers here name it as before.
+using ::hybridloc::hal::clamp_timeout_ms;
+using ::hybridloc::hal::remaining_ms;
 
 // poll() one descriptor for `events` for at most timeout_ms (< 0 is treated as 0),
 // retrying on EINTR with the time that is left (CLOCK_MONOTONIC). Returns 1 and
