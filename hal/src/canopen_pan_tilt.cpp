@@ -65,7 +65,7 @@ CanopenPanTilt::CanopenPanTilt(CanBus& bus, const Clock& clock, const CanopenPan
     }
     axes_[i].config = a;
     axes_[i].sdo = canopen::SdoClient(a.node, config.sdo_timeout_ms, config.sdo_retries);
-    status_.axes[i].node = a.node;
+    detail_[i].node = a.node;
   }
   if (config.axes[0].node == config.axes[1].node || config.sdo_timeout_ms == 0 ||
       config.profile_velocity == 0 || config.profile_acceleration == 0 || config.profile_deceleration == 0 ||
@@ -343,7 +343,8 @@ void CanopenPanTilt::handle_frame(const CanFrame& frame) {
       const Result<canopen::Emcy> e = canopen::decode_emcy(frame);
       if (!e.ok()) return;
       ++status_.counters.emcy_received;
-      status_.axes[i].last_emcy_code = e->code;
+      detail_[i].last_emcy_code = e->code;
+      status_.axes[i].fault_code = e->code;
       if (e->code != canopen::kEmcyNoError) {
         status_.error = Status::kDeviceFault;
         std::snprintf(status_.message, sizeof status_.message,
@@ -356,7 +357,7 @@ void CanopenPanTilt::handle_frame(const CanFrame& frame) {
 
 void CanopenPanTilt::on_sdo_result(std::size_t i) {
   Axis& a = axes_[i];
-  PanTiltAxisStatus& st = status_.axes[i];
+  CanopenAxisStatus& st = detail_[i];
   const std::uint8_t node = a.config.node;
   const SdoClientState s = a.sdo.state();
   const SdoAddress addr = a.sdo.address();
@@ -388,7 +389,7 @@ void CanopenPanTilt::on_sdo_result(std::size_t i) {
     st.drive_state = cia402::decode_statusword(st.statusword);
   } else if (op == Op::kReadPosition) {
     st.position_counts = static_cast<std::int32_t>(value);
-    st.position_rad = static_cast<double>(st.position_counts) / a.config.counts_per_rad;
+    status_.axes[i].position_rad = static_cast<double>(st.position_counts) / a.config.counts_per_rad;
   }
   switch (a.phase) {
     case Phase::kConfigure: {
@@ -509,8 +510,8 @@ void CanopenPanTilt::start_next_transfer(std::size_t i) {
           const std::uint16_t cw = cmd.controlword;
           axis_failed(i, fault ? Phase::kFault : Phase::kReady, a.pp.status(),
                       "node %u: move failed: %s, last EMCY 0x%04X (%s)", a.config.node,
-                      cia402::pp_failure_name(why), status_.axes[i].last_emcy_code,
-                      canopen::emcy_code_name(status_.axes[i].last_emcy_code));
+                      cia402::pp_failure_name(why), detail_[i].last_emcy_code,
+                      canopen::emcy_code_name(detail_[i].last_emcy_code));
           // Leave the set-point bit low.
           a.op = Op::kWriteControlword;
           a.sdo.start_download(SdoAddress{cia402::kObjControlword, 0}, fault ? 0u : cw, 2);
@@ -548,9 +549,10 @@ void CanopenPanTilt::step_axis(std::size_t i) {
   const bool supervised = a.phase == Phase::kEnable || a.phase == Phase::kReady ||
                           a.phase == Phase::kMoving || a.phase == Phase::kDisabling ||
                           a.phase == Phase::kDisabled || a.phase == Phase::kFault;
-  status_.axes[i].heartbeat_ok = supervised && config_.heartbeat_ms > 0 &&
-                                 now_us_ - a.last_heartbeat_us < config_.heartbeat_timeout_ms * 1000ull;
-  if (supervised && config_.heartbeat_ms > 0 && !status_.axes[i].heartbeat_ok) {
+  detail_[i].heartbeat_ok = supervised && config_.heartbeat_ms > 0 &&
+                            now_us_ - a.last_heartbeat_us < config_.heartbeat_timeout_ms * 1000ull;
+  status_.axes[i].link_ok = detail_[i].heartbeat_ok;
+  if (supervised && config_.heartbeat_ms > 0 && !detail_[i].heartbeat_ok) {
     ++status_.counters.heartbeat_losses;
     axis_failed(i, Phase::kNoResponse, Status::kTimeout, "node %u: heartbeat lost (none for %u ms)",
                 a.config.node, static_cast<unsigned>(config_.heartbeat_timeout_ms));

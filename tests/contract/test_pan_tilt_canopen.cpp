@@ -91,8 +91,10 @@ TEST(CanopenPanTilt, BringUpConfiguresAndEnablesBothDrives) {
   }
   CHECK_EQUAL(2u, rig.pt->status().counters.bring_ups);
   rig.run_ms(300);
-  CHECK(rig.pt->status().axes[0].heartbeat_ok);
-  CHECK(rig.pt->status().axes[1].heartbeat_ok);
+  CHECK(rig.pt->canopen_axis(PanTiltAxis::kPan).heartbeat_ok);
+  CHECK(rig.pt->canopen_axis(PanTiltAxis::kTilt).heartbeat_ok);
+  CHECK(rig.pt->status().axes[0].link_ok);  // the generic view says the same
+  CHECK(rig.pt->status().axes[1].link_ok);
 }
 
 TEST(CanopenPanTilt, MoveReachesTheTargetAndReadsItBack) {
@@ -157,7 +159,7 @@ TEST(CanopenPanTilt, SdoAbortIsDecodedIntoTheMessage) {
   CHECK_TEXT(rig.message_has("node 5: SDO abort 0x06090031 on 0x6081"), rig.pt->status().message);
   CHECK_TEXT(rig.message_has(canopen::sdo_abort_text(canopen::kSdoAbortValueTooHigh)),
              rig.pt->status().message);
-  CHECK_EQUAL(canopen::kSdoAbortValueTooHigh, rig.pt->status().axes[0].last_abort_code);
+  CHECK_EQUAL(canopen::kSdoAbortValueTooHigh, rig.pt->canopen_axis(PanTiltAxis::kPan).last_abort_code);
   rig.pan().set_abort_object(0, 0);
   rig.bring_up();
 }
@@ -187,7 +189,8 @@ TEST(CanopenPanTilt, DriveFaultWithEmcyIsReportedAndEnableResetsIt) {
   rig.bring_up();
   rig.pan().inject_fault(0x4310, rig.clock.now_us());
   CHECK(rig.run_until(PanTiltState::kFault, 1000));
-  CHECK_EQUAL(0x4310, rig.pt->status().axes[0].last_emcy_code);
+  CHECK_EQUAL(0x4310, rig.pt->canopen_axis(PanTiltAxis::kPan).last_emcy_code);
+  CHECK_EQUAL(0x4310u, rig.pt->status().axes[0].fault_code);
   CHECK_TEXT(rig.message_has("EMCY 0x4310"), rig.pt->status().message);
   CHECK(rig.pt->status().counters.emcy_received >= 1);
   rig.bring_up();
@@ -205,7 +208,7 @@ TEST(CanopenPanTilt, FollowingErrorDuringAMoveFailsTheMove) {
   rig.pan().inject_following_error(rig.clock.now_us());
   CHECK(rig.settle());
   CHECK_EQUAL(static_cast<int>(PanTiltState::kFault), static_cast<int>(rig.pt->status().state));
-  CHECK_EQUAL(0x8611, rig.pt->status().axes[0].last_emcy_code);
+  CHECK_EQUAL(0x8611, rig.pt->canopen_axis(PanTiltAxis::kPan).last_emcy_code);
   CHECK(rig.pt->status().counters.moves_failed >= 1);
   CHECK_TEXT(rig.message_has("node 5: move failed"), rig.pt->status().message);
   rig.bring_up();
@@ -279,8 +282,8 @@ TEST(CanopenPanTilt, ConnectReadsStatusWithoutEnablingAndDisableSendsShutdown) {
     CHECK(d->nmt_state() == canopen::NmtState::kOperational);
     CHECK_EQUAL(0, d->controlword());
   }
-  CHECK(rig.pt->status().axes[0].drive_state == cia402::DriveState::kSwitchOnDisabled);
-  CHECK(rig.pt->status().axes[1].heartbeat_ok);
+  CHECK(rig.pt->canopen_axis(PanTiltAxis::kPan).drive_state == cia402::DriveState::kSwitchOnDisabled);
+  CHECK(rig.pt->canopen_axis(PanTiltAxis::kTilt).heartbeat_ok);
   CHECK(rig.pt->disable() == Status::kOk);
   CHECK(rig.settle());
   CHECK_EQUAL(static_cast<int>(PanTiltState::kDisabled), static_cast<int>(rig.pt->status().state));

@@ -44,7 +44,7 @@ struct Command {
 
 // The drive loop: one service round (and a simulator step in --sim).
 struct Session {
-  hal::PanTilt* pt = nullptr;
+  hal::CanopenPanTilt* pt = nullptr;  // the CANopen detail is printed by `status`
   std::function<void()> round;
   std::function<std::uint64_t()> now_ms;
   std::function<void()> move_started;  // --sim fault injection hook (may be empty)
@@ -73,15 +73,17 @@ bool wait_idle(Session& s) {
   return false;
 }
 
-void print_status(std::FILE* out, const hal::PanTiltStatus& s) {
+void print_status(std::FILE* out, const hal::CanopenPanTilt& pt) {
+  const hal::PanTiltStatus& s = pt.status();
   std::fprintf(out, "state: %s\n", hal::pan_tilt_state_name(s.state));
   const char* names[hal::kPanTiltAxes] = {"pan", "tilt"};
   for (std::size_t i = 0; i < hal::kPanTiltAxes; ++i) {
     const hal::PanTiltAxisStatus& a = s.axes[i];
+    const hal::CanopenAxisStatus& c = pt.canopen_axis(static_cast<hal::PanTiltAxis>(i));
     std::fprintf(out, "%s: node %u position %.2f deg (%d counts) drive '%s' statusword 0x%04X heartbeat %s\n",
-                 names[i], a.node, a.position_rad * 180.0 / kPi, a.position_counts,
-                 hal::cia402::drive_state_name(a.drive_state), a.statusword,
-                 a.heartbeat_ok ? "ok" : "missing");
+                 names[i], c.node, a.position_rad * 180.0 / kPi, c.position_counts,
+                 hal::cia402::drive_state_name(c.drive_state), c.statusword,
+                 c.heartbeat_ok ? "ok" : "missing");
   }
 }
 
@@ -106,7 +108,7 @@ bool wait_position(Session& s, const double target_rad[hal::kPanTiltAxes]) {
 }
 
 int run_commands(Session& s, const std::vector<Command>& commands, std::FILE* out, std::FILE* err) {
-  hal::PanTilt& pt = *s.pt;
+  hal::CanopenPanTilt& pt = *s.pt;
   bool enabled = false;
   bool connected = false;
   // Communication only (configuration, NMT start, SDO reads): never Enable Operation.
@@ -152,7 +154,7 @@ int run_commands(Session& s, const std::vector<Command>& commands, std::FILE* ou
       std::fprintf(out, "disabled\n");
     } else if (c.name == "status") {
       for (int i = 0; i < 120; ++i) s.round();  // fresh read-backs and heartbeats
-      print_status(out, pt.status());
+      print_status(out, pt);
     } else if (c.name == "goto" || c.name == "home") {
       const std::uint32_t failed_before = pt.status().counters.moves_failed;
       double target_rad[hal::kPanTiltAxes] = {c.a * kPi / 180.0, c.b * kPi / 180.0};

@@ -24,6 +24,7 @@
 
 #include "hybridloc/hal/can_bus.h"
 #include "hybridloc/hal/canopen_sdo_client.h"
+#include "hybridloc/hal/cia402.h"
 #include "hybridloc/hal/cia402_bringup.h"
 #include "hybridloc/hal/cia402_pp_move.h"
 #include "hybridloc/hal/clock.h"
@@ -59,6 +60,17 @@ struct CanopenPanTiltConfig {
   bool auto_recover = true;  // bring a rebooted drive or a returning heartbeat up again
 };
 
+// The CANopen / CiA 402 detail of one axis, beside the generic PanTiltAxisStatus.
+struct CanopenAxisStatus {
+  std::uint8_t node = 0;
+  std::int32_t position_counts = 0;  // last read-back (0x6064) in drive counts
+  std::uint16_t statusword = 0;      // last read (0x6041)
+  cia402::DriveState drive_state = cia402::DriveState::kUnknown;
+  bool heartbeat_ok = false;          // heartbeats arrive within the supervision time
+  std::uint16_t last_emcy_code = 0;   // last EMCY error code (0 = reset / none)
+  std::uint32_t last_abort_code = 0;  // last SDO abort code from this node
+};
+
 class CanopenPanTilt final : public PanTilt {
  public:
   // kInvalidArgument from every call when the configuration is bad (see config_status()).
@@ -69,6 +81,9 @@ class CanopenPanTilt final : public PanTilt {
   bool busy() const override;
   AxisLimits limits(PanTiltAxis axis) const override;
   const PanTiltStatus& status() const override { return status_; }
+  const CanopenAxisStatus& canopen_axis(PanTiltAxis axis) const {
+    return detail_[static_cast<std::size_t>(axis)];
+  }
 
  private:
   enum class Phase : std::uint8_t {
@@ -131,6 +146,7 @@ class CanopenPanTilt final : public PanTilt {
   Status config_status_ = Status::kOk;
   Axis axes_[kPanTiltAxes];
   PanTiltStatus status_;
+  CanopenAxisStatus detail_[kPanTiltAxes];
   std::uint64_t now_us_ = 0;
   std::uint64_t last_time_us_ = 0;
   bool time_started_ = false;

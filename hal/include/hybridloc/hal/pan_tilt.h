@@ -10,7 +10,6 @@
 #include <cstdint>
 
 #include "hybridloc/base/status.h"
-#include "hybridloc/hal/cia402.h"
 
 namespace hybridloc::hal {
 
@@ -36,15 +35,12 @@ enum class PanTiltState : std::uint8_t {
 };
 const char* pan_tilt_state_name(PanTiltState state);
 
+// What every mount reports of one axis. Protocol detail (CANopen node, CiA 402 statusword and
+// state, SDO abort codes) belongs to the implementation (CanopenPanTilt::canopen_axis()).
 struct PanTiltAxisStatus {
-  std::uint8_t node = 0;
-  double position_rad = 0.0;         // last read-back (0x6064) in radians
-  std::int32_t position_counts = 0;  // the same in drive counts
-  std::uint16_t statusword = 0;      // last read
-  cia402::DriveState drive_state = cia402::DriveState::kUnknown;
-  bool heartbeat_ok = false;          // heartbeats arrive within the supervision time
-  std::uint16_t last_emcy_code = 0;   // last EMCY error code (0 = reset / none)
-  std::uint32_t last_abort_code = 0;  // last SDO abort code from this node
+  double position_rad = 0.0;     // last read-back of the axis position
+  bool link_ok = false;          // the axis' controller is heard from within its supervision time
+  std::uint32_t fault_code = 0;  // the last fault code the axis reported, device-specific (0 = none)
 };
 
 struct PanTiltCounters {
