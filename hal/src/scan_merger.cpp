@@ -44,6 +44,23 @@ Status ScanMerger::merge(const LaserScan& first, const LaserScan& second, Merged
   return Status::kOk;
 }
 
+Status ScanMerger::single(const LaserScan& scan, std::uint8_t unit, MergedScan* out) {
+  if (out == nullptr || unit > 1) {
+    ++counters_.invalid_input;
+    return Status::kInvalidArgument;
+  }
+  out->points.clear();
+  out->stamp_us = 0;
+  if (!finite_mount(config_.mounts[unit]) || !valid_scan(scan)) {
+    ++counters_.invalid_input;
+    return Status::kInvalidArgument;
+  }
+  HL_TRY(append(scan, unit, out));
+  out->stamp_us = scan.stamp_us;
+  ++counters_.single;
+  return Status::kOk;
+}
+
 Status ScanMerger::append(const LaserScan& scan, std::uint8_t unit, MergedScan* out) {
   const LaserMount& m = config_.mounts[unit];
   const double c = std::cos(m.theta_rad), s = std::sin(m.theta_rad);

@@ -150,3 +150,23 @@ TEST(ScanMerger, RejectsMalformedScansAndMounts) {
               static_cast<int>(bad_merger.merge(g_front, g_back, &g_merged)));
   LONGS_EQUAL(4, merger.counters().invalid_input);
 }
+
+TEST(ScanMerger, OneUnitAloneGivesItsHalfScanInTheRobotFrame) {
+  set_beam(g_back, 180, 1000);  // behind the robot
+  set_beam(g_back, 360, 500);   // the robot's right
+  ScanMerger merger;
+  LONGS_EQUAL(static_cast<int>(Status::kOk), static_cast<int>(merger.single(g_back, 1, &g_merged)));
+  LONGS_EQUAL(2, g_merged.points.size());
+  const MergedPoint* p = find_point(1, 180);
+  CHECK(p != nullptr);
+  DOUBLES_EQUAL(-1150.0, p->x_mm, 0.01);
+  p = find_point(1, 360);
+  CHECK(p != nullptr);
+  DOUBLES_EQUAL(-500.0, p->y_mm, 0.01);
+  CHECK(g_merged.stamp_us == g_back.stamp_us);
+  LONGS_EQUAL(1, merger.counters().single);
+  CHECK(merger.single(g_back, 2, &g_merged) == Status::kInvalidArgument);
+  g_back.step_rad = 0.0;
+  CHECK(merger.single(g_back, 1, &g_merged) == Status::kInvalidArgument);
+  LONGS_EQUAL(2, merger.counters().invalid_input);
+}

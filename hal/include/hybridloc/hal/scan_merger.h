@@ -41,6 +41,7 @@ struct ScanMergerConfig {
 
 struct ScanMergerCounters {
   std::uint32_t merged = 0;         // pairs merged
+  std::uint32_t single = 0;         // half scans of one unit alone
   std::uint32_t skew_rejected = 0;  // pairs refused: stamps too far apart
   std::uint32_t invalid_input = 0;  // pairs refused: bad scan or configuration
   std::uint32_t beams_dropped = 0;  // beams without a valid range (or beyond max_range_mm)
@@ -54,6 +55,10 @@ class ScanMerger {
   // kLaserMaxBeams; kOutOfRange when the stamps are more than max_skew_us apart. `out` is cleared
   // first and holds the merged scan only on kOk.
   Status merge(const LaserScan& first, const LaserScan& second, MergedScan* out);
+
+  // One unit's scan alone (the other unit is down): the half scan of `unit` (0 or 1) in {R}.
+  // kInvalidArgument for a bad scan, mount or unit. Counted in `single` on kOk.
+  Status single(const LaserScan& scan, std::uint8_t unit, MergedScan* out);
 
   const ScanMergerConfig& config() const { return config_; }
   const ScanMergerCounters& counters() const { return counters_; }

@@ -1,0 +1,75 @@
+// Board: what the localization service runs on. A board owns the devices (real ones on the robot,
+// simulated ones that speak the same wire protocols on a laptop) and the time they run in. The
+// service sees only this interface; which board exists is decided by what the program links
+// (boards register themselves, board_registry.h), never by #ifdef in the service.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "hybridloc/algo/features.h"
+#include "hybridloc/base/static_vector.h"
+#include "hybridloc/base/status.h"
+#include "hybridloc/hal/laser_scanner.h"
+#include "hybridloc/hal/pan_tilt.h"
+#include "hybridloc/hal/scan_merger.h"
+#include "hybridloc/hal/stereo_camera.h"
+
+namespace hybridloc::firmware {
+
+class JsonWriter;
+
+// The robot's sensor layout.
+struct BoardGeometry {
+  hal::ScanMergerConfig lasers;  // the two lasers' mounts in the robot frame {R}
+  std::uint8_t directions = 8;   // camera pan directions over 360 deg, direction 0 = robot +x
+  double tilt_rad = 0.0;         // tilt of every view
+};
+
+// A camera that delivers features rather than images: the features one view direction sees, in
+// {R}, for the pan/tilt angles the mount reached. The simulated board offers it (the feature-level
+// camera of host_sim); a board whose camera delivers images returns no FeatureCamera and the
+// service runs its image pipeline on the captured frames.
+class FeatureCamera {
+ public:
+  virtual ~FeatureCamera() = default;
+  // Appends to `out`; kCapacityExceeded (what fitted is kept) when it is full;
+  // kDeviceUnavailable when the camera is down.
+  virtual Status features(double pan_rad, double tilt_rad, VectorRef<algo::Feature>& out) = 0;
+};
+
+class Board {
+ public:
+  virtual ~Board() = default;
+
+  virtual const char* name() const = 0;
+  // Creates and opens the devices. A device that cannot be opened is reported by its own state
+  // (the service goes on without it); kOk unless the board itself cannot run (message() says why).
+  virtual Status start() = 0;
+  virtual const char* message() const { return ""; }
+
+  // nullptr when the board has no such device.
+  virtual hal::PanTilt* pan_tilt() = 0;
+  virtual hal::LaserScanner* laser(std::size_t unit) = 0;  // 0 front, 1 back
+  virtual hal::StereoCamera* camera() = 0;
+  virtual FeatureCamera* feature_camera() { return nullptr; }
+  virtual const BoardGeometry& geometry() const = 0;
+
+  // Monotonic time of the board's devices, microseconds.
+  virtual std::uint64_t now_us() const = 0;
+  // Lets the devices make progress for about `ms` (serves the pan/tilt's bus; on the simulated
+  // board also steps the simulated devices and their clock).
+  virtual void pump(std::uint32_t ms) = 0;
+
+  // Simulation only: puts the simulated robot at this pose of the world (= the map frame of the
+  // built-in home). kInvalidArgument on a real robot.
+  virtual Status place_robot(double x_mm, double y_mm, double theta_rad) {
+    (void)x_mm;
+    (void)y_mm;
+    (void)theta_rad;
+    return Status::kInvalidArgument;
+  }
+  virtual bool simulated() const { return false; }
+};
+
+}  // namespace hybridloc::firmware
