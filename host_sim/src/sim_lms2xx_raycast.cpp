@@ -18,6 +18,12 @@ constexpr std::uint32_t kNoReturnMm = 9000;  // above the 8182 mm limit: encoded
 
 LmsRangeSource simulator_range_source(const Simulator& simulator, const algo::Pose2& robot_in_world,
                                       const algo::Pose2& mount) {
+  return simulator_range_source(
+      simulator, [robot_in_world]() { return robot_in_world; }, mount);
+}
+
+LmsRangeSource simulator_range_source(const Simulator& simulator, std::function<algo::Pose2()> robot_in_world,
+                                      const algo::Pose2& mount) {
   World world = simulator.world();
   const LaserSpec base = world.lasers.empty() ? LaserSpec() : world.lasers.front();
   auto state = std::make_shared<std::unique_ptr<Simulator>>();
@@ -43,7 +49,7 @@ LmsRangeSource simulator_range_source(const Simulator& simulator, const algo::Po
     for (std::uint32_t& r : ranges_mm) r = kNoReturnMm;
     algo::Rng rng(1);
     const algo::Pose2 laser_from_robot = algo::inverse(mount);
-    for (const algo::Point2& p : (*state)->scan(robot_in_world, rng)) {
+    for (const algo::Point2& p : (*state)->scan(robot_in_world(), rng)) {
       const algo::Point2 q = algo::transform(laser_from_robot, p);  // laser frame
       const double a_deg = std::atan2(q.y_mm, q.x_mm) * 180.0 / 3.14159265358979323846;
       const long beam = std::lround((a_deg + 0.5 * kFovDeg) / step_deg);

@@ -70,6 +70,12 @@ class Board {
     return Status::kInvalidArgument;
   }
   virtual bool simulated() const { return false; }
+  // Simulation only: a named device fault (the sim board lists its own). kInvalidArgument for an
+  // unknown fault or on a real robot.
+  virtual Status inject_fault(const char* fault) {
+    (void)fault;
+    return Status::kInvalidArgument;
+  }
 };
 
 }  // namespace hybridloc::firmware

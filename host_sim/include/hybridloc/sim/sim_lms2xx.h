@@ -40,6 +40,10 @@ using LmsRangeSource = std::function<void(std::uint64_t scan_index, std::vector<
 // robot at `robot_in_world`; noise-free, max range 8000 mm. The world is copied.
 LmsRangeSource simulator_range_source(const Simulator& simulator, const algo::Pose2& robot_in_world,
                                       const algo::Pose2& mount);
+// The same for a robot that moves: `robot_in_world` is asked for the pose at every scan (from the
+// unit's thread: it must be thread-safe).
+LmsRangeSource simulator_range_source(const Simulator& simulator, std::function<algo::Pose2()> robot_in_world,
+                                      const algo::Pose2& mount);
 
 struct SimLms2xxConfig {
   std::string link_path;                 // if set: a symlink to the current slave, updated on replug

@@ -1,0 +1,28 @@
+// Every byte the firmware program keeps, declared in one place (storage.cpp) and printed at start-up
+// (`hybridloc-fw` writes the footprint to stderr; the README lists it). The boards keep their device
+// objects in their own files' static storage and report their size through Board::footprint_bytes.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "hybridloc/firmware/json_request.h"
+#include "hybridloc/firmware/service.h"
+
+namespace hybridloc::firmware {
+
+// The largest map image the program loads (a map at this build's capacities is about 3 MB).
+inline constexpr std::size_t kMaxMapImageBytes = std::size_t{8} * 1024 * 1024;
+// A request line, its newline and the bytes of the next one that came in the same read.
+inline constexpr std::size_t kLineBufferBytes = 2 * (kRequestMaxBytes + 2);
+
+struct FirmwareStorage {
+  LocalizationService service;
+  std::uint8_t map_image[kMaxMapImageBytes];
+  char line[kLineBufferBytes];
+  char answer[kAnswerMaxBytes];
+};
+
+FirmwareStorage& storage();
+
+}  // namespace hybridloc::firmware

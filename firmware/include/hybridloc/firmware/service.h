@@ -1,0 +1,123 @@
+// LocalizationService: the program that runs on the robot. boot() loads and verifies the map image
+// into static storage and brings the board's devices up; handle() answers one JSON request line
+// (docs/firmware.md lists the commands and every answer field). One localization: sweep the pan/tilt
+// through the camera directions (settle, read back the reached angles), take the scene features of
+// each view, merge the two lasers' scans, run the Localizer, answer. Degraded modes are named in
+// the answer ("degraded": [...]). All storage is inside the object: the program keeps one instance
+// in static storage (firmware/app/storage.cpp); nothing allocates after boot.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "hybridloc/algo/localizer.h"
+#include "hybridloc/algo/map_image.h"
+#include "hybridloc/algo/map_model.h"
+#include "hybridloc/algo/observation.h"
+#include "hybridloc/base/span.h"
+#include "hybridloc/base/static_vector.h"
+#include "hybridloc/base/status.h"
+#include "hybridloc/firmware/board.h"
+#include "hybridloc/firmware/json_request.h"
+#include "hybridloc/firmware/json_writer.h"
+#include "hybridloc/hal/scan_merger.h"
+
+namespace hybridloc::firmware {
+
+inline constexpr std::size_t kAnswerMaxBytes = 8192;     // one answer line
+inline constexpr std::size_t kMaxViewDirections = 16;    // camera directions of one sweep
+inline constexpr std::size_t kMapNameCapacity = 64;      // bytes incl. the zero
+inline constexpr std::size_t kMapReasonCapacity = 160;   // why the map is not loaded, incl. the zero
+inline constexpr std::size_t kMaxStaleScans = 64;        // buffered scans dropped before a fresh one
+
+struct ServiceConfig {
+  algo::LocalizerConfig localizer;
+  std::uint32_t move_timeout_ms = 5000;     // one pan/tilt move, settle included
+  std::uint32_t settle_ms = 100;            // after the mount reports the target reached
+  std::uint32_t laser_timeout_ms = 1000;    // one scan
+  std::uint32_t enable_timeout_ms = 10000;  // pan/tilt bring-up at boot
+  double pan_min_rad = -3.14159265358979323846;  // directions are wrapped into [min, max)
+};
+
+// Counters the service reports in `health`.
+struct ServiceCounters {
+  std::uint32_t requests = 0;
+  std::uint32_t malformed = 0;  // lines that were not a valid request
+  std::uint32_t unknown = 0;    // valid requests with an unknown command
+  std::uint32_t localizations = 0;
+  std::uint32_t localized = 0;
+  std::uint32_t ambiguous = 0;
+  std::uint32_t not_localized = 0;
+  std::uint32_t answers_too_long = 0;
+  std::uint32_t views_failed = 0;    // camera directions that gave no features
+  std::uint32_t scans_failed = 0;    // laser reads that failed
+  std::uint32_t features_dropped = 0;  // scene features beyond kMaxSceneFeatures
+};
+
+class LocalizationService {
+ public:
+  // `allocations` (may be null) returns the number of heap allocations since boot ended; the
+  // firmware program counts them by interposing malloc and operator new.
+  void set_allocation_probe(std::uint64_t (*allocations)()) { allocation_probe_ = allocations; }
+
+  // Loads the map image (`map_error` non-empty: the file could not be read, say why) and starts
+  // the board. Never fails as a whole: a missing map or device is reported in every answer.
+  void boot(Board& board, const ServiceConfig& config, const char* map_name, Span<const std::uint8_t> map_image,
+            const char* map_error);
+
+  // Answers one request line into `out` (one JSON object, no newline).
+  void handle(Span<const char> line, JsonWriter& out);
+  // The answer to a line longer than kRequestMaxBytes (the channel skipped it).
+  void refuse_too_long(JsonWriter& out);
+  bool stop_requested() const { return stop_; }
+
+  bool map_loaded() const { return map_loaded_; }
+  const ServiceCounters& counters() const { return counters_; }
+
+ private:
+  void answer(JsonWriter& out);
+  void localize(JsonWriter& out);
+  void health(JsonWriter& out);
+  void sim_place(JsonWriter& out);
+  void sim_fault(JsonWriter& out);
+  void error(JsonWriter& out, const char* what, const char* detail);
+
+  void start_pan_tilt();
+  // The sweep: every direction the mount reaches (or the one it points at when it is down).
+  void collect_features(JsonWriter& out);
+  Status move_and_settle(double pan_rad, double tilt_rad);
+  void collect_scan();
+  Status fresh_scan(hal::LaserScanner& laser, hal::LaserScan* scan);
+  void note_degraded(const char* what);
+
+  Board* board_ = nullptr;
+  ServiceConfig config_;
+  std::uint64_t (*allocation_probe_)() = nullptr;
+
+  // The map and the localizer: megabytes, static with the service.
+  algo::Map map_;
+  algo::MapImageDecoder decoder_;
+  bool map_loaded_ = false;
+  std::uint32_t map_bytes_ = 0;
+  char map_name_[kMapNameCapacity] = {};
+  char map_reason_[kMapReasonCapacity] = {};
+  algo::Localizer localizer_;
+  algo::Observation observation_;
+  algo::LocalizationResult result_;
+  algo::ParticleSnapshot final_samples_[1];
+
+  hal::ScanMerger merger_;
+  hal::LaserScan scans_[2];
+  hal::MergedScan merged_;
+  StaticVector<algo::Feature, algo::kMaxSceneFeatures> view_features_;
+
+  JsonRequest request_;
+  ServiceCounters counters_;
+  bool stop_ = false;
+  // Per-localization notes for the answer.
+  StaticVector<const char*, 8> degraded_;
+  std::uint8_t views_taken_ = 0;
+  bool laser_ok_[2] = {false, false};
+};
+
+}  // namespace hybridloc::firmware

@@ -1,0 +1,496 @@
+// LocalizationService: boot, the request loop's dispatch, one localization and the health report.
+#include "hybridloc/firmware/service.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "hybridloc/algo/geometry.h"
+
+namespace hybridloc::firmware {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+void copy_text(char* dst, std::size_t capacity, const char* src) {
+  if (capacity == 0) return;
+  std::snprintf(dst, capacity, "%s", src != nullptr ? src : "");
+}
+
+const char* laser_name(std::size_t unit) {
+  return unit == 0 ? "laser_front" : "laser_back";
+}
+
+// The pose `local` of a node whose frame is `node_in_map`, in the map frame.
+algo::Pose2 in_map(const algo::Pose2& node_in_map, const algo::Pose2& local) {
+  const double c = std::cos(node_in_map.theta_rad), s = std::sin(node_in_map.theta_rad);
+  return algo::Pose2{node_in_map.x_mm + c * local.x_mm - s * local.y_mm,
+                     node_in_map.y_mm + s * local.x_mm + c * local.y_mm,
+                     algo::wrap_angle_rad(node_in_map.theta_rad + local.theta_rad)};
+}
+
+double rad_to_deg(double rad) {
+  return rad * 180.0 / kPi;
+}
+
+}  // namespace
+
+void LocalizationService::boot(Board& board, const ServiceConfig& config, const char* map_name,
+                               Span<const std::uint8_t> map_image, const char* map_error) {
+  board_ = &board;
+  config_ = config;
+  merger_ = hal::ScanMerger(board.geometry().lasers);
+  copy_text(map_name_, sizeof map_name_, map_name);
+  map_loaded_ = false;
+  map_bytes_ = static_cast<std::uint32_t>(map_image.size());
+  if (map_error != nullptr && map_error[0] != '\0') {
+    copy_text(map_reason_, sizeof map_reason_, map_error);
+  } else if (decoder_.decode(map_image, &map_) != Status::kOk) {
+    std::snprintf(map_reason_, sizeof map_reason_, "map image refused: %s", decoder_.reason());
+  } else {
+    map_loaded_ = true;
+    map_reason_[0] = '\0';
+  }
+  if (board.start() != Status::kOk) return;  // every answer will say why (health: board message)
+  for (std::size_t u = 0; u < 2; ++u) {
+    hal::LaserScanner* l = board.laser(u);
+    if (l != nullptr) laser_ok_[u] = l->start() == Status::kOk;
+  }
+  if (hal::StereoCamera* cam = board.camera()) (void)cam->start();
+  start_pan_tilt();
+}
+
+void LocalizationService::start_pan_tilt() {
+  hal::PanTilt* pt = board_->pan_tilt();
+  if (pt == nullptr) return;
+  if (pt->enable() != Status::kOk) return;
+  const std::uint64_t deadline_us = board_->now_us() + static_cast<std::uint64_t>(config_.enable_timeout_ms) * 1000u;
+  while (pt->busy() && board_->now_us() < deadline_us) board_->pump(1);
+  if (pt->status().state == hal::PanTiltState::kReady) (void)pt->home();
+  while (pt->busy() && board_->now_us() < deadline_us) board_->pump(1);
+}
+
+void LocalizationService::handle(Span<const char> line, JsonWriter& out) {
+  ++counters_.requests;
+  out.reset();
+  const Status s = request_.parse(line);
+  if (s != Status::kOk) {
+    ++counters_.malformed;
+    error(out, "malformed request", request_.reason());
+  } else {
+    answer(out);
+  }
+  if (out.overflowed()) {
+    ++counters_.answers_too_long;
+    out.reset();
+    error(out, "answer too long", "the answer did not fit kAnswerMaxBytes");
+  }
+}
+
+void LocalizationService::refuse_too_long(JsonWriter& out) {
+  ++counters_.requests;
+  ++counters_.malformed;
+  out.reset();
+  error(out, "malformed request", "request line too long");
+}
+
+void LocalizationService::answer(JsonWriter& out) {
+  const char* cmd = request_.string("cmd");
+  if (cmd == nullptr) {
+    ++counters_.malformed;
+    error(out, "malformed request", "no \"cmd\" string");
+  } else if (std::strcmp(cmd, "localize") == 0) {
+    localize(out);
+  } else if (std::strcmp(cmd, "health") == 0) {
+    health(out);
+  } else if (std::strcmp(cmd, "stop") == 0) {
+    stop_ = true;
+    out.begin_object();
+    out.field("status", "stopping");
+    out.end_object();
+  } else if (std::strcmp(cmd, "sim_place") == 0) {
+    sim_place(out);
+  } else if (std::strcmp(cmd, "sim_fault") == 0) {
+    sim_fault(out);
+  } else {
+    ++counters_.unknown;
+    error(out, "unknown command", cmd);
+  }
+}
+
+void LocalizationService::error(JsonWriter& out, const char* what, const char* detail) {
+  char text[kRequestValueCapacity + 64];
+  std::snprintf(text, sizeof text, "%s: %s", what, detail);
+  out.begin_object();
+  out.field("status", "error");
+  out.field("error", text);
+  out.end_object();
+}
+
+void LocalizationService::sim_place(JsonWriter& out) {
+  double x = 0.0, y = 0.0, theta_deg = 0.0;
+  if (request_.number("x_mm", &x) != Status::kOk || request_.number("y_mm", &y) != Status::kOk ||
+      request_.number("theta_deg", &theta_deg) != Status::kOk) {
+    error(out, "bad sim_place", "needs numbers x_mm, y_mm and theta_deg");
+    return;
+  }
+  if (!board_->simulated()) {
+    error(out, "bad sim_place", "only the sim board has a simulated robot");
+    return;
+  }
+  if (std::fabs(x) > 1e7 || std::fabs(y) > 1e7 || std::fabs(theta_deg) > 1e6) {
+    error(out, "bad sim_place", "pose out of range");
+    return;
+  }
+  const Status s = board_->place_robot(x, y, theta_deg * kPi / 180.0);
+  if (s != Status::kOk) {
+    error(out, "bad sim_place", board_->message()[0] != '\0' ? board_->message() : status_message(s));
+    return;
+  }
+  out.begin_object();
+  out.field("status", "placed");
+  out.field("x_mm", x, 1);
+  out.field("y_mm", y, 1);
+  out.field("theta_deg", theta_deg, 2);
+  out.end_object();
+}
+
+void LocalizationService::sim_fault(JsonWriter& out) {
+  const char* fault = request_.string("fault");
+  if (fault == nullptr) {
+    error(out, "bad sim_fault", "needs a string \"fault\"");
+    return;
+  }
+  if (!board_->simulated()) {
+    error(out, "bad sim_fault", "only the sim board has simulated devices");
+    return;
+  }
+  if (board_->inject_fault(fault) != Status::kOk) {
+    error(out, "bad sim_fault", fault);
+    return;
+  }
+  out.begin_object();
+  out.field("status", "injected");
+  out.field("fault", fault);
+  out.end_object();
+}
+
+void LocalizationService::note_degraded(const char* what) {
+  for (const char* d : degraded_) {
+    if (std::strcmp(d, what) == 0) return;
+  }
+  (void)degraded_.push_back(what);
+}
+
+Status LocalizationService::move_and_settle(double pan_rad, double tilt_rad) {
+  hal::PanTilt& pt = *board_->pan_tilt();
+  HL_TRY(pt.move_to(pan_rad, tilt_rad));
+  const std::uint64_t deadline_us = board_->now_us() + static_cast<std::uint64_t>(config_.move_timeout_ms) * 1000u;
+  while (pt.busy()) {
+    if (board_->now_us() >= deadline_us) return Status::kTimeout;
+    board_->pump(1);
+  }
+  if (pt.status().state != hal::PanTiltState::kReady) {
+    return pt.status().error != Status::kOk ? pt.status().error : Status::kDeviceFault;
+  }
+  const std::uint64_t settled_us = board_->now_us() + static_cast<std::uint64_t>(config_.settle_ms) * 1000u;
+  while (board_->now_us() < settled_us) board_->pump(1);
+  return Status::kOk;
+}
+
+Status LocalizationService::fresh_scan(hal::LaserScanner& laser, hal::LaserScan* scan) {
+  // Scans queue up in the serial line while nobody reads: drop what is buffered, then skip one scan
+  // (it may have been measured before the request), and keep the next.
+  for (std::size_t i = 0; i < kMaxStaleScans; ++i) {
+    if (laser.read_scan(scan, 1) != Status::kOk) break;
+  }
+  HL_TRY(laser.read_scan(scan, config_.laser_timeout_ms));
+  return laser.read_scan(scan, config_.laser_timeout_ms);
+}
+
+void LocalizationService::collect_scan() {
+  bool got[2] = {false, false};
+  for (std::size_t u = 0; u < 2; ++u) {
+    hal::LaserScanner* l = board_->laser(u);
+    if (l == nullptr) continue;
+    Status s = fresh_scan(*l, &scans_[u]);
+    if (s != Status::kOk) {
+      ++counters_.scans_failed;
+      // Recovery: re-initialize (after silence) or reopen (after an unplug), then try again.
+      if (l->start() == Status::kOk) s = fresh_scan(*l, &scans_[u]);
+    }
+    got[u] = s == Status::kOk;
+    laser_ok_[u] = got[u];
+  }
+  merged_.points.clear();
+  Status s = Status::kEmptyInput;
+  if (got[0] && got[1]) {
+    s = merger_.merge(scans_[0], scans_[1], &merged_);
+    if (s == Status::kOutOfRange) {  // stamps too far apart: read the back unit again
+      if (board_->laser(1)->read_scan(&scans_[1], config_.laser_timeout_ms) == Status::kOk) {
+        s = merger_.merge(scans_[0], scans_[1], &merged_);
+      }
+    }
+  }
+  if (s != Status::kOk && (got[0] || got[1])) {
+    const std::uint8_t unit = got[0] ? 0 : 1;
+    s = merger_.single(scans_[unit], unit, &merged_);
+    note_degraded(unit == 0 ? "laser_back down: front half scan only" : "laser_front down: back half scan only");
+  }
+  if (s != Status::kOk) return;
+  for (const hal::MergedPoint& p : merged_.points) {
+    if (observation_.scan_mm.push_back(algo::Point2{p.x_mm, p.y_mm}) != Status::kOk) break;
+  }
+}
+
+void LocalizationService::collect_features(JsonWriter& out) {
+  (void)out;
+  FeatureCamera* fc = board_->feature_camera();
+  hal::PanTilt* pt = board_->pan_tilt();
+  if (fc == nullptr) {
+    note_degraded("camera down: no camera features");
+    return;
+  }
+  if (pt != nullptr && pt->status().state != hal::PanTiltState::kReady) start_pan_tilt();  // recovery
+  bool mount_ok = pt != nullptr && pt->status().state == hal::PanTiltState::kReady;
+  if (!mount_ok) note_degraded("pan/tilt down: one view in the direction it points");
+  const BoardGeometry& g = board_->geometry();
+  const std::size_t n = g.directions == 0 ? 1 : (g.directions > kMaxViewDirections ? kMaxViewDirections : g.directions);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (mount_ok) {
+      double pan = 2.0 * kPi * static_cast<double>(k) / static_cast<double>(n);
+      while (pan >= config_.pan_min_rad + 2.0 * kPi) pan -= 2.0 * kPi;
+      while (pan < config_.pan_min_rad) pan += 2.0 * kPi;
+      if (move_and_settle(pan, g.tilt_rad) != Status::kOk) {
+        mount_ok = false;
+        note_degraded("pan/tilt failed during the sweep: the directions reached so far");
+        if (k > 0) break;
+      }
+    } else if (k > 0) {
+      break;
+    }
+    const double pan_rad = pt != nullptr ? pt->status().axes[0].position_rad : 0.0;
+    const double tilt_rad = pt != nullptr ? pt->status().axes[1].position_rad : 0.0;
+    view_features_.clear();
+    const Status s = fc->features(pan_rad, tilt_rad, view_features_);
+    if (s != Status::kOk && s != Status::kCapacityExceeded) {
+      ++counters_.views_failed;
+      note_degraded("camera down: no camera features");
+      break;
+    }
+    ++views_taken_;
+    for (const algo::Feature& f : view_features_) {
+      if (observation_.features.push_back(f) != Status::kOk) ++counters_.features_dropped;
+    }
+  }
+}
+
+void LocalizationService::localize(JsonWriter& out) {
+  ++counters_.localizations;
+  const std::uint64_t start_us = board_->now_us();
+  degraded_.clear();
+  views_taken_ = 0;
+  observation_.features.clear();
+  observation_.scan_mm.clear();
+  const char* reason = "";
+  Status s = Status::kOk;
+  bool ran_localizer = false;
+  if (!map_loaded_) {
+    reason = map_reason_;
+    s = Status::kMapNotFinalized;
+  } else {
+    collect_scan();
+    collect_features(out);
+    if (observation_.scan_mm.empty()) {
+      reason = "no laser scan: both lasers are down";
+      s = Status::kDeviceUnavailable;
+    } else if (observation_.features.empty()) {
+      reason = "no camera features: nothing to recognize (laser-only global localization is not built yet)";
+      s = Status::kNoCandidates;
+    } else {
+      s = localizer_.localize(map_, observation_, config_.localizer, Span<algo::ParticleSnapshot>(final_samples_),
+                              &result_);
+      ran_localizer = true;
+      if (s != Status::kOk) reason = status_message(s);
+    }
+  }
+  const char* answer_status = "not_localized";
+  if (s == Status::kOk) answer_status = result_.converged ? "localized" : "ambiguous";
+  if (std::strcmp(answer_status, "localized") == 0) {
+    ++counters_.localized;
+  } else if (std::strcmp(answer_status, "ambiguous") == 0) {
+    ++counters_.ambiguous;
+    reason = "the samples did not converge into one place";
+  } else {
+    ++counters_.not_localized;
+  }
+
+  out.begin_object();
+  out.field("status", answer_status);
+  out.field("reason", reason);
+  if (s == Status::kOk) {
+    const algo::MapNode& node = map_.node(result_.node);
+    const algo::Pose2 m = in_map(node.pose_in_map, result_.pose);
+    out.field("node", node.name.text);
+    out.field("x_mm", result_.pose.x_mm, 1);
+    out.field("y_mm", result_.pose.y_mm, 1);
+    out.field("theta_deg", rad_to_deg(result_.pose.theta_rad), 2);
+    out.field("map_x_mm", m.x_mm, 1);
+    out.field("map_y_mm", m.y_mm, 1);
+    out.field("map_theta_deg", rad_to_deg(m.theta_rad), 2);
+    // Weighted covariance of the final samples of the chosen node (mm, mm, rad), row-major.
+    double cov[9] = {};
+    double wsum = 0.0, mx = 0.0, my = 0.0, ms = 0.0, mc = 0.0;
+    const algo::ParticleSnapshot& snap = final_samples_[0];
+    for (std::size_t i = 0; i < snap.count; ++i) {
+      const algo::Particle& p = snap.particles[i];
+      if (p.node != result_.node) continue;
+      wsum += p.weight;
+      mx += p.weight * p.x_mm;
+      my += p.weight * p.y_mm;
+      ms += p.weight * std::sin(p.theta_rad);
+      mc += p.weight * std::cos(p.theta_rad);
+    }
+    const bool have_samples = result_.snapshots_written > 0 && wsum > 0.0;
+    if (have_samples) {
+      mx /= wsum;
+      my /= wsum;
+      const double mt = std::atan2(ms, mc);
+      for (std::size_t i = 0; i < snap.count; ++i) {
+        const algo::Particle& p = snap.particles[i];
+        if (p.node != result_.node) continue;
+        const double d[3] = {p.x_mm - mx, p.y_mm - my, algo::wrap_angle_rad(p.theta_rad - mt)};
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) cov[3 * r + c] += p.weight * d[r] * d[c];
+        }
+      }
+      for (double& v : cov) v /= wsum;
+    }
+    out.begin_array("covariance");
+    for (int i = 0; i < 9; ++i) {
+      if (have_samples) {
+        out.number(cov[i], i % 4 == 0 && i != 8 ? 1 : 6);
+      } else {
+        out.null();
+      }
+    }
+    out.end_array();
+    out.field("confidence", result_.confidence, 3);
+    out.field_bool("converged", result_.converged);
+    out.field_bool("handed_over", result_.handed_over);
+  }
+  out.begin_array("candidates");
+  if (ran_localizer) {
+    for (const algo::CandidateReport& c : result_.candidates) {
+      out.begin_object();
+      out.field("node", map_.node(c.node).name.text);
+      out.field_int("common_objects", static_cast<std::int64_t>(c.common_objects.size()));
+      out.key("vicinity");
+      if (c.has_vicinity) {
+        out.number(c.vicinity_probability, 3);
+      } else {
+        out.null();
+      }
+      out.field_bool("candidate", c.candidate);
+      out.end_object();
+    }
+  }
+  out.end_array();
+  out.begin_array("degraded");
+  for (const char* d : degraded_) out.string(d);
+  out.end_array();
+  out.field_int("views", views_taken_);
+  out.field_int("scene_features", static_cast<std::int64_t>(observation_.features.size()));
+  out.field_int("scan_points", static_cast<std::int64_t>(observation_.scan_mm.size()));
+  out.field("ms", static_cast<double>(board_->now_us() - start_us) / 1000.0, 1);
+  out.end_object();
+}
+
+void LocalizationService::health(JsonWriter& out) {
+  out.begin_object();
+  out.field("status", "ok");
+  out.field("board", board_->name());
+  out.field("board_message", board_->message());
+  out.key("map");
+  out.begin_object();
+  out.field("file", map_name_);
+  out.field_bool("loaded", map_loaded_);
+  out.field("reason", map_reason_);
+  out.field_int("bytes", map_bytes_);
+  out.field_int("format_version", decoder_.info().format_version);
+  out.field_int("nodes", map_loaded_ ? static_cast<std::int64_t>(map_.node_count()) : 0);
+  out.field_int("objects", map_loaded_ ? static_cast<std::int64_t>(map_.object_count()) : 0);
+  out.end_object();
+
+  out.key("devices");
+  out.begin_object();
+  out.key("pan_tilt");
+  out.begin_object();
+  if (hal::PanTilt* pt = board_->pan_tilt()) {
+    const hal::PanTiltStatus& st = pt->status();
+    out.field("state", hal::pan_tilt_state_name(st.state));
+    out.field("error", status_message(st.error));
+    out.field("message", st.message);
+    out.field("pan_deg", rad_to_deg(st.axes[0].position_rad), 2);
+    out.field("tilt_deg", rad_to_deg(st.axes[1].position_rad), 2);
+    out.field_int("moves_done", st.counters.moves_done);
+    out.field_int("moves_failed", st.counters.moves_failed);
+    out.field_int("reboots", st.counters.reboots);
+    out.field_int("heartbeat_losses", st.counters.heartbeat_losses);
+    out.field_int("sdo_timeouts", st.counters.sdo_timeouts);
+    out.field_int("bus_offs", st.counters.bus_offs);
+  } else {
+    out.field("state", "absent");
+  }
+  out.end_object();
+  for (std::size_t u = 0; u < 2; ++u) {
+    out.key(laser_name(u));
+    out.begin_object();
+    if (hal::LaserScanner* l = board_->laser(u)) {
+      out.field("state", laser_ok_[u] ? "ok" : "down");
+      out.field("error", status_message(l->status()));
+    } else {
+      out.field("state", "absent");
+    }
+    out.end_object();
+  }
+  out.key("camera");
+  out.begin_object();
+  if (hal::StereoCamera* cam = board_->camera()) {
+    const hal::CameraCounters& c = cam->counters();
+    out.field("state", cam->started() ? "started" : "stopped");
+    out.field("error", status_message(c.last_error));
+    out.field_int("frames", c.frames);
+    out.field_int("timeouts", c.timeouts);
+    out.field_int("unplugs", c.unplugs);
+  } else {
+    out.field("state", board_->feature_camera() != nullptr ? "feature-level" : "absent");
+  }
+  out.end_object();
+  out.end_object();
+
+  out.key("counters");
+  out.begin_object();
+  out.field_int("requests", counters_.requests);
+  out.field_int("malformed", counters_.malformed);
+  out.field_int("unknown", counters_.unknown);
+  out.field_int("localizations", counters_.localizations);
+  out.field_int("localized", counters_.localized);
+  out.field_int("ambiguous", counters_.ambiguous);
+  out.field_int("not_localized", counters_.not_localized);
+  out.field_int("views_failed", counters_.views_failed);
+  out.field_int("scans_failed", counters_.scans_failed);
+  out.field_int("features_dropped", counters_.features_dropped);
+  out.field_int("answers_too_long", counters_.answers_too_long);
+  out.field_int("map_refusals", decoder_.refusal_count());
+  out.end_object();
+  out.key("allocations_after_boot");
+  if (allocation_probe_ != nullptr) {
+    out.integer(static_cast<std::int64_t>(allocation_probe_()));
+  } else {
+    out.null();
+  }
+  out.end_object();
+}
+
+}  // namespace hybridloc::firmware
