@@ -99,6 +99,13 @@ Status Map::set_node_region(std::uint16_t node, Span<const Point2> polygon_mm) {
   return Status::kOk;
 }
 
+Status Map::set_node_pose(std::uint16_t node, const Pose2& pose_in_map) {
+  if (node >= nodes_.size()) return Status::kOutOfRange;
+  if (!is_finite(pose_in_map)) return Status::kNonFiniteInput;
+  nodes_[node].pose_in_map = pose_in_map;
+  return Status::kOk;
+}
+
 Status Map::node_holding(std::uint16_t from, const Pose2& pose_in_from, std::uint16_t* node,
                          Pose2* pose_in_node) const {
   if (from >= nodes_.size() || node == nullptr || pose_in_node == nullptr) return Status::kOutOfRange;

@@ -49,6 +49,7 @@ Status build_map(const Simulator& sim, const MapBuildOptions& options, algo::Map
                                        algo::Point2{static_cast<float>(v.x_mm), static_cast<float>(v.y_mm)}));
     }
     HL_TRY(map->set_node_region(node_index, Span<const algo::Point2>(region.data(), region.size())));
+    HL_TRY(map->set_node_pose(node_index, node.pose));
 
     // Group object features by truth object. A surface feature seen in two
     // adjacent directions enters the model once (its first measurement), as a

@@ -31,6 +31,9 @@ struct MapNode {
   // The area this node stands for (node frame, mm), as the mapper drew it; may be
   // empty. The Localizer uses it to hand a pose over to the node whose area holds it.
   StaticVector<Point2, kMaxRegionVertices> region_mm;
+  // Where the mapper stood: the node frame in the map frame (the world frame the map was
+  // built in); the identity unless set. Not used by localization; tools draw and export by it.
+  Pose2 pose_in_map;
 };
 
 // Relative pose of node `to` in the frame of node `from` (the topological arc).
@@ -50,6 +53,8 @@ class Map {
   Status add_edge(std::uint16_t from, std::uint16_t to, const Pose2& to_in_from);
   // The node's area as a simple polygon of >= 3 vertices in the node frame.
   Status set_node_region(std::uint16_t node, Span<const Point2> polygon_mm);
+  // The node frame in the map frame (MapNode::pose_in_map).
+  Status set_node_pose(std::uint16_t node, const Pose2& pose_in_map);
   // Index of the node whose area holds `pose_in_from` (a pose in node `from`'s frame),
   // with the pose expressed in that node's frame; kNoCandidates when none does.
   Status node_holding(std::uint16_t from, const Pose2& pose_in_from, std::uint16_t* node,
