@@ -1,0 +1,18 @@
+# hybridloc-map: the mapper's tool for map images (build, check, info, draw, export-grid);
+# docs/map-image.md. A library (the whole tool behind run_map_tool()) and a thin main.
+add_library(hybridloc_map_tool STATIC map_tool.cpp map_file.cpp map_build.cpp map_info.cpp map_draw.cpp
+                                      map_grid.cpp)
+target_include_directories(hybridloc_map_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hybridloc_map_tool PUBLIC hybridloc_algo hybridloc_host_sim PRIVATE hybridloc_warnings)
+add_executable(hybridloc-map main.cpp)
+target_link_libraries(hybridloc-map PRIVATE hybridloc_map_tool hybridloc_warnings)
+
+# The end-to-end test (tests/host_sim/test_map_tool_e2e.cpp) runs the built binary. The test
+# target is defined later (tests/ is added after tools/), so attach the path at the end of configure.
+function(hybridloc_map_attach_e2e)
+  if(TARGET hybridloc_sim_tests)
+    target_compile_definitions(hybridloc_sim_tests PRIVATE HYBRIDLOC_MAP_BINARY="$<TARGET_FILE:hybridloc-map>")
+    add_dependencies(hybridloc_sim_tests hybridloc-map)
+  endif()
+endfunction()
+cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL hybridloc_map_attach_e2e)

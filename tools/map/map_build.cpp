@@ -1,0 +1,83 @@
+// `hybridloc-map build`: records a map in the simulator (host_sim's build_map: a scan and
+// the feature-level camera at every node point of a world) and writes its image.
+// Called by map_tool.cpp.
+#include <cstdlib>
+
+#include "hybridloc/sim/map_builder.h"
+#include "hybridloc/sim/simulator.h"
+#include "hybridloc/sim/world.h"
+#include "map_tool.h"
+
+namespace hybridloc::tools {
+namespace {
+algo::Map g_built;  // megabytes: static storage
+}  // namespace
+
+int build_command(const std::vector<std::string>& args, std::FILE* out, std::FILE* err) {
+  std::string world_path, builtin, out_path;
+  sim::MapBuildOptions options;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const bool has_value = i + 1 < args.size();
+    if (args[i] == "--world" && has_value) {
+      world_path = args[++i];
+    } else if (args[i] == "--builtin" && has_value) {
+      builtin = args[++i];
+    } else if (args[i] == "--out" && has_value) {
+      out_path = args[++i];
+    } else if (args[i] == "--seed" && has_value) {
+      char* end = nullptr;
+      const unsigned long long seed = std::strtoull(args[++i].c_str(), &end, 10);
+      if (end == nullptr || *end != '\0' || args[i].empty()) {
+        std::fprintf(err, "hybridloc-map build: --seed needs a whole number\n");
+        return kMapUsage;
+      }
+      options.seed = seed;
+    } else {
+      std::fprintf(err, "hybridloc-map build: unexpected argument '%s'\n", args[i].c_str());
+      return kMapUsage;
+    }
+  }
+  if (world_path.empty() == builtin.empty() || out_path.empty()) {
+    std::fprintf(err, "hybridloc-map build: needs one of --world FILE or --builtin home, and --out FILE\n");
+    return kMapUsage;
+  }
+  sim::World world;
+  if (!builtin.empty()) {
+    if (builtin != "home") {
+      std::fprintf(err, "hybridloc-map build: unknown built-in world '%s' (there is: home)\n", builtin.c_str());
+      return kMapUsage;
+    }
+    world = sim::builtin_home();
+  } else {
+    std::string error;
+    if (!sim::load_world(world_path, &world, &error)) {
+      std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
+      return kMapFileError;
+    }
+  }
+  const sim::Simulator simulator(world);
+  const Status s = sim::build_map(simulator, options, &g_built);
+  if (s != Status::kOk) {
+    std::fprintf(err, "hybridloc-map build: the map of world '%s' cannot be built: %s\n", world.name.c_str(),
+                 status_message(s));
+    return kMapInvalidMap;
+  }
+  std::vector<std::uint8_t> image(algo::map_image_bytes(g_built));
+  std::size_t written = 0;
+  const Status e = algo::encode_map_image(g_built, Span<std::uint8_t>(image.data(), image.size()), &written);
+  if (e != Status::kOk) {
+    std::fprintf(err, "hybridloc-map build: cannot encode the map: %s\n", status_message(e));
+    return kMapInvalidMap;
+  }
+  std::string error;
+  if (!write_file_bytes(out_path, image.data(), written, &error)) {
+    std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
+    return kMapFileError;
+  }
+  std::fprintf(out, "wrote %s: world '%s', %zu nodes, %zu objects, %zu features, %zu edges, %zu bytes\n",
+               out_path.c_str(), world.name.c_str(), g_built.node_count(), g_built.object_count(),
+               g_built.features().size(), g_built.edges().size(), written);
+  return kMapOk;
+}
+
+}  // namespace hybridloc::tools
