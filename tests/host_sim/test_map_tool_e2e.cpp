@@ -1,0 +1,245 @@
+// End to end: runs the built hybridloc-map binary (build, check, info --json, draw,
+// export-grid) on the built-in home and on damaged copies of its image, and checks
+// exit codes, named reasons, the JSON contents and the occupancy grid's cells.
+#include <stdio.h>
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "hybridloc/sim/map_builder.h"
+#include "hybridloc/sim/simulator.h"
+
+// CppUTest last: its new/delete macros break standard headers included after it.
+#include <CppUTest/TestHarness.h>
+
+using namespace hybridloc;
+
+namespace {
+
+struct Run {
+  int exit_code = -1;
+  std::string output;
+};
+
+Run run_map(const std::string& args) {
+  Run r;
+#ifdef HYBRIDLOC_MAP_BINARY
+  const std::string cmd = std::string(HYBRIDLOC_MAP_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[512];
+  while (fgets(buf, sizeof buf, p) != nullptr) r.output += buf;
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+#else
+  (void)args;
+  FAIL("HYBRIDLOC_MAP_BINARY is not defined: the end-to-end test cannot find hybridloc-map");
+#endif
+  return r;
+}
+
+bool has(const Run& r, const std::string& text) {
+  return r.output.find(text) != std::string::npos;
+}
+
+// A scratch directory for this test binary's run, and home.map built once in it. Plain
+// buffers: a static std::string made inside a test would count as a leak.
+std::string dir() {
+  static char d[64] = {};
+  if (d[0] == '\0') {
+    char tmpl[] = "/tmp/hybridloc_map_e2e_XXXXXX";
+    const char* made = mkdtemp(tmpl);
+    std::snprintf(d, sizeof d, "%s", made != nullptr ? made : "/tmp");
+  }
+  return d;
+}
+std::string home_map() {
+  static bool built = false;
+  const std::string path = dir() + "/home.map";
+  if (!built) {
+    const Run r = run_map("build --builtin home --out " + path);
+    CHECK_TEXT(r.exit_code == 0, r.output.c_str());
+    CHECK_TEXT(has(r, "wrote " + path + ": world 'home', 5 nodes"), r.output.c_str());
+    built = true;
+  }
+  return path;
+}
+
+std::vector<char> read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<char>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+void write_all(const std::string& path, const std::vector<char>& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// The exported grid: PGM cells and the YAML's resolution and origin.
+struct GridFile {
+  int width = 0, height = 0;
+  std::vector<unsigned char> cells;  // PGM order: top row (highest y) first
+  double resolution_m = 0.0, origin_x_m = 0.0, origin_y_m = 0.0;
+  // The cell value at map-frame point (x, y) in metres; -1 outside.
+  int at(double x_m, double y_m) const {
+    const int ix = static_cast<int>(std::floor((x_m - origin_x_m) / resolution_m));
+    const int iy = static_cast<int>(std::floor((y_m - origin_y_m) / resolution_m));
+    if (ix < 0 || iy < 0 || ix >= width || iy >= height) return -1;
+    return cells[static_cast<std::size_t>((height - 1 - iy) * width + ix)];
+  }
+};
+
+bool read_grid(const std::string& prefix, GridFile* g, std::string* header) {
+  const std::vector<char> pgm = read_all(prefix + ".pgm");
+  std::istringstream in(std::string(pgm.begin(), pgm.end()));
+  std::string magic, comment;
+  int maxval = 0;
+  std::getline(in, magic);
+  std::getline(in, comment);
+  in >> g->width >> g->height >> maxval;
+  in.get();  // the single whitespace before the pixels
+  *header = magic + "|" + comment + "|" + std::to_string(g->width) + "x" + std::to_string(g->height) + "|" +
+            std::to_string(maxval);
+  const std::size_t start = static_cast<std::size_t>(in.tellg());
+  g->cells.assign(pgm.begin() + static_cast<long>(start), pgm.end());
+  std::ifstream yaml(prefix + ".yaml");
+  std::string line;
+  while (std::getline(yaml, line)) {
+    if (line.rfind("resolution: ", 0) == 0) g->resolution_m = std::stod(line.substr(12));
+    if (line.rfind("origin: [", 0) == 0) {
+      std::sscanf(line.c_str(), "origin: [%lf, %lf", &g->origin_x_m, &g->origin_y_m);
+    }
+  }
+  return magic == "P5" && maxval == 255 && g->cells.size() == static_cast<std::size_t>(g->width) * g->height;
+}
+
+bool any_occupied(const GridFile& g, double xa, double ya, double xb, double yb) {
+  const int steps = 20;
+  for (int i = 0; i <= steps; ++i) {
+    const double t = static_cast<double>(i) / steps;
+    if (g.at(xa + t * (xb - xa), ya + t * (yb - ya)) == 0) return true;
+  }
+  return false;
+}
+
+algo::Map g_map;  // the builder's map in this process, to compare with the binary's report
+
+}  // namespace
+
+TEST_GROUP(MapToolEndToEnd){};
+
+TEST(MapToolEndToEnd, BuildsTheHomeAndChecksIt) {
+  const Run check = run_map("check " + home_map());
+  CHECK_EQUAL(0, check.exit_code);
+  CHECK_TEXT(has(check, "ok, format version 1"), check.output.c_str());
+  CHECK_TEXT(has(check, "5 nodes"), check.output.c_str());
+  CHECK_TEXT(has(check, std::to_string(read_all(home_map()).size()) + " bytes"), check.output.c_str());
+}
+
+TEST(MapToolEndToEnd, TruncatedCopyIsRefusedWithItsReason) {
+  std::vector<char> bytes = read_all(home_map());
+  const std::size_t full = bytes.size();
+  bytes.resize(full - 1000);
+  write_all(dir() + "/truncated.map", bytes);
+  const Run r = run_map("check " + dir() + "/truncated.map");
+  CHECK_EQUAL(3, r.exit_code);
+  CHECK_TEXT(has(r, "invalid map image: truncated file: " + std::to_string(full - 1000) +
+                        " bytes, the header says " + std::to_string(full)),
+             r.output.c_str());
+}
+
+TEST(MapToolEndToEnd, FlippedByteIsRefusedWithItsReason) {
+  std::vector<char> bytes = read_all(home_map());
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x01);  // inside the features
+  write_all(dir() + "/flipped.map", bytes);
+  const Run r = run_map("check " + dir() + "/flipped.map");
+  CHECK_EQUAL(3, r.exit_code);
+  CHECK_TEXT(has(r, "section 'features' CRC mismatch"), r.output.c_str());
+}
+
+TEST(MapToolEndToEnd, WrongVersionIsRefusedWithItsReason) {
+  std::vector<char> bytes = read_all(home_map());
+  bytes[8] = 2;
+  write_all(dir() + "/v2.map", bytes);
+  const Run r = run_map("check " + dir() + "/v2.map");
+  CHECK_EQUAL(3, r.exit_code);
+  CHECK_TEXT(has(r, "format version 2, this build reads 1"), r.output.c_str());
+}
+
+TEST(MapToolEndToEnd, UsageAndFileErrorsHaveTheirExitCodes) {
+  CHECK_EQUAL(1, run_map("").exit_code);
+  CHECK_EQUAL(1, run_map("frobnicate").exit_code);
+  CHECK_EQUAL(1, run_map("build --builtin home").exit_code);  // no --out
+  CHECK_EQUAL(1, run_map("build --builtin castle --out " + dir() + "/x.map").exit_code);
+  const Run missing = run_map("check " + dir() + "/no-such.map");
+  CHECK_EQUAL(2, missing.exit_code);
+  CHECK_TEXT(has(missing, "cannot open"), missing.output.c_str());
+  const Run world = run_map("build --world " + dir() + "/no-such.world --out " + dir() + "/x.map");
+  CHECK_EQUAL(2, world.exit_code);
+}
+
+TEST(MapToolEndToEnd, InfoJsonListsTheNodesWithTheirPosesAndTheCounts) {
+  const sim::Simulator home(sim::builtin_home());
+  CHECK(sim::build_map(home, sim::MapBuildOptions{}, &g_map) == Status::kOk);
+  const Run r = run_map("info " + home_map() + " --json");
+  CHECK_EQUAL(0, r.exit_code);
+  CHECK_TEXT(has(r, "\"format_version\": 1"), r.output.c_str());
+  CHECK_TEXT(has(r, "\"bytes\": " + std::to_string(read_all(home_map()).size())), r.output.c_str());
+  CHECK_TEXT(has(r, "\"node_count\": 5"), r.output.c_str());
+  CHECK_TEXT(has(r, "\"object_count\": " + std::to_string(g_map.object_count())), r.output.c_str());
+  CHECK_TEXT(has(r, "\"feature_count\": " + std::to_string(g_map.features().size())), r.output.c_str());
+  CHECK_TEXT(has(r, "\"edge_count\": " + std::to_string(g_map.edges().size())), r.output.c_str());
+  // The home's node points (host_sim/src/home_world.cpp).
+  CHECK_TEXT(has(r, "\"name\": \"hall\", \"pose\": {\"x_mm\": 1500.000, \"y_mm\": 1500.000, \"theta_deg\": 0.0000}"),
+             r.output.c_str());
+  CHECK_TEXT(has(r, "\"name\": \"kitchen\", \"pose\": {\"x_mm\": 7800.000, \"y_mm\": 3400.000, \"theta_deg\": 180.0000}"),
+             r.output.c_str());
+  CHECK_TEXT(has(r, "\"id\": \"FEAT\", \"name\": \"features\""), r.output.c_str());
+  CHECK_TEXT(has(r, "\"built_for\": {\"descriptor_dim\": 36, \"nodes\": 16"), r.output.c_str());
+}
+
+TEST(MapToolEndToEnd, DrawWritesAnSvgWithTheNodeNames) {
+  const std::string svg = dir() + "/home.svg";
+  const Run r = run_map("draw " + home_map() + " --svg " + svg);
+  CHECK_EQUAL(0, r.exit_code);
+  const std::vector<char> bytes = read_all(svg);
+  const std::string text(bytes.begin(), bytes.end());
+  CHECK(text.find("<svg") != std::string::npos);
+  CHECK(text.find(">living</text>") != std::string::npos);
+  CHECK(text.find(">bedroom2</text>") != std::string::npos);
+}
+
+TEST(MapToolEndToEnd, ExportGridShowsTheHomesWallsWhereTheyAre) {
+  const std::string prefix = dir() + "/home_grid";
+  const Run r = run_map("export-grid " + home_map() + " --out " + prefix);
+  CHECK_EQUAL(0, r.exit_code);
+  GridFile g;
+  std::string header;
+  CHECK_TEXT(read_grid(prefix, &g, &header), header.c_str());
+  DOUBLES_EQUAL(0.05, g.resolution_m, 1e-12);
+  // The house is 10 m x 5 m: the grid covers it with half a metre of margin, and no more than that.
+  CHECK(g.width * g.resolution_m >= 10.0 && g.width * g.resolution_m <= 11.5);
+  CHECK(g.height * g.resolution_m >= 5.0 && g.height * g.resolution_m <= 6.5);
+  const std::vector<char> yaml = read_all(prefix + ".yaml");
+  const std::string y(yaml.begin(), yaml.end());
+  CHECK(y.find("image: home_grid.pgm\n") != std::string::npos);
+  CHECK(y.find("negate: 0\n") != std::string::npos);
+  CHECK(y.find("occupied_thresh: 0.65\n") != std::string::npos);
+  CHECK(y.find("free_thresh: 0.196\n") != std::string::npos);
+  // Walls (home_world.cpp): the south wall's face y = 100 mm below the hall; the west wall's
+  // face x = 100 mm; the middle wall y 2750-2850 above the living room's node (5900, 1300).
+  CHECK(any_occupied(g, 1.0, 0.0, 1.0, 0.2));
+  CHECK(any_occupied(g, 0.0, 0.7, 0.2, 0.7));
+  CHECK(any_occupied(g, 5.9, 2.65, 5.9, 2.9));
+  // Free where the robot's rays passed, unknown outside the house.
+  LONGS_EQUAL(254, g.at(1.0, 1.0));
+  LONGS_EQUAL(254, g.at(5.9, 2.0));
+  LONGS_EQUAL(254, g.at(1.5, 1.5));  // the hall's node point
+  LONGS_EQUAL(205, g.at(1.0, -0.3));
+  LONGS_EQUAL(205, g.at(-0.3, 2.0));
+}
