@@ -1,10 +1,11 @@
-# libFuzzer targets for the hal decoders. Needs clang (-fsanitize=fuzzer,address,undefined).
+# libFuzzer targets for the hal decoders and the algo map image decoder. Needs clang (-fsanitize=fuzzer,address,undefined).
 #
 # Two ways in:
 #   - standalone (what scripts/fuzz.sh does):  cmake -S fuzz -B build/fuzz -DCMAKE_CXX_COMPILER=clang++-14
 #   - from the top level, once it has:  if(HYBRIDLOC_BUILD_FUZZERS) add_subdirectory(fuzz) endif()
 #     configured with -DHYBRIDLOC_BUILD_FUZZERS=ON and a clang compiler.
-# The hal sources are compiled again here, instrumented; the firmware build of hal is untouched.
+# The hal sources (and the algo sources the map image needs) are compiled again here, instrumented;
+# the firmware builds of hal and algo are untouched.
 cmake_minimum_required(VERSION 3.22)
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   project(hybridloc_fuzz LANGUAGES CXX)
@@ -34,6 +35,18 @@ target_include_directories(hybridloc_hal_fuzz PUBLIC ${HYBRIDLOC_FUZZ_ROOT}/hal/
 target_compile_options(hybridloc_hal_fuzz PRIVATE ${HYBRIDLOC_FUZZ_FLAGS}
                                                   -fsanitize=fuzzer-no-link,address,undefined)
 
+# The map image decoder and what it fills: the map model and its grid images (fuzz_map_image;
+# none of them uses Eigen). tests/ for the header-only map comparison.
+add_library(hybridloc_algo_map_fuzz STATIC ${HYBRIDLOC_FUZZ_ROOT}/algo/src/map_image.cpp
+                                           ${HYBRIDLOC_FUZZ_ROOT}/algo/src/map_model.cpp
+                                           ${HYBRIDLOC_FUZZ_ROOT}/algo/src/grid_image.cpp
+                                           ${HYBRIDLOC_FUZZ_ROOT}/algo/src/crc32.cpp)
+target_include_directories(hybridloc_algo_map_fuzz PUBLIC ${HYBRIDLOC_FUZZ_ROOT}/algo/include
+                                                          ${HYBRIDLOC_FUZZ_ROOT}/base/include
+                                                          ${HYBRIDLOC_FUZZ_ROOT}/tests)
+target_compile_options(hybridloc_algo_map_fuzz PRIVATE ${HYBRIDLOC_FUZZ_FLAGS}
+                                                       -fsanitize=fuzzer-no-link,address,undefined)
+
 set(HYBRIDLOC_FUZZ_TARGETS
   fuzz_candump_parse
   fuzz_can_record
@@ -42,6 +55,7 @@ set(HYBRIDLOC_FUZZ_TARGETS
   fuzz_lms_parser
   fuzz_lms_scan
   fuzz_pgm_header
+  fuzz_map_image
 )
 foreach(t IN LISTS HYBRIDLOC_FUZZ_TARGETS)
   add_executable(${t} ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)
@@ -50,3 +64,4 @@ foreach(t IN LISTS HYBRIDLOC_FUZZ_TARGETS)
   target_link_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(${t} PRIVATE hybridloc_hal_fuzz)
 endforeach()
+target_link_libraries(fuzz_map_image PRIVATE hybridloc_algo_map_fuzz)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds the hal libFuzzer targets with clang (-fsanitize=fuzzer,address,undefined) in build/fuzz
+# Builds the hal and map image libFuzzer targets with clang (-fsanitize=fuzzer,address,undefined) in build/fuzz
 # and runs each for a bounded time, starting from the seed corpus in fuzz/corpus/<target>/.
 # Exits non-zero when a target crashes, leaks, times out or fails to build; crash inputs are kept
 # in build/fuzz/artifacts/<target>/.
@@ -20,7 +20,7 @@ SECONDS_PER_TARGET="${FUZZ_SECONDS:-$DEFAULT_SECONDS}"
 "$ROOT/scripts/deps.sh" fuzz  # clang and its libFuzzer runtime, when missing
 CXX_COMPILER="${FUZZ_CXX:-$(command -v clang++-14 || command -v clang++ || true)}"
 ALL_TARGETS=(fuzz_candump_parse fuzz_can_record fuzz_sdo_response fuzz_emcy_heartbeat fuzz_lms_parser fuzz_lms_scan
-             fuzz_pgm_header)
+             fuzz_pgm_header fuzz_map_image)
 
 if [[ -z "$CXX_COMPILER" ]]; then
   echo "fuzz.sh: clang++ not found (install clang-14 and libclang-rt-14-dev)" >&2
