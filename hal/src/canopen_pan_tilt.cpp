@@ -141,6 +141,7 @@ void CanopenPanTilt::start_full_bring_up(std::size_t i) {
 }
 
 Status CanopenPanTilt::do_enable() {
+  now_us_ = clock_.now_us();  // phases started here are timed from now, not from the last service()
   if (config_status_ != Status::kOk) return config_status_;
   want_enabled_ = true;
   want_connected_ = true;
@@ -177,6 +178,7 @@ Status CanopenPanTilt::do_enable() {
 }
 
 Status CanopenPanTilt::do_connect() {
+  now_us_ = clock_.now_us();  // phases started here are timed from now, not from the last service()
   if (config_status_ != Status::kOk) return config_status_;
   want_connected_ = true;
   status_.error = Status::kOk;
@@ -191,6 +193,7 @@ Status CanopenPanTilt::do_connect() {
 }
 
 Status CanopenPanTilt::do_disable() {
+  now_us_ = clock_.now_us();  // phases started here are timed from now, not from the last service()
   if (config_status_ != Status::kOk) return config_status_;
   want_enabled_ = false;
   for (std::size_t i = 0; i < kPanTiltAxes; ++i) {
@@ -208,6 +211,7 @@ Status CanopenPanTilt::do_disable() {
 }
 
 Status CanopenPanTilt::do_move_to(double pan_rad, double tilt_rad) {
+  now_us_ = clock_.now_us();  // phases started here are timed from now, not from the last service()
   if (config_status_ != Status::kOk) return config_status_;
   for (const Axis& a : axes_) {
     if (a.phase == Phase::kMoving || a.phase == Phase::kEnable || a.phase == Phase::kConfigure ||
@@ -235,6 +239,7 @@ Status CanopenPanTilt::do_move_to(double pan_rad, double tilt_rad) {
 }
 
 Status CanopenPanTilt::do_home() {
+  now_us_ = clock_.now_us();  // phases started here are timed from now, not from the last service()
   return move_to(config_.axes[0].home_rad, config_.axes[1].home_rad);
 }
 

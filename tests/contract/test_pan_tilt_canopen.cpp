@@ -80,6 +80,18 @@ struct Rig {
 
 TEST_GROUP(CanopenPanTilt){};
 
+TEST(CanopenPanTilt, EnableRightAfterStartOnAClockFarFromZeroBringsTheAxesUp) {
+  // A real clock reads days or years since boot: enable() before the first service() must time
+  // its bring-up from now, not from 0 (it once declared "no boot-up" at the first service()).
+  Rig rig;
+  rig.clock.set_us(3600ull * 24 * 365 * 1000000);
+  rig.sim->power_on(rig.clock.now_us());
+  CHECK(rig.pt->enable() == Status::kOk);
+  CHECK(rig.settle());
+  CHECK_EQUAL(static_cast<int>(PanTiltState::kReady), static_cast<int>(rig.pt->status().state));
+  STRCMP_EQUAL("", rig.pt->status().message);
+}
+
 TEST(CanopenPanTilt, BringUpConfiguresAndEnablesBothDrives) {
   Rig rig;
   rig.bring_up();
