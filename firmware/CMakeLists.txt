@@ -7,3 +7,28 @@ target_include_directories(hybridloc_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(hybridloc_firmware
   PUBLIC hybridloc_algo hybridloc_hal_core hybridloc_base
   PRIVATE hybridloc_warnings hybridloc_firmware_flags)
+
+# The boards, one file each, as object libraries: what is linked into a program registers itself.
+#   robot: the real drivers (SocketCAN, termios, V4L2) from a config file.
+#   sim:   host_sim's simulated devices at their wire protocols (host builds only).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boards/robot_board.cpp)
+  add_library(hybridloc_board_robot OBJECT boards/robot_board.cpp)
+  target_link_libraries(hybridloc_board_robot PUBLIC hybridloc_firmware hybridloc_hal_linux
+                        PRIVATE hybridloc_warnings hybridloc_firmware_flags)
+endif()
+if(TARGET hybridloc_host_sim)
+  add_library(hybridloc_board_sim OBJECT boards/sim_board.cpp)
+  target_link_libraries(hybridloc_board_sim PUBLIC hybridloc_firmware hybridloc_host_sim hybridloc_hal
+                        PRIVATE hybridloc_warnings)
+endif()
+
+# hybridloc-fw: the service with every board this build has. The allocation counter interposes
+# malloc in this program only.
+add_executable(hybridloc-fw app/main.cpp app/storage.cpp app/line_channel.cpp app/allocation_counter.cpp)
+target_link_libraries(hybridloc-fw PRIVATE hybridloc_firmware hybridloc_hal_linux hybridloc_warnings
+                      hybridloc_firmware_flags)
+foreach(board robot sim)
+  if(TARGET hybridloc_board_${board})
+    target_link_libraries(hybridloc-fw PRIVATE hybridloc_board_${board})
+  endif()
+endforeach()

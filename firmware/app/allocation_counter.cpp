@@ -2,6 +2,9 @@
 // Linked only into the hybridloc-fw executable; tests and tools keep the C library's own.
 #include "hybridloc/firmware/allocation_counter.h"
 
+#include <malloc.h>
+#include <stdlib.h>
+
 #include <atomic>
 #include <cerrno>
 #include <cstddef>

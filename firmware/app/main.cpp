@@ -87,7 +87,8 @@ bool parse_args(int argc, char** argv, Args* a, const char** why) {
 }
 
 // Reads the map file into static storage; on failure `error` says why (the service stays up).
-std::size_t read_map(const char* path, std::uint8_t* buf, std::size_t capacity, char* error, std::size_t error_cap) {
+std::size_t read_map(const char* path, std::uint8_t* buf, std::size_t capacity, char* error,
+                     std::size_t error_cap) {
   error[0] = '\0';
   const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
@@ -161,11 +162,12 @@ int run(int argc, char** argv) {
   const std::size_t map_bytes = read_map(a.map, s.map_image, sizeof s.map_image, map_error, sizeof map_error);
   ServiceConfig config;
   s.service.boot(*board, config, a.map, Span<const std::uint8_t>(s.map_image, map_bytes), map_error);
-  std::fprintf(stderr,
-               "hybridloc-fw: board %s, map %s (%s); static storage %zu bytes (service %zu, map image buffer %zu, "
-               "line %zu, answer %zu)\n",
-               a.board, a.map, s.service.map_loaded() ? "loaded" : "NOT loaded", sizeof(FirmwareStorage),
-               sizeof s.service, sizeof s.map_image, sizeof s.line, sizeof s.answer);
+  std::fprintf(
+      stderr,
+      "hybridloc-fw: board %s, map %s (%s); static storage %zu bytes (service %zu, map image buffer %zu, "
+      "line %zu, answer %zu)\n",
+      a.board, a.map, s.service.map_loaded() ? "loaded" : "NOT loaded", sizeof(FirmwareStorage),
+      sizeof s.service, sizeof s.map_image, sizeof s.line, sizeof s.answer);
   ::signal(SIGPIPE, SIG_IGN);
   allocation_counter_arm();
   s.service.set_allocation_probe(&allocations_after_boot);

@@ -272,7 +272,8 @@ Board* make_sim_board(const BoardOptions& options, const char** error) {
   return &*board;
 }
 
-const BoardRegistration kSimBoard("sim", "simulated devices at their wire protocols in a host_sim world", &make_sim_board);
+const BoardRegistration kSimBoard("sim", "simulated devices at their wire protocols in a host_sim world",
+                                  &make_sim_board);
 
 }  // namespace
 }  // namespace hybridloc::firmware

@@ -64,7 +64,8 @@ void LocalizationService::start_pan_tilt() {
   hal::PanTilt* pt = board_->pan_tilt();
   if (pt == nullptr) return;
   if (pt->enable() != Status::kOk) return;
-  const std::uint64_t deadline_us = board_->now_us() + static_cast<std::uint64_t>(config_.enable_timeout_ms) * 1000u;
+  const std::uint64_t deadline_us =
+      board_->now_us() + static_cast<std::uint64_t>(config_.enable_timeout_ms) * 1000u;
   while (pt->busy() && board_->now_us() < deadline_us) board_->pump(1);
   if (pt->status().state == hal::PanTiltState::kReady) (void)pt->home();
   while (pt->busy() && board_->now_us() < deadline_us) board_->pump(1);
@@ -185,7 +186,8 @@ void LocalizationService::note_degraded(const char* what) {
 Status LocalizationService::move_and_settle(double pan_rad, double tilt_rad) {
   hal::PanTilt& pt = *board_->pan_tilt();
   HL_TRY(pt.move_to(pan_rad, tilt_rad));
-  const std::uint64_t deadline_us = board_->now_us() + static_cast<std::uint64_t>(config_.move_timeout_ms) * 1000u;
+  const std::uint64_t deadline_us =
+      board_->now_us() + static_cast<std::uint64_t>(config_.move_timeout_ms) * 1000u;
   while (pt.busy()) {
     if (board_->now_us() >= deadline_us) return Status::kTimeout;
     board_->pump(1);
@@ -235,7 +237,8 @@ void LocalizationService::collect_scan() {
   if (s != Status::kOk && (got[0] || got[1])) {
     const std::uint8_t unit = got[0] ? 0 : 1;
     s = merger_.single(scans_[unit], unit, &merged_);
-    note_degraded(unit == 0 ? "laser_back down: front half scan only" : "laser_front down: back half scan only");
+    note_degraded(unit == 0 ? "laser_back down: front half scan only"
+                            : "laser_front down: back half scan only");
   }
   if (s != Status::kOk) return;
   for (const hal::MergedPoint& p : merged_.points) {
@@ -255,7 +258,8 @@ void LocalizationService::collect_features(JsonWriter& out) {
   bool mount_ok = pt != nullptr && pt->status().state == hal::PanTiltState::kReady;
   if (!mount_ok) note_degraded("pan/tilt down: one view in the direction it points");
   const BoardGeometry& g = board_->geometry();
-  const std::size_t n = g.directions == 0 ? 1 : (g.directions > kMaxViewDirections ? kMaxViewDirections : g.directions);
+  const std::size_t n =
+      g.directions == 0 ? 1 : (g.directions > kMaxViewDirections ? kMaxViewDirections : g.directions);
   for (std::size_t k = 0; k < n; ++k) {
     if (mount_ok) {
       double pan = 2.0 * kPi * static_cast<double>(k) / static_cast<double>(n);
@@ -308,8 +312,8 @@ void LocalizationService::localize(JsonWriter& out) {
       reason = "no camera features: nothing to recognize (laser-only global localization is not built yet)";
       s = Status::kNoCandidates;
     } else {
-      s = localizer_.localize(map_, observation_, config_.localizer, Span<algo::ParticleSnapshot>(final_samples_),
-                              &result_);
+      s = localizer_.localize(map_, observation_, config_.localizer,
+                              Span<algo::ParticleSnapshot>(final_samples_), &result_);
       ran_localizer = true;
       if (s != Status::kOk) reason = status_message(s);
     }

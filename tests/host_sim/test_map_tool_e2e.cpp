@@ -195,9 +195,12 @@ TEST(MapToolEndToEnd, InfoJsonListsTheNodesWithTheirPosesAndTheCounts) {
   CHECK_TEXT(has(r, "\"feature_count\": " + std::to_string(g_map.features().size())), r.output.c_str());
   CHECK_TEXT(has(r, "\"edge_count\": " + std::to_string(g_map.edges().size())), r.output.c_str());
   // The home's node points (host_sim/src/home_world.cpp).
-  CHECK_TEXT(has(r, "\"name\": \"hall\", \"pose\": {\"x_mm\": 1500.000, \"y_mm\": 1500.000, \"theta_deg\": 0.0000}"),
-             r.output.c_str());
-  CHECK_TEXT(has(r, "\"name\": \"kitchen\", \"pose\": {\"x_mm\": 7800.000, \"y_mm\": 3400.000, \"theta_deg\": 180.0000}"),
+  CHECK_TEXT(
+      has(r, "\"name\": \"hall\", \"pose\": {\"x_mm\": 1500.000, \"y_mm\": 1500.000, \"theta_deg\": 0.0000}"),
+      r.output.c_str());
+  CHECK_TEXT(has(r,
+                 "\"name\": \"kitchen\", \"pose\": {\"x_mm\": 7800.000, \"y_mm\": 3400.000, \"theta_deg\": "
+                 "180.0000}"),
              r.output.c_str());
   CHECK_TEXT(has(r, "\"id\": \"FEAT\", \"name\": \"features\""), r.output.c_str());
   CHECK_TEXT(has(r, "\"built_for\": {\"descriptor_dim\": 36, \"nodes\": 16"), r.output.c_str());

@@ -24,18 +24,18 @@
 
 namespace hybridloc::firmware {
 
-inline constexpr std::size_t kAnswerMaxBytes = 8192;     // one answer line
-inline constexpr std::size_t kMaxViewDirections = 16;    // camera directions of one sweep
-inline constexpr std::size_t kMapNameCapacity = 64;      // bytes incl. the zero
-inline constexpr std::size_t kMapReasonCapacity = 160;   // why the map is not loaded, incl. the zero
-inline constexpr std::size_t kMaxStaleScans = 64;        // buffered scans dropped before a fresh one
+inline constexpr std::size_t kAnswerMaxBytes = 8192;    // one answer line
+inline constexpr std::size_t kMaxViewDirections = 16;   // camera directions of one sweep
+inline constexpr std::size_t kMapNameCapacity = 64;     // bytes incl. the zero
+inline constexpr std::size_t kMapReasonCapacity = 160;  // why the map is not loaded, incl. the zero
+inline constexpr std::size_t kMaxStaleScans = 64;       // buffered scans dropped before a fresh one
 
 struct ServiceConfig {
   algo::LocalizerConfig localizer;
-  std::uint32_t move_timeout_ms = 5000;     // one pan/tilt move, settle included
-  std::uint32_t settle_ms = 100;            // after the mount reports the target reached
-  std::uint32_t laser_timeout_ms = 1000;    // one scan
-  std::uint32_t enable_timeout_ms = 10000;  // pan/tilt bring-up at boot
+  std::uint32_t move_timeout_ms = 5000;          // one pan/tilt move, settle included
+  std::uint32_t settle_ms = 100;                 // after the mount reports the target reached
+  std::uint32_t laser_timeout_ms = 1000;         // one scan
+  std::uint32_t enable_timeout_ms = 10000;       // pan/tilt bring-up at boot
   double pan_min_rad = -3.14159265358979323846;  // directions are wrapped into [min, max)
 };
 
@@ -49,8 +49,8 @@ struct ServiceCounters {
   std::uint32_t ambiguous = 0;
   std::uint32_t not_localized = 0;
   std::uint32_t answers_too_long = 0;
-  std::uint32_t views_failed = 0;    // camera directions that gave no features
-  std::uint32_t scans_failed = 0;    // laser reads that failed
+  std::uint32_t views_failed = 0;      // camera directions that gave no features
+  std::uint32_t scans_failed = 0;      // laser reads that failed
   std::uint32_t features_dropped = 0;  // scene features beyond kMaxSceneFeatures
 };
 
@@ -62,8 +62,8 @@ class LocalizationService {
 
   // Loads the map image (`map_error` non-empty: the file could not be read, say why) and starts
   // the board. Never fails as a whole: a missing map or device is reported in every answer.
-  void boot(Board& board, const ServiceConfig& config, const char* map_name, Span<const std::uint8_t> map_image,
-            const char* map_error);
+  void boot(Board& board, const ServiceConfig& config, const char* map_name,
+            Span<const std::uint8_t> map_image, const char* map_error);
 
   // Answers one request line into `out` (one JSON object, no newline).
   void handle(Span<const char> line, JsonWriter& out);
