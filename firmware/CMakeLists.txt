@@ -32,3 +32,13 @@ foreach(board robot sim)
     target_link_libraries(hybridloc-fw PRIVATE hybridloc_board_${board})
   endif()
 endforeach()
+
+# The end-to-end test (tests/contract/test_firmware_e2e.cpp) runs the built binary; tests/ is added
+# later, so attach the path at the end of configure.
+function(hybridloc_fw_attach_e2e)
+  if(TARGET hybridloc_contract_tests)
+    target_compile_definitions(hybridloc_contract_tests PRIVATE HYBRIDLOC_FW_BINARY="$<TARGET_FILE:hybridloc-fw>")
+    add_dependencies(hybridloc_contract_tests hybridloc-fw)
+  endif()
+endfunction()
+cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL hybridloc_fw_attach_e2e)

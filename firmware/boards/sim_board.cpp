@@ -87,13 +87,13 @@ class SimBoard final : public Board {
     if (w == nullptr || std::strcmp(w, "home") == 0) {
       world_ = sim::builtin_home();
     } else if (!sim::load_world(w, &world_, &why)) {
-      message_ = why;
-      *error = message_.c_str();
+      set_message(why.c_str());
+      *error = message_;
       return Status::kParseError;
     }
     if (world_.lasers.size() != kUnits || world_.nodes.empty()) {
-      message_ = "the sim board needs a world with two lasers and at least one node";
-      *error = message_.c_str();
+      set_message("the sim board needs a world with two lasers and at least one node");
+      *error = message_;
       return Status::kInvalidArgument;
     }
     sim_.emplace(world_);
@@ -108,7 +108,7 @@ class SimBoard final : public Board {
   }
 
   const char* name() const override { return "sim"; }
-  const char* message() const override { return message_.c_str(); }
+  const char* message() const override { return message_; }
   bool simulated() const override { return true; }
 
   Status start() override {
@@ -118,7 +118,7 @@ class SimBoard final : public Board {
     // Pan/tilt: the drives behind a socketpair, stepped by pump().
     int fds[2] = {-1, -1};
     if (!sim::make_can_socketpair(fds) || bus_.adopt(fds[0]) != Status::kOk) {
-      message_ = "cannot make the simulated CAN socketpair";
+      set_message("cannot make the simulated CAN socketpair");
       return Status::kIoError;
     }
     drives_ = std::make_unique<sim::SimCanBus>(fds[1]);
@@ -134,7 +134,7 @@ class SimBoard final : public Board {
     // Lasers: two simulated units on ptys, links in a private folder.
     char tmpl[] = "/tmp/hybridloc-fw-XXXXXX";
     if (::mkdtemp(tmpl) == nullptr) {
-      message_ = "cannot make a folder for the simulated lasers' links";
+      set_message("cannot make a folder for the simulated lasers' links");
       return Status::kIoError;
     }
     dir_ = tmpl;
@@ -153,7 +153,7 @@ class SimBoard final : public Board {
           mount);
       units_[u].emplace(c);
       if (units_[u]->start() != Status::kOk) {
-        message_ = "cannot start a simulated laser";
+        set_message("cannot start a simulated laser");
         return Status::kIoError;
       }
       hal::Lms2xxConfig lc;
@@ -203,12 +203,12 @@ class SimBoard final : public Board {
 
   Status place_robot(double x_mm, double y_mm, double theta_rad) override {
     if (!(x_mm >= 0.0 && x_mm <= world_.width_mm && y_mm >= 0.0 && y_mm <= world_.height_mm)) {
-      message_ = "the pose is outside the world";
+      set_message("the pose is outside the world");
       return Status::kOutOfRange;
     }
     std::lock_guard<std::mutex> lock(pose_mutex_);
     pose_ = algo::Pose2{x_mm, y_mm, theta_rad};
-    message_.clear();
+    message_[0] = '\0';
     return Status::kOk;
   }
 
@@ -239,7 +239,9 @@ class SimBoard final : public Board {
   mutable std::mutex pose_mutex_;
   algo::Pose2 pose_;
   BoardGeometry geometry_;
-  std::string message_;
+  void set_message(const char* text) { std::snprintf(message_, sizeof message_, "%s", text); }
+
+  char message_[256] = {};  // fixed: set while serving, so no heap
   bool started_ = false;
 
   hal::ManualClock clock_{1000000};  // the drives' stepped time

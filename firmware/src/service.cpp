@@ -185,6 +185,7 @@ void LocalizationService::note_degraded(const char* what) {
 
 Status LocalizationService::move_and_settle(double pan_rad, double tilt_rad) {
   hal::PanTilt& pt = *board_->pan_tilt();
+  const std::uint32_t failed_before = pt.status().counters.moves_failed;
   HL_TRY(pt.move_to(pan_rad, tilt_rad));
   const std::uint64_t deadline_us =
       board_->now_us() + static_cast<std::uint64_t>(config_.move_timeout_ms) * 1000u;
@@ -192,11 +193,19 @@ Status LocalizationService::move_and_settle(double pan_rad, double tilt_rad) {
     if (board_->now_us() >= deadline_us) return Status::kTimeout;
     board_->pump(1);
   }
+  // A drive that faulted or rebooted during the move may be back up already (auto recovery): the
+  // move counts as failed all the same.
+  if (pt.status().counters.moves_failed != failed_before) return Status::kDeviceFault;
   if (pt.status().state != hal::PanTiltState::kReady) {
     return pt.status().error != Status::kOk ? pt.status().error : Status::kDeviceFault;
   }
   const std::uint64_t settled_us = board_->now_us() + static_cast<std::uint64_t>(config_.settle_ms) * 1000u;
   while (board_->now_us() < settled_us) board_->pump(1);
+  // The read-back after settling must be where we asked.
+  if (std::fabs(algo::wrap_angle_rad(pt.status().axes[0].position_rad - pan_rad)) > kReachedToleranceRad ||
+      std::fabs(pt.status().axes[1].position_rad - tilt_rad) > kReachedToleranceRad) {
+    return Status::kDeviceFault;
+  }
   return Status::kOk;
 }
 
@@ -266,9 +275,20 @@ void LocalizationService::collect_features(JsonWriter& out) {
       while (pan >= config_.pan_min_rad + 2.0 * kPi) pan -= 2.0 * kPi;
       while (pan < config_.pan_min_rad) pan += 2.0 * kPi;
       if (move_and_settle(pan, g.tilt_rad) != Status::kOk) {
-        mount_ok = false;
-        note_degraded("pan/tilt failed during the sweep: the directions reached so far");
-        if (k > 0) break;
+        // Once more: a rebooted or reset drive is brought up again by the mount's own recovery.
+        ++counters_.moves_repeated;
+        const std::uint64_t deadline_us =
+            board_->now_us() + static_cast<std::uint64_t>(config_.enable_timeout_ms) * 1000u;
+        while (pt->status().state != hal::PanTiltState::kReady && board_->now_us() < deadline_us)
+          board_->pump(1);
+        if (pt->status().state == hal::PanTiltState::kReady &&
+            move_and_settle(pan, g.tilt_rad) == Status::kOk) {
+          note_degraded("pan/tilt: a move failed during the sweep and was repeated");
+        } else {
+          mount_ok = false;
+          note_degraded("pan/tilt failed during the sweep: the directions reached so far");
+          if (k > 0) break;
+        }
       }
     } else if (k > 0) {
       break;
@@ -483,6 +503,7 @@ void LocalizationService::health(JsonWriter& out) {
   out.field_int("ambiguous", counters_.ambiguous);
   out.field_int("not_localized", counters_.not_localized);
   out.field_int("views_failed", counters_.views_failed);
+  out.field_int("moves_repeated", counters_.moves_repeated);
   out.field_int("scans_failed", counters_.scans_failed);
   out.field_int("features_dropped", counters_.features_dropped);
   out.field_int("answers_too_long", counters_.answers_too_long);

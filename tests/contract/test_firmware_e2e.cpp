@@ -1,0 +1,252 @@
+// End to end: the built hybridloc-fw binary with the sim board and a map image of the built-in home,
+// driven through its command interface (JSON lines on stdin/stdout) as an integrator would: poses
+// placed with sim_place and localized, health, faults injected with sim_fault, a corrupt map.
+#include <stdio.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "hybridloc/algo/map_image.h"
+#include "hybridloc/algo/map_model.h"
+#include "hybridloc/algo/rng.h"
+#include "hybridloc/sim/experiments.h"
+#include "hybridloc/sim/map_builder.h"
+#include "hybridloc/sim/simulator.h"
+#include "hybridloc/sim/world.h"
+
+// CppUTest last: its new/delete macros break standard headers included after it.
+#include <CppUTest/TestHarness.h>
+
+using namespace hybridloc;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+algo::Map g_map;
+
+// The home's map image, written once per test run into a temporary file.
+char g_map_path[64];  // a plain buffer: CppUTest's leak check sees no test-owned string
+
+std::string home_map_path() {
+  if (g_map_path[0] != '\0') return g_map_path;
+  const sim::Simulator simulator(sim::builtin_home());
+  sim::MapBuildOptions options;
+  CHECK(sim::build_map(simulator, options, &g_map) == Status::kOk);
+  std::vector<std::uint8_t> bytes(algo::map_image_bytes(g_map));
+  std::size_t written = 0;
+  CHECK(algo::encode_map_image(g_map, Span<std::uint8_t>(bytes.data(), bytes.size()), &written) ==
+        Status::kOk);
+  char tmpl[] = "/tmp/hybridloc-fw-e2e-XXXXXX";
+  const int fd = mkstemp(tmpl);
+  CHECK(fd >= 0);
+  CHECK(write(fd, bytes.data(), written) == static_cast<ssize_t>(written));
+  close(fd);
+  std::snprintf(g_map_path, sizeof g_map_path, "%s", tmpl);
+  return g_map_path;
+}
+
+struct Run {
+  int exit_code = -1;
+  std::vector<std::string> answers;  // stdout lines
+  std::string errors;                // stderr
+};
+
+// Runs hybridloc-fw with the sim board on `map`, the requests on stdin.
+Run run_fw(const std::string& map, const std::vector<std::string>& requests) {
+  Run r;
+#ifdef HYBRIDLOC_FW_BINARY
+  char in_tmpl[] = "/tmp/hybridloc-fw-req-XXXXXX";
+  char err_tmpl[] = "/tmp/hybridloc-fw-err-XXXXXX";
+  const int in_fd = mkstemp(in_tmpl);
+  const int err_fd = mkstemp(err_tmpl);
+  close(err_fd);
+  std::string text;
+  for (const std::string& q : requests) text += q + "\n";
+  CHECK(write(in_fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()));
+  close(in_fd);
+  const std::string cmd = std::string(HYBRIDLOC_FW_BINARY) + " --board sim --map " + map +
+                          " --sim-world home --stdio < " + in_tmpl + " 2> " + err_tmpl;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p != nullptr) {
+    char buf[16384];
+    while (fgets(buf, sizeof buf, p) != nullptr) {
+      std::string line = buf;
+      if (!line.empty() && line.back() == '\n') line.pop_back();
+      r.answers.push_back(line);
+    }
+    const int status = pclose(p);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  std::ifstream e(err_tmpl);
+  std::stringstream ss;
+  ss << e.rdbuf();
+  r.errors = ss.str();
+  unlink(in_tmpl);
+  unlink(err_tmpl);
+#else
+  (void)map;
+  (void)requests;
+  FAIL("HYBRIDLOC_FW_BINARY is not defined: the end-to-end test cannot find hybridloc-fw");
+#endif
+  return r;
+}
+
+bool has(const std::string& s, const char* text) {
+  return s.find(text) != std::string::npos;
+}
+
+// The number after "key": in a JSON answer, or NAN.
+double number(const std::string& answer, const char* key) {
+  const std::string k = std::string("\"") + key + "\":";
+  const std::size_t at = answer.find(k);
+  if (at == std::string::npos) return NAN;
+  return std::strtod(answer.c_str() + at + k.size(), nullptr);
+}
+
+std::string place(double x_mm, double y_mm, double theta_deg) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "{\"cmd\":\"sim_place\",\"x_mm\":%.1f,\"y_mm\":%.1f,\"theta_deg\":%.2f}",
+                x_mm, y_mm, theta_deg);
+  return buf;
+}
+
+const char* kLocalize = "{\"cmd\":\"localize\"}";
+const char* kHealth = "{\"cmd\":\"health\"}";
+const char* kStop = "{\"cmd\":\"stop\"}";
+
+}  // namespace
+
+TEST_GROUP(FirmwareEndToEnd){};
+
+TEST(FirmwareEndToEnd, TwentyPlacesOfTheHomeAreLocalizedInTheMapFrameWithoutHeapAfterBoot) {
+  const std::string map = home_map_path();
+  const sim::Simulator simulator(sim::builtin_home());
+  algo::Rng rng(20261215);
+  std::vector<algo::Pose2> truth;
+  std::vector<std::string> requests;
+  for (int i = 0; i < 20; ++i) {
+    const algo::Pose2 p = sim::random_free_pose(simulator, rng);
+    truth.push_back(p);
+    requests.push_back(place(p.x_mm, p.y_mm, p.theta_rad * 180.0 / kPi));
+    requests.push_back(kLocalize);
+  }
+  requests.push_back(kHealth);
+  requests.push_back(kStop);
+  const Run r = run_fw(map, requests);
+  LONGS_EQUAL_TEXT(0, r.exit_code, r.errors.c_str());
+  LONGS_EQUAL_TEXT(requests.size(), r.answers.size(), r.errors.c_str());
+  std::vector<double> errors_mm;
+  double worst_deg = 0.0;
+  for (int i = 0; i < 20; ++i) {
+    const std::string& a = r.answers[static_cast<std::size_t>(2 * i + 1)];
+    CHECK_TEXT(has(a, "\"status\":\"localized\""), a.c_str());
+    const double dx = number(a, "map_x_mm") - truth[static_cast<std::size_t>(i)].x_mm;
+    const double dy = number(a, "map_y_mm") - truth[static_cast<std::size_t>(i)].y_mm;
+    double dt = number(a, "map_theta_deg") - truth[static_cast<std::size_t>(i)].theta_rad * 180.0 / kPi;
+    dt = std::remainder(dt, 360.0);
+    CHECK_TEXT(std::fabs(dx) <= 50.0 && std::fabs(dy) <= 50.0, a.c_str());
+    CHECK_TEXT(std::fabs(dt) <= 2.0, a.c_str());
+    errors_mm.push_back(std::hypot(dx, dy));
+    worst_deg = std::fmax(worst_deg, std::fabs(dt));
+    CHECK_TEXT(has(a, "\"views\":8"), a.c_str());
+    CHECK_TEXT(has(a, "\"degraded\":[]"), a.c_str());
+  }
+  std::sort(errors_mm.begin(), errors_mm.end());
+  // Measured over these 20 places: median 6.2 mm, max 18.7 mm, worst 0.74 deg.
+  CHECK_TEXT(errors_mm[10] < 10.0, std::to_string(errors_mm[10]).c_str());
+  CHECK_TEXT(errors_mm.back() < 30.0, std::to_string(errors_mm.back()).c_str());
+  CHECK_TEXT(worst_deg < 1.2, std::to_string(worst_deg).c_str());
+  const std::string& health = r.answers[40];
+  CHECK_TEXT(has(health, "\"allocations_after_boot\":0}"), health.c_str());
+  CHECK_TEXT(has(health, "\"localized\":20"), health.c_str());
+  CHECK_TEXT(has(health, "\"loaded\":true"), health.c_str());
+  CHECK(has(r.answers.back(), "\"status\":\"stopping\""));
+}
+
+TEST(FirmwareEndToEnd, MalformedAndUnknownRequestsGetAnErrorAndTheServiceGoesOn) {
+  const Run r = run_fw(home_map_path(), {"garbage", "{\"cmd\":\"dance\"}", "{\"cmd\":1}", "{\"x\":1}",
+                                         "{\"cmd\":\"sim_place\",\"x_mm\":\"a\"}",
+                                         "{\"cmd\":\"sim_place\",\"x_mm\":-5,\"y_mm\":0,\"theta_deg\":0}",
+                                         std::string(5000, 'x'), kHealth, kStop});
+  LONGS_EQUAL_TEXT(0, r.exit_code, r.errors.c_str());
+  LONGS_EQUAL(9, r.answers.size());
+  CHECK_TEXT(has(r.answers[0], "malformed request: a request is one JSON object"), r.answers[0].c_str());
+  CHECK_TEXT(has(r.answers[1], "unknown command: dance"), r.answers[1].c_str());
+  CHECK_TEXT(has(r.answers[2], "no \\\"cmd\\\" string"), r.answers[2].c_str());
+  CHECK_TEXT(has(r.answers[3], "no \\\"cmd\\\" string"), r.answers[3].c_str());
+  CHECK_TEXT(has(r.answers[4], "needs numbers x_mm, y_mm and theta_deg"), r.answers[4].c_str());
+  CHECK_TEXT(has(r.answers[5], "the pose is outside the world"), r.answers[5].c_str());
+  CHECK_TEXT(has(r.answers[6], "request line too long"), r.answers[6].c_str());
+  CHECK_TEXT(has(r.answers[7], "\"malformed\":4,\"unknown\":1"), r.answers[7].c_str());
+  CHECK_TEXT(has(r.answers[7], "\"allocations_after_boot\":0}"), r.answers[7].c_str());
+}
+
+TEST(FirmwareEndToEnd, FaultsAreNamedInTheAnswerAndTheServiceRecovers) {
+  const std::string living = place(6500.0, 1500.0, 30.0);
+  const Run r =
+      run_fw(home_map_path(), {living, "{\"cmd\":\"sim_fault\",\"fault\":\"reboot_pan_mid_sweep\"}",
+                               kLocalize,  // 2: a move fails, the drive comes back, the move is repeated
+                               kLocalize,  // 3: nothing to say
+                               "{\"cmd\":\"sim_fault\",\"fault\":\"unplug_laser_back\"}",
+                               kLocalize,  // 5: the front half scan only
+                               "{\"cmd\":\"sim_fault\",\"fault\":\"replug_laser_back\"}",
+                               kLocalize,  // 7: both lasers again
+                               "{\"cmd\":\"sim_fault\",\"fault\":\"unplug_camera\"}",
+                               kLocalize,  // 9: nothing to recognize
+                               "{\"cmd\":\"sim_fault\",\"fault\":\"replug_camera\"}",
+                               kLocalize,  // 11
+                               "{\"cmd\":\"sim_fault\",\"fault\":\"no_such_fault\"}", kHealth, kStop});
+  LONGS_EQUAL_TEXT(0, r.exit_code, r.errors.c_str());
+  LONGS_EQUAL(15, r.answers.size());
+  const std::string& broken_sweep = r.answers[2];
+  CHECK_TEXT(has(broken_sweep, "pan/tilt: a move failed during the sweep and was repeated"),
+             broken_sweep.c_str());
+  CHECK_TEXT(has(broken_sweep, "\"status\":\"localized\""), broken_sweep.c_str());
+  CHECK_TEXT(has(broken_sweep, "\"views\":8"), broken_sweep.c_str());
+  const std::string& recovered = r.answers[3];
+  CHECK_TEXT(has(recovered, "\"status\":\"localized\""), recovered.c_str());
+  CHECK_TEXT(has(recovered, "\"degraded\":[]"), recovered.c_str());
+  const std::string& half_scan = r.answers[5];
+  CHECK_TEXT(has(half_scan, "laser_back down: front half scan only"), half_scan.c_str());
+  CHECK_TEXT(has(half_scan, "\"status\":\"localized\""), half_scan.c_str());
+  CHECK_TEXT(std::fabs(number(half_scan, "map_x_mm") - 6500.0) < 50.0, half_scan.c_str());
+  const std::string& replugged = r.answers[7];
+  CHECK_TEXT(has(replugged, "\"degraded\":[]"), replugged.c_str());
+  CHECK_TEXT(number(replugged, "scan_points") > number(half_scan, "scan_points") * 1.5, replugged.c_str());
+  const std::string& no_camera = r.answers[9];
+  CHECK_TEXT(has(no_camera, "\"status\":\"not_localized\""), no_camera.c_str());
+  CHECK_TEXT(has(no_camera, "camera down"), no_camera.c_str());
+  CHECK_TEXT(has(r.answers[11], "\"status\":\"localized\""), r.answers[11].c_str());
+  CHECK_TEXT(has(r.answers[12], "bad sim_fault: no_such_fault"), r.answers[12].c_str());
+  CHECK_TEXT(has(r.answers[13], "\"reboots\":1"), r.answers[13].c_str());
+  CHECK_TEXT(has(r.answers[13], "\"moves_repeated\":1"), r.answers[13].c_str());
+  CHECK_TEXT(has(r.answers[13], "\"allocations_after_boot\":0}"), r.answers[13].c_str());
+}
+
+TEST(FirmwareEndToEnd, ACorruptMapIsReportedAndTheServiceStaysUp) {
+  std::ifstream in(home_map_path(), std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  bytes[bytes.size() / 2] ^= 0x5A;
+  const std::string corrupt = home_map_path() + ".corrupt";
+  std::ofstream(corrupt, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  const Run r = run_fw(corrupt, {kHealth, kLocalize, kHealth, kStop});
+  unlink(corrupt.c_str());
+  LONGS_EQUAL_TEXT(0, r.exit_code, r.errors.c_str());
+  LONGS_EQUAL(4, r.answers.size());
+  CHECK_TEXT(has(r.answers[0], "\"loaded\":false"), r.answers[0].c_str());
+  CHECK_TEXT(has(r.answers[0], "CRC mismatch"), r.answers[0].c_str());
+  CHECK_TEXT(has(r.answers[1], "\"status\":\"not_localized\""), r.answers[1].c_str());
+  CHECK_TEXT(has(r.answers[1], "map image refused"), r.answers[1].c_str());
+  const Run missing = run_fw("/nonexistent/home.map", {kLocalize, kStop});
+  LONGS_EQUAL(0, missing.exit_code);
+  CHECK_TEXT(has(missing.answers[0], "No such file or directory"), missing.answers[0].c_str());
+}
