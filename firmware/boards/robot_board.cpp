@@ -1,0 +1,158 @@
+// The `robot` board: the real drivers on the robot's Linux computer, wired from the configuration
+// file (--config, robot_config.h; the defaults when none is given). Pan/tilt: SocketCanBus on the CAN
+// interface + CanopenPanTilt (two CiA 402 axes). Lasers: two Lms2xxScanner over TermiosSerialPort.
+// Camera: V4l2StereoCamera (side-by-side UVC frame) through the kernel's V4L2. A device that cannot be
+// opened is reported down by the service, which goes on with the others; the drivers reopen their
+// devices when they come back. Time: CLOCK_MONOTONIC. All objects live in this file's static storage.
+#include <errno.h>
+#include <fcntl.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <new>
+
+#include "hybridloc/firmware/board.h"
+#include "hybridloc/firmware/board_registry.h"
+#include "hybridloc/firmware/robot_config.h"
+#include "hybridloc/hal/canopen_pan_tilt.h"
+#include "hybridloc/hal/clock.h"
+#include "hybridloc/hal/lms2xx_scanner.h"
+#include "hybridloc/hal/socketcan_bus.h"
+#include "hybridloc/hal/termios_serial_port.h"
+#include "hybridloc/hal/v4l2_io.h"
+#include "hybridloc/hal/v4l2_stereo_camera.h"
+
+namespace hybridloc::firmware {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double deg_to_rad(double deg) {
+  return deg * kPi / 180.0;
+}
+
+class RobotBoard final : public Board {
+ public:
+  Status init(const BoardOptions& options, const char** error) {
+    if (options.config_path != nullptr) {
+      static char text[kConfigMaxBytes + 1];
+      const int fd = ::open(options.config_path, O_RDONLY | O_CLOEXEC);
+      if (fd < 0) {
+        std::snprintf(message_, sizeof message_, "config %s: %s", options.config_path, std::strerror(errno));
+        *error = message_;
+        return Status::kDeviceUnavailable;
+      }
+      std::size_t n = 0;
+      for (;;) {
+        const ssize_t r = ::read(fd, text + n, sizeof text - n);
+        if (r < 0 && errno == EINTR) continue;
+        if (r <= 0) break;
+        n += static_cast<std::size_t>(r);
+        if (n == sizeof text) break;
+      }
+      ::close(fd);
+      ConfigError e;
+      if (parse_robot_config(Span<const char>(text, n), &config_, &e) != Status::kOk) {
+        std::snprintf(message_, sizeof message_, "config %s:%u: %s", options.config_path, e.line, e.reason);
+        *error = message_;
+        return Status::kParseError;
+      }
+    }
+    geometry_.lasers.mounts[0] =
+        hal::LaserMount{config_.laser_front_mount.x_mm, config_.laser_front_mount.y_mm,
+                        deg_to_rad(config_.laser_front_mount.theta_deg)};
+    geometry_.lasers.mounts[1] = hal::LaserMount{config_.laser_back_mount.x_mm, config_.laser_back_mount.y_mm,
+                                                 deg_to_rad(config_.laser_back_mount.theta_deg)};
+    geometry_.directions = config_.directions;
+    geometry_.tilt_rad = deg_to_rad(config_.tilt_deg);
+    return Status::kOk;
+  }
+
+  const char* name() const override { return "robot"; }
+  const char* message() const override { return message_; }
+
+  Status start() override {
+    // Pan/tilt. A CAN interface that cannot be opened leaves the mount down (reported, not fatal).
+    hal::CanopenPanTiltConfig pt;
+    pt.axes[0] = hal::CanopenAxisConfig{
+        config_.pan_node, config_.pan_counts_per_rad,
+        hal::AxisLimits{deg_to_rad(config_.pan_min_deg), deg_to_rad(config_.pan_max_deg)}, 0.0};
+    pt.axes[1] = hal::CanopenAxisConfig{
+        config_.tilt_node, config_.tilt_counts_per_rad,
+        hal::AxisLimits{deg_to_rad(config_.tilt_min_deg), deg_to_rad(config_.tilt_max_deg)}, 0.0};
+    bus_open_ = bus_.open(config_.can_interface) == Status::kOk;
+    if (!bus_open_) {
+      std::snprintf(message_, sizeof message_, "CAN interface %s: %s", config_.can_interface,
+                    bus_.last_message());
+    }
+    new (pan_tilt_storage_) hal::CanopenPanTilt(bus_, clock_, pt);
+    pan_tilt_ = reinterpret_cast<hal::CanopenPanTilt*>(pan_tilt_storage_);
+    // Lasers: the scanners open their ports in start() (the service calls it).
+    const char* paths[2] = {config_.laser_front, config_.laser_back};
+    for (int u = 0; u < 2; ++u) {
+      hal::Lms2xxConfig lc;
+      lc.path = paths[u];
+      lc.target_baud = config_.laser_baud;
+      new (scanner_storage_[u]) hal::Lms2xxScanner(ports_[u], clock_, lc);
+      scanners_[u] = reinterpret_cast<hal::Lms2xxScanner*>(scanner_storage_[u]);
+    }
+    hal::V4l2CameraConfig cc;
+    cc.device_path = config_.camera;
+    cc.width_px = config_.camera_width_px;
+    cc.height_px = config_.camera_height_px;
+    new (camera_storage_) hal::V4l2StereoCamera(v4l2_, clock_, cc);
+    camera_ = reinterpret_cast<hal::V4l2StereoCamera*>(camera_storage_);
+    return Status::kOk;
+  }
+
+  hal::PanTilt* pan_tilt() override { return bus_open_ ? pan_tilt_ : nullptr; }
+  hal::LaserScanner* laser(std::size_t unit) override { return unit < 2 ? scanners_[unit] : nullptr; }
+  hal::StereoCamera* camera() override { return camera_; }
+  const BoardGeometry& geometry() const override { return geometry_; }
+  std::uint64_t now_us() const override { return clock_.now_us(); }
+
+  void pump(std::uint32_t ms) override {
+    if (bus_open_ && pan_tilt_ != nullptr) {
+      (void)pan_tilt_->service(ms);  // waits on the bus at most ms
+      return;
+    }
+    const timespec t{0, static_cast<long>(ms == 0 ? 1 : ms) * 1000000L};
+    ::nanosleep(&t, nullptr);
+  }
+
+ private:
+  RobotConfig config_;
+  BoardGeometry geometry_;
+  char message_[256] = {};
+  hal::MonotonicClock clock_;
+  hal::SocketCanBus bus_;
+  bool bus_open_ = false;
+  // The drivers are built in start() from the configuration, in place: no heap.
+  alignas(hal::CanopenPanTilt) unsigned char pan_tilt_storage_[sizeof(hal::CanopenPanTilt)];
+  hal::CanopenPanTilt* pan_tilt_ = nullptr;
+  hal::TermiosSerialPort ports_[2];
+  alignas(hal::Lms2xxScanner) unsigned char scanner_storage_[2][sizeof(hal::Lms2xxScanner)];
+  hal::Lms2xxScanner* scanners_[2] = {nullptr, nullptr};
+  hal::LinuxV4l2Io v4l2_;
+  alignas(hal::V4l2StereoCamera) unsigned char camera_storage_[sizeof(hal::V4l2StereoCamera)];
+  hal::V4l2StereoCamera* camera_ = nullptr;
+};
+
+Board* make_robot_board(const BoardOptions& options, const char** error) {
+  static RobotBoard board;
+  static bool made = false;
+  if (!made) {
+    if (board.init(options, error) != Status::kOk) return nullptr;
+    made = true;
+  }
+  return &board;
+}
+
+const BoardRegistration kRobotBoard("robot",
+                                    "the robot's devices: SocketCAN pan/tilt, two LMS2xx lasers, V4L2 camera",
+                                    &make_robot_board);
+
+}  // namespace
+}  // namespace hybridloc::firmware
