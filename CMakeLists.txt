@@ -11,6 +11,9 @@ endif()
 
 option(HYBRIDLOC_BUILD_TESTS "Build the CppUTest suites" ON)
 option(HYBRIDLOC_BUILD_HOST "Build host_sim and tools (host programs)" ON)
+# host_sim's library alone (the sim board of hybridloc-fw), e.g. for the aarch64 build whose firmware
+# is checked under qemu with simulated devices. On whenever HYBRIDLOC_BUILD_HOST is.
+option(HYBRIDLOC_BUILD_SIM "Build host_sim's library (the firmware's sim board)" OFF)
 option(HYBRIDLOC_BUILD_FUZZERS "Build the libFuzzer targets (clang only; scripts/fuzz.sh)" OFF)
 option(HYBRIDLOC_EIGEN_CHECKS "Route Eigen asserts to a hook; enables EIGEN_RUNTIME_NO_MALLOC checks" OFF)
 
@@ -29,7 +32,7 @@ add_subdirectory(algo)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hal/CMakeLists.txt)
   add_subdirectory(hal)
 endif()
-if(HYBRIDLOC_BUILD_HOST)
+if(HYBRIDLOC_BUILD_HOST OR HYBRIDLOC_BUILD_SIM)
   add_subdirectory(host_sim)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists.txt AND TARGET hybridloc_hal_core)

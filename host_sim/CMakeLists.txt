@@ -14,7 +14,7 @@ if(TARGET hybridloc_hal)
 endif()
 
 file(GLOB HOST_SIM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
-if(HOST_SIM_APP_SOURCES)
+if(HOST_SIM_APP_SOURCES AND HYBRIDLOC_BUILD_HOST)
   add_executable(hybridloc-sim ${HOST_SIM_APP_SOURCES})
   target_link_libraries(hybridloc-sim PRIVATE hybridloc_host_sim hybridloc_warnings)
 endif()

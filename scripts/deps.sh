@@ -3,7 +3,7 @@
 #
 # Usage: scripts/deps.sh GROUP...
 #   build    compiler, CMake, Ninja, pkg-config, Eigen, CppUTest, stb  (host build and tests)
-#   aarch64  aarch64 cross compiler, qemu-user, arm64 CppUTest      (cross build, tests under qemu)
+#   aarch64  aarch64 cross compiler, qemu-user, arm64 CppUTest, stb (cross build, tests under qemu)
 #   fuzz     clang with its sanitizer/libFuzzer runtime
 #   format   clang-format                                            (scripts/format.sh)
 #   peers    PCL and OpenCV: optional, for the benchmarks' peers only (large)
@@ -21,7 +21,7 @@ usage() {
 group_packages() {
   case "$1" in
     build) echo "cmake ninja-build g++ pkg-config libeigen3-dev libcpputest-dev libstb-dev" ;;
-    aarch64) echo "g++-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libcpputest-dev:arm64" ;;
+    aarch64) echo "g++-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libcpputest-dev:arm64 libstb-dev:arm64" ;;
     fuzz) echo "clang libclang-rt-14-dev" ;;
     format) echo "clang-format" ;;
     peers) echo "libpcl-dev libopencv-dev" ;;
