@@ -237,11 +237,13 @@ void LocalizationService::collect_scan() {
   Status s = Status::kEmptyInput;
   if (got[0] && got[1]) {
     s = merger_.merge(scans_[0], scans_[1], &merged_);
-    if (s == Status::kOutOfRange) {  // stamps too far apart: read the back unit again
-      if (board_->laser(1)->read_scan(&scans_[1], config_.laser_timeout_ms) == Status::kOk) {
-        s = merger_.merge(scans_[0], scans_[1], &merged_);
-      }
+    // Stamps too far apart (the units were read one after the other): read the older unit again.
+    for (std::size_t attempt = 0; s == Status::kOutOfRange && attempt < kMaxSkewRereads; ++attempt) {
+      const std::size_t older = scans_[0].stamp_us < scans_[1].stamp_us ? 0 : 1;
+      if (board_->laser(older)->read_scan(&scans_[older], config_.laser_timeout_ms) != Status::kOk) break;
+      s = merger_.merge(scans_[0], scans_[1], &merged_);
     }
+    if (s == Status::kOutOfRange) ++counters_.scans_skewed;
   }
   if (s != Status::kOk && (got[0] || got[1])) {
     const std::uint8_t unit = got[0] ? 0 : 1;
@@ -505,6 +507,7 @@ void LocalizationService::health(JsonWriter& out) {
   out.field_int("views_failed", counters_.views_failed);
   out.field_int("moves_repeated", counters_.moves_repeated);
   out.field_int("scans_failed", counters_.scans_failed);
+  out.field_int("scans_skewed", counters_.scans_skewed);
   out.field_int("features_dropped", counters_.features_dropped);
   out.field_int("answers_too_long", counters_.answers_too_long);
   out.field_int("map_refusals", decoder_.refusal_count());

@@ -2,6 +2,8 @@
 // driven through its command interface (JSON lines on stdin/stdout) as an integrator would: poses
 // placed with sim_place and localized, health, faults injected with sim_fault, a corrupt map.
 #include <stdio.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -249,4 +251,47 @@ TEST(FirmwareEndToEnd, ACorruptMapIsReportedAndTheServiceStaysUp) {
   const Run missing = run_fw("/nonexistent/home.map", {kLocalize, kStop});
   LONGS_EQUAL(0, missing.exit_code);
   CHECK_TEXT(has(missing.answers[0], "No such file or directory"), missing.answers[0].c_str());
+}
+
+TEST(FirmwareEndToEnd, TheSocketChannelAnswersLikeStdio) {
+#ifdef HYBRIDLOC_FW_BINARY
+  char dir_tmpl[] = "/tmp/hybridloc-fw-sock-XXXXXX";
+  CHECK(mkdtemp(dir_tmpl) != nullptr);
+  const std::string sock = std::string(dir_tmpl) + "/fw.sock";
+  const std::string cmd = std::string(HYBRIDLOC_FW_BINARY) + " --board sim --map " + home_map_path() +
+                          " --sim-world home --socket " + sock + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  CHECK(p != nullptr);
+  int fd = -1;
+  for (int attempt = 0; attempt < 200 && fd < 0; ++attempt) {  // the service listens once booted
+    fd = socket(AF_UNIX, SOCK_STREAM, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", sock.c_str());
+    if (connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+      close(fd);
+      fd = -1;
+      usleep(25000);
+    }
+  }
+  CHECK_TEXT(fd >= 0, "hybridloc-fw did not listen on its socket within 5 s");
+  const std::string requests = place(1500.0, 1500.0, 20.0) + "\n" + kLocalize + "\n" + kStop + "\n";
+  CHECK(write(fd, requests.data(), requests.size()) == static_cast<ssize_t>(requests.size()));
+  std::string answers;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = read(fd, buf, sizeof buf);
+    if (n <= 0) break;
+    answers.append(buf, static_cast<std::size_t>(n));
+  }
+  close(fd);
+  const int status = pclose(p);
+  CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  rmdir(dir_tmpl);
+  CHECK_TEXT(has(answers, "\"status\":\"placed\""), answers.c_str());
+  CHECK_TEXT(has(answers, "\"status\":\"localized\",\"reason\":\"\",\"node\":\"hall\""), answers.c_str());
+  CHECK_TEXT(has(answers, "\"status\":\"stopping\""), answers.c_str());
+#else
+  FAIL("HYBRIDLOC_FW_BINARY is not defined");
+#endif
 }

@@ -28,6 +28,7 @@ inline constexpr std::size_t kAnswerMaxBytes = 8192;    // one answer line
 inline constexpr std::size_t kMaxViewDirections = 16;   // camera directions of one sweep
 inline constexpr std::size_t kMapNameCapacity = 64;     // bytes incl. the zero
 inline constexpr std::size_t kMapReasonCapacity = 160;  // why the map is not loaded, incl. the zero
+inline constexpr std::size_t kMaxSkewRereads = 4;       // re-reads of the older unit when stamps differ
 inline constexpr std::size_t kMaxStaleScans = 64;       // buffered scans dropped before a fresh one
 inline constexpr double kReachedToleranceRad = 0.0087;  // 0.5 deg: read-back vs target after a move
 
@@ -53,6 +54,7 @@ struct ServiceCounters {
   std::uint32_t views_failed = 0;      // camera directions that gave no features
   std::uint32_t moves_repeated = 0;    // pan/tilt moves of a sweep that failed and were tried again
   std::uint32_t scans_failed = 0;      // laser reads that failed
+  std::uint32_t scans_skewed = 0;      // pairs still too far apart in time after the re-reads
   std::uint32_t features_dropped = 0;  // scene features beyond kMaxSceneFeatures
 };
 
