@@ -35,6 +35,8 @@ void reset(LocalizationResult* out) {
   out->snapshots_written = 0;
   out->handed_over = false;
   out->filter_node = 0;
+  out->laser_only = false;
+  out->runner_up_ratio = 0.0f;
 }
 
 }  // namespace
@@ -152,6 +154,47 @@ Status Localizer::localize(const Map& map, const Observation& obs, const Localiz
   out->status = coarse(map, obs, config, recognition_, out);
   if (out->status != Status::kOk) return out->status;
   out->status = fine(map, obs, config, snapshots, out);
+  return out->status;
+}
+
+Status Localizer::localize_laser_only(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                                      Span<ParticleSnapshot> snapshots, LocalizationResult* out) {
+  if (out == nullptr) return Status::kInvalidArgument;
+  reset(out);
+  out->laser_only = true;
+  seeds_.clear();
+  if (map.node_count() == 0) return out->status = Status::kNoNodes;
+  if (!map.finalized()) return out->status = Status::kMapNotFinalized;
+  if (obs.scan_mm.overflow_count() > 0) return out->status = Status::kCapacityExceeded;
+  if (obs.scan_mm.empty()) return out->status = Status::kEmptyInput;
+  for (const Point2& p : obs.scan_mm) {
+    if (!is_finite(p)) return out->status = Status::kNonFiniteInput;
+  }
+  out->status = laser_search_.search(map, obs.scan_mm.span(), config.laser_search, fine_, laser_seeds_);
+  if (out->status != Status::kOk) return out->status;
+  for (const LaserSearchSeed& s : laser_seeds_) (void)seeds_.push_back(s.seed);
+  for (std::size_t node = 0; node < map.node_count(); ++node) {
+    if (laser_search_.node_best(node) == 0) continue;
+    CandidateReport* c = out->candidates.emplace_default();
+    if (c == nullptr) break;
+    c->node = static_cast<std::uint16_t>(node);
+    c->candidate = true;
+    c->coarse_status = Status::kOk;
+    for (const LaserSearchSeed& s : laser_seeds_) {
+      if (s.seed.node != node) continue;
+      c->coarse = Pose6{s.seed.coarse.x_mm, s.seed.coarse.y_mm, 0.0, 0.0, 0.0, s.seed.coarse.theta_rad};
+      break;
+    }
+  }
+  out->status = fine(map, obs, config, snapshots, out);
+  if (out->status != Status::kOk) return out->status;
+  const std::uint32_t chosen = laser_search_.node_best(out->node);
+  std::uint32_t runner_up = 0;
+  for (std::size_t node = 0; node < map.node_count(); ++node) {
+    if (node != out->node && laser_search_.node_best(node) > runner_up)
+      runner_up = laser_search_.node_best(node);
+  }
+  out->runner_up_ratio = chosen > 0 ? static_cast<float>(runner_up) / static_cast<float>(chosen) : 1.0f;
   return out->status;
 }
 

@@ -331,8 +331,12 @@ void LocalizationService::localize(JsonWriter& out) {
       reason = "no laser scan: both lasers are down";
       s = Status::kDeviceUnavailable;
     } else if (observation_.features.empty()) {
-      reason = "no camera features: nothing to recognize (laser-only global localization is not built yet)";
-      s = Status::kNoCandidates;
+      // Nothing to recognize: every node is a candidate for the laser alone.
+      note_degraded("laser-only global localization over all nodes");
+      s = localizer_.localize_laser_only(map_, observation_, config_.localizer,
+                                         Span<algo::ParticleSnapshot>(final_samples_), &result_);
+      ran_localizer = true;
+      if (s != Status::kOk) reason = status_message(s);
     } else {
       s = localizer_.localize(map_, observation_, config_.localizer,
                               Span<algo::ParticleSnapshot>(final_samples_), &result_);
@@ -341,12 +345,21 @@ void LocalizationService::localize(JsonWriter& out) {
     }
   }
   const char* answer_status = "not_localized";
-  if (s == Status::kOk) answer_status = result_.converged ? "localized" : "ambiguous";
+  if (s == Status::kOk) {
+    if (!result_.converged) {
+      answer_status = "ambiguous";
+      reason = "the samples did not converge into one place";
+    } else if (result_.laser_only && result_.runner_up_ratio > kLaserOnlyMaxRunnerUpRatio) {
+      answer_status = "ambiguous";
+      reason = "laser only: another place's layout fits the scan almost as well";
+    } else {
+      answer_status = "localized";
+    }
+  }
   if (std::strcmp(answer_status, "localized") == 0) {
     ++counters_.localized;
   } else if (std::strcmp(answer_status, "ambiguous") == 0) {
     ++counters_.ambiguous;
-    reason = "the samples did not converge into one place";
   } else {
     ++counters_.not_localized;
   }
@@ -404,6 +417,7 @@ void LocalizationService::localize(JsonWriter& out) {
     out.field("confidence", result_.confidence, 3);
     out.field_bool("converged", result_.converged);
     out.field_bool("handed_over", result_.handed_over);
+    if (result_.laser_only) out.field("runner_up_ratio", result_.runner_up_ratio, 3);
   }
   out.begin_array("candidates");
   if (ran_localizer) {

@@ -163,3 +163,37 @@ TEST(Localizer, OnlyClutterGivesNoCandidates) {
   CHECK(g_localizer.localize(g_map, clutter, cfg, Span<ParticleSnapshot>(), &g_result) ==
         Status::kNoCandidates);
 }
+
+TEST(Localizer, LaserOnlyFindsARoomWhoseLayoutIsItsOwn) {
+  // Room 1 (6 x 3 m) has no twin; rooms 0 and 2 share a layout.
+  const Pose2 truth{-1200.0, 600.0, deg_to_rad(25.0)};
+  test::make_synthetic_observation(g_map, 1, truth, 13, 0, &g_obs);
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize_laser_only(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) ==
+        Status::kOk);
+  CHECK(g_result.laser_only);
+  LONGS_EQUAL(1, g_result.node);
+  CHECK(g_result.runner_up_ratio < 0.9f);
+  LONGS_EQUAL(3, g_result.candidates.size());  // every node competed
+  test::HeapGuard guard;
+  const Status s = g_localizer.localize_laser_only(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result);
+  LONGS_EQUAL(0, guard.stop());
+  CHECK(s == Status::kOk);
+}
+
+TEST(Localizer, LaserOnlyInALookAlikeRoomReportsTheRunnerUpAsGoodAsTheWinner) {
+  test::make_synthetic_observation(g_map, 0, kTruth, 14, 0, &g_obs);
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize_laser_only(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) ==
+        Status::kOk);
+  CHECK(g_result.node == 0 || g_result.node == 2);
+  CHECK(g_result.runner_up_ratio > 0.9f);
+}
+
+TEST(Localizer, LaserOnlyNeedsAScan) {
+  g_obs.scan_mm.clear();
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize_laser_only(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) ==
+        Status::kEmptyInput);
+  CHECK(g_result.laser_only);
+}

@@ -224,9 +224,14 @@ TEST(FirmwareEndToEnd, FaultsAreNamedInTheAnswerAndTheServiceRecovers) {
   const std::string& replugged = r.answers[7];
   CHECK_TEXT(has(replugged, "\"degraded\":[]"), replugged.c_str());
   CHECK_TEXT(number(replugged, "scan_points") > number(half_scan, "scan_points") * 1.5, replugged.c_str());
+  // The living room's layout is its own: the laser alone finds it (runner-up ratio 0.68 measured).
   const std::string& no_camera = r.answers[9];
-  CHECK_TEXT(has(no_camera, "\"status\":\"not_localized\""), no_camera.c_str());
-  CHECK_TEXT(has(no_camera, "camera down"), no_camera.c_str());
+  CHECK_TEXT(has(no_camera, "camera down: no camera features"), no_camera.c_str());
+  CHECK_TEXT(has(no_camera, "laser-only global localization over all nodes"), no_camera.c_str());
+  CHECK_TEXT(has(no_camera, "\"status\":\"localized\""), no_camera.c_str());
+  CHECK_TEXT(std::fabs(number(no_camera, "map_x_mm") - 6500.0) < 50.0, no_camera.c_str());
+  CHECK_TEXT(std::fabs(number(no_camera, "map_y_mm") - 1500.0) < 50.0, no_camera.c_str());
+  CHECK_TEXT(number(no_camera, "runner_up_ratio") < 0.8, no_camera.c_str());
   CHECK_TEXT(has(r.answers[11], "\"status\":\"localized\""), r.answers[11].c_str());
   CHECK_TEXT(has(r.answers[12], "bad sim_fault: no_such_fault"), r.answers[12].c_str());
   CHECK_TEXT(has(r.answers[13], "\"reboots\":1"), r.answers[13].c_str());
@@ -294,4 +299,17 @@ TEST(FirmwareEndToEnd, TheSocketChannelAnswersLikeStdio) {
 #else
   FAIL("HYBRIDLOC_FW_BINARY is not defined");
 #endif
+}
+
+TEST(FirmwareEndToEnd, WithoutTheCameraALookAlikeRoomIsAnsweredAmbiguous) {
+  // Bedroom 1's layout is alike to another place's (the home has two such places): the laser alone
+  // cannot tell them apart, and the answer says so instead of picking one.
+  const Run r = run_fw(home_map_path(), {"{\"cmd\":\"sim_fault\",\"fault\":\"unplug_camera\"}",
+                                         place(1300.0, 3500.0, 19.0), kLocalize, kStop});
+  LONGS_EQUAL_TEXT(0, r.exit_code, r.errors.c_str());
+  LONGS_EQUAL(4, r.answers.size());
+  const std::string& a = r.answers[2];
+  CHECK_TEXT(has(a, "\"status\":\"ambiguous\""), a.c_str());
+  CHECK_TEXT(has(a, "another place's layout fits the scan almost as well"), a.c_str());
+  CHECK_TEXT(number(a, "runner_up_ratio") > 0.9, a.c_str());
 }

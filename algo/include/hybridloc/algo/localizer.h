@@ -8,6 +8,7 @@
 #include "hybridloc/algo/config.h"
 #include "hybridloc/algo/fine_pose.h"
 #include "hybridloc/algo/geometry.h"
+#include "hybridloc/algo/laser_search.h"
 #include "hybridloc/algo/map_model.h"
 #include "hybridloc/algo/observation.h"
 #include "hybridloc/algo/recognition.h"
@@ -21,6 +22,7 @@ namespace hybridloc::algo {
 struct LocalizerConfig {
   RecognitionConfig recognition;
   FinePoseConfig fine;
+  LaserSearchConfig laser_search;   // localize_laser_only()
   float coarse_inlier_mm = 200.0f;  // trimmed refit of the coarse pose drops residuals above this
   // When the fine pose lies in the area (MapNode::region_mm) of another node, hand
   // it over to that node and refine it there (docs/decisions.md). Off: the node is
@@ -51,12 +53,21 @@ struct LocalizationResult {
   std::uint16_t snapshots_written = 0;
   bool handed_over = false;       // the pose was handed over from the filter's node
   std::uint16_t filter_node = 0;  // the node the samples converged into
+  // localize_laser_only(): the best overlap of the runner-up node over the chosen node's (0..1;
+  // near 1: the layouts of two places fit the scan alike). 0 after localize().
+  bool laser_only = false;
+  float runner_up_ratio = 0.0f;
 };
 
 class Localizer {
  public:
   Status localize(const Map& map, const Observation& obs, const LocalizerConfig& config,
                   Span<ParticleSnapshot> snapshots, LocalizationResult* out);
+
+  // With the scan alone (the camera is down or saw nothing): every node is a candidate, seeded by a
+  // grid search over its area (laser_search.h), then the fine pose over all those seeds.
+  Status localize_laser_only(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                             Span<ParticleSnapshot> snapshots, LocalizationResult* out);
 
   // The stages on their own (benchmarks, tests). Each validates its input.
   Status recognize(const Map& map, const Observation& obs, const LocalizerConfig& config,
@@ -70,7 +81,9 @@ class Localizer {
   Recognizer recognizer_;
   FinePoseEstimator fine_;
   RecognitionResult recognition_;
-  StaticVector<FineSeed, kMaxNodes> seeds_;
+  StaticVector<FineSeed, kMaxFineSeeds> seeds_;
+  LaserGlobalSearch laser_search_;
+  StaticVector<LaserSearchSeed, kMaxFineSeeds> laser_seeds_;
   StaticVector<Point3, kMaxCorrespondences> from_;
   StaticVector<Point3, kMaxCorrespondences> to_;
 };
