@@ -40,7 +40,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::require(g_map.edges().size() <= kMaxEdges);
   fuzz::require(g_decoder.info().nodes == g_map.node_count());
   std::size_t written = 0;
-  fuzz::require(encode_map_image(g_map, Span<std::uint8_t>(g_encoded, sizeof g_encoded), &written) == Status::kOk);
+  fuzz::require(encode_map_image(g_map, Span<std::uint8_t>(g_encoded, sizeof g_encoded), &written) ==
+                Status::kOk);
   fuzz::require(written == map_image_bytes(g_map) && written <= n);  // unknown sections are not rewritten
   fuzz::require(g_decoder.decode(Span<const std::uint8_t>(g_encoded, written), &g_again) == Status::kOk);
   fuzz::require(test::map_difference(g_map, g_again)[0] == '\0');

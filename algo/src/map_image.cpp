@@ -69,8 +69,8 @@ static_assert(kOffHeaderCrc + 4 == kMapImageHeaderBytes, "the header CRC closes 
 static_assert(kOffCapacities + 10 * 4 == kOffTableCrc, "ten capacities");
 
 constexpr std::size_t kSectionCount = 6;
-constexpr MapSection kSectionOrder[kSectionCount] = {MapSection::kNodes,   MapSection::kScans,
-                                                     MapSection::kRegions, MapSection::kObjects,
+constexpr MapSection kSectionOrder[kSectionCount] = {MapSection::kNodes,    MapSection::kScans,
+                                                     MapSection::kRegions,  MapSection::kObjects,
                                                      MapSection::kFeatures, MapSection::kEdges};
 static_assert(kSectionCount <= kMapImageMaxSections, "version 1's sections fit the table");
 
@@ -129,7 +129,8 @@ LabelCheck read_label(const std::uint8_t* p, Label* out) {
 
 void put_label(std::uint8_t* p, const Label& l) {
   std::memset(p, 0, kMapImageLabelBytes);
-  for (std::size_t i = 0; i < kLabelCapacity && l.text[i] != '\0'; ++i) p[i] = static_cast<std::uint8_t>(l.text[i]);
+  for (std::size_t i = 0; i < kLabelCapacity && l.text[i] != '\0'; ++i)
+    p[i] = static_cast<std::uint8_t>(l.text[i]);
   p[kMapImageLabelBytes - 1] = 0;
 }
 
@@ -409,8 +410,8 @@ Status MapImageDecoder::check_sections(Span<const std::uint8_t> image) {
   const std::uint8_t* b = image.data();
   const std::size_t table_end = kMapImageHeaderBytes + info_.section_count * kMapImageTableEntryBytes;
   const std::uint8_t** payload[kSectionCount] = {&nodes_, &scans_, &regions_, &objects_, &features_, &edges_};
-  const std::size_t record_bytes[kSectionCount] = {kMapImageNodeRecordBytes,   kMapImagePointRecordBytes,
-                                                   kMapImagePointRecordBytes,  kMapImageObjectRecordBytes,
+  const std::size_t record_bytes[kSectionCount] = {kMapImageNodeRecordBytes,    kMapImagePointRecordBytes,
+                                                   kMapImagePointRecordBytes,   kMapImageObjectRecordBytes,
                                                    kMapImageFeatureRecordBytes, kMapImageEdgeRecordBytes};
   std::uint32_t* counts[kSectionCount] = {&info_.nodes,   &info_.scan_points, &info_.region_vertices,
                                           &info_.objects, &info_.features,    &info_.edges};
@@ -507,13 +508,21 @@ Status MapImageDecoder::check_contents(Span<const std::uint8_t> image) {
     region_sum += region;
   }
   if (scan_sum != info_.scan_points) {
-    r.s("node scans add up to ").u(scan_sum).s(" points, ").section(static_cast<std::uint32_t>(MapSection::kScans))
-        .s(" has ").u(info_.scan_points);
+    r.s("node scans add up to ")
+        .u(scan_sum)
+        .s(" points, ")
+        .section(static_cast<std::uint32_t>(MapSection::kScans))
+        .s(" has ")
+        .u(info_.scan_points);
     return refuse(Status::kParseError);
   }
   if (region_sum != info_.region_vertices) {
-    r.s("node regions add up to ").u(region_sum).s(" vertices, ")
-        .section(static_cast<std::uint32_t>(MapSection::kRegions)).s(" has ").u(info_.region_vertices);
+    r.s("node regions add up to ")
+        .u(region_sum)
+        .s(" vertices, ")
+        .section(static_cast<std::uint32_t>(MapSection::kRegions))
+        .s(" has ")
+        .u(info_.region_vertices);
     return refuse(Status::kParseError);
   }
   for (std::uint32_t i = 0; i < info_.objects; ++i) {
@@ -521,7 +530,8 @@ Status MapImageDecoder::check_contents(Span<const std::uint8_t> image) {
     Label label;
     const LabelCheck lc = read_label(p, &label);
     if (lc != LabelCheck::kOk) {
-      r.s("object ").u(i).s(lc == LabelCheck::kTooLong ? ": label too long" : ": label is not a zero-terminated label");
+      r.s("object ").u(i).s(lc == LabelCheck::kTooLong ? ": label too long"
+                                                       : ": label is not a zero-terminated label");
       return refuse(lc == LabelCheck::kTooLong ? Status::kCapacityExceeded : Status::kParseError);
     }
     const std::uint16_t node = get_u16(p + 16);
@@ -531,18 +541,34 @@ Status MapImageDecoder::check_contents(Span<const std::uint8_t> image) {
       return refuse(Status::kOutOfRange);
     }
     if (count > kMaxFeaturesPerObject) {
-      r.s("object ").u(i).s(" ").label(label).s(": ").u(count).s(" features, capacity ").u(kMaxFeaturesPerObject);
+      r.s("object ")
+          .u(i)
+          .s(" ")
+          .label(label)
+          .s(": ")
+          .u(count)
+          .s(" features, capacity ")
+          .u(kMaxFeaturesPerObject);
       return refuse(Status::kCapacityExceeded);
     }
     if (++objects_of[node] > kMaxObjectsPerNode) {
-      r.s("node ").u(node).s(": more than ").u(kMaxObjectsPerNode).s(" objects, capacity ").u(kMaxObjectsPerNode);
+      r.s("node ")
+          .u(node)
+          .s(": more than ")
+          .u(kMaxObjectsPerNode)
+          .s(" objects, capacity ")
+          .u(kMaxObjectsPerNode);
       return refuse(Status::kCapacityExceeded);
     }
     feature_sum += count;
   }
   if (feature_sum != info_.features) {
-    r.s("objects add up to ").u(feature_sum).s(" features, ")
-        .section(static_cast<std::uint32_t>(MapSection::kFeatures)).s(" has ").u(info_.features);
+    r.s("objects add up to ")
+        .u(feature_sum)
+        .s(" features, ")
+        .section(static_cast<std::uint32_t>(MapSection::kFeatures))
+        .s(" has ")
+        .u(info_.features);
     return refuse(Status::kParseError);
   }
   for (std::uint32_t i = 0; i < info_.edges; ++i) {
@@ -617,7 +643,8 @@ Status MapImageDecoder::fill(Span<const std::uint8_t> image, Map* map) {
   }
   for (std::uint32_t i = 0; i < info_.edges; ++i) {
     const std::uint8_t* p = edges_ + i * kMapImageEdgeRecordBytes;
-    const Status s = map->add_edge(get_u16(p), get_u16(p + 2), Pose2{get_f64(p + 4), get_f64(p + 12), get_f64(p + 20)});
+    const Status s =
+        map->add_edge(get_u16(p), get_u16(p + 2), Pose2{get_f64(p + 4), get_f64(p + 12), get_f64(p + 20)});
     if (s != Status::kOk) {
       r.s("edge ").u(i).s(": ").s(status_message(s));
       return refuse(s);

@@ -39,7 +39,8 @@ void set_le32(std::uint8_t* p, std::uint32_t v) {
 void build_map(Map* map) {
   CHECK(test::build_synthetic_map(map, 42) == Status::kOk);
   const Pose2 poses[3] = {{0.0, 0.0, 0.0}, {6000.0, 0.0, 0.5}, {13000.5, -250.25, -3.0}};
-  const Point2 square[4] = {{-1000.0f, -1000.0f}, {1000.0f, -1000.0f}, {1000.0f, 1000.0f}, {-1000.0f, 1000.0f}};
+  const Point2 square[4] = {
+      {-1000.0f, -1000.0f}, {1000.0f, -1000.0f}, {1000.0f, 1000.0f}, {-1000.0f, 1000.0f}};
   for (std::uint16_t i = 0; i < 3; ++i) {
     CHECK(map->set_node_pose(i, poses[i]) == Status::kOk);
     if (i != 1) CHECK(map->set_node_region(i, Span<const Point2>(square, 4)) == Status::kOk);  // node 1: none
@@ -105,7 +106,8 @@ TEST_GROUP(Crc32){};
 
 TEST(Crc32, StandardCheckValue) {
   const char* text = "123456789";
-  LONGS_EQUAL(0xCBF43926u, crc32_ieee(Span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text), 9)));
+  LONGS_EQUAL(0xCBF43926u,
+              crc32_ieee(Span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text), 9)));
 }
 
 TEST(Crc32, EmptyInputIsZeroAndIncrementalEqualsWhole) {
@@ -125,8 +127,8 @@ TEST(MapImage, SizeIsHeaderTableAndRecords) {
   // 3 nodes, 4 objects of 30 features each per node, 2 edges, two 4-vertex regions.
   std::size_t scan_points = 0;
   for (std::size_t i = 0; i < 3; ++i) scan_points += g_map.node(i).scan_mm.size();
-  const std::size_t expected = 68 + 6 * 16 + (4 + 3 * 48) + (4 + scan_points * 8) + (4 + 8 * 8) + (4 + 12 * 20) +
-                               (4 + 360 * (4 * kDescriptorDim + 12)) + (4 + 2 * 28);
+  const std::size_t expected = 68 + 6 * 16 + (4 + 3 * 48) + (4 + scan_points * 8) + (4 + 8 * 8) +
+                               (4 + 12 * 20) + (4 + 360 * (4 * kDescriptorDim + 12)) + (4 + 2 * 28);
   LONGS_EQUAL(expected, g_image_bytes);
   LONGS_EQUAL(expected, map_image_bytes(g_map));
 }

@@ -14,6 +14,7 @@
 
 #include "hybridloc/sim/map_builder.h"
 #include "hybridloc/sim/simulator.h"
+#include "hybridloc/sim/world.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>
@@ -195,9 +196,12 @@ TEST(MapToolEndToEnd, InfoJsonListsTheNodesWithTheirPosesAndTheCounts) {
   CHECK_TEXT(has(r, "\"feature_count\": " + std::to_string(g_map.features().size())), r.output.c_str());
   CHECK_TEXT(has(r, "\"edge_count\": " + std::to_string(g_map.edges().size())), r.output.c_str());
   // The home's node points (host_sim/src/home_world.cpp).
-  CHECK_TEXT(has(r, "\"name\": \"hall\", \"pose\": {\"x_mm\": 1500.000, \"y_mm\": 1500.000, \"theta_deg\": 0.0000}"),
-             r.output.c_str());
-  CHECK_TEXT(has(r, "\"name\": \"kitchen\", \"pose\": {\"x_mm\": 7800.000, \"y_mm\": 3400.000, \"theta_deg\": 180.0000}"),
+  CHECK_TEXT(
+      has(r, "\"name\": \"hall\", \"pose\": {\"x_mm\": 1500.000, \"y_mm\": 1500.000, \"theta_deg\": 0.0000}"),
+      r.output.c_str());
+  CHECK_TEXT(has(r,
+                 "\"name\": \"kitchen\", \"pose\": {\"x_mm\": 7800.000, \"y_mm\": 3400.000, \"theta_deg\": "
+                 "180.0000}"),
              r.output.c_str());
   CHECK_TEXT(has(r, "\"id\": \"FEAT\", \"name\": \"features\""), r.output.c_str());
   CHECK_TEXT(has(r, "\"built_for\": {\"descriptor_dim\": 36, \"nodes\": 16"), r.output.c_str());
@@ -242,4 +246,18 @@ TEST(MapToolEndToEnd, ExportGridShowsTheHomesWallsWhereTheyAre) {
   LONGS_EQUAL(254, g.at(1.5, 1.5));  // the hall's node point
   LONGS_EQUAL(205, g.at(1.0, -0.3));
   LONGS_EQUAL(205, g.at(-0.3, 2.0));
+}
+
+TEST(MapToolEndToEnd, BuildFromAWorldFileGivesTheSameImageAsTheBuiltin) {
+  const std::string world = dir() + "/home.world";
+  const std::string text = sim::format_world(sim::builtin_home());
+  write_all(world, std::vector<char>(text.begin(), text.end()));
+  const Run r = run_map("build --world " + world + " --out " + dir() + "/from_file.map");
+  CHECK_EQUAL(0, r.exit_code);
+  CHECK(read_all(dir() + "/from_file.map") == read_all(home_map()));
+  // Another seed measures again: another image of the same size class, still valid.
+  const Run other = run_map("build --builtin home --seed 2 --out " + dir() + "/seed2.map");
+  CHECK_EQUAL(0, other.exit_code);
+  CHECK(read_all(dir() + "/seed2.map") != read_all(home_map()));
+  CHECK_EQUAL(0, run_map("check " + dir() + "/seed2.map").exit_code);
 }

@@ -38,7 +38,8 @@ inline const char* map_difference(const algo::Map& a, const algo::Map& b) {
     const algo::MapObject& p = a.object(i);
     const algo::MapObject& q = b.object(i);
     if (p.label != q.label || p.node != q.node || p.first_feature != q.first_feature ||
-        p.feature_count != q.feature_count || !same_bits(&p.centroid_mm, &q.centroid_mm, sizeof p.centroid_mm)) {
+        p.feature_count != q.feature_count ||
+        !same_bits(&p.centroid_mm, &q.centroid_mm, sizeof p.centroid_mm)) {
       return "object";
     }
   }

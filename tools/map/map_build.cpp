@@ -44,7 +44,8 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
   sim::World world;
   if (!builtin.empty()) {
     if (builtin != "home") {
-      std::fprintf(err, "hybridloc-map build: unknown built-in world '%s' (there is: home)\n", builtin.c_str());
+      std::fprintf(err, "hybridloc-map build: unknown built-in world '%s' (there is: home)\n",
+                   builtin.c_str());
       return kMapUsage;
     }
     world = sim::builtin_home();

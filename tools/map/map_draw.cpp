@@ -38,8 +38,9 @@ int draw_command(const LoadedMap& m, const std::string& svg_path, std::FILE* out
   }
   const double margin_mm = 300.0;
   sim::SvgCanvas svg(x0 - margin_mm, y0 - margin_mm, x1 + margin_mm, y1 + margin_mm, 1000.0,
-                     "map: " + std::to_string(map.node_count()) + " nodes, " + std::to_string(map.object_count()) +
-                         " objects, " + std::to_string(map.features().size()) + " features");
+                     "map: " + std::to_string(map.node_count()) + " nodes, " +
+                         std::to_string(map.object_count()) + " objects, " +
+                         std::to_string(map.features().size()) + " features");
   for (std::size_t n = 0; n < map.node_count(); ++n) {
     const algo::MapNode& node = map.node(n);
     if (node.region_mm.size() < 3) continue;

@@ -83,8 +83,10 @@ int export_grid_command(const LoadedMap& m, const std::string& prefix, double re
   const double w = std::ceil((x1 + kGridMarginMm - g.x0_mm) / g.cell_mm);
   const double h = std::ceil((y1 + kGridMarginMm - g.y0_mm) / g.cell_mm);
   if (!(w * h <= static_cast<double>(kMaxGridCells))) {
-    std::fprintf(err, "hybridloc-map export-grid: %.0f x %.0f cells at %.3f m is too big (at most %zu cells): "
-                 "choose a coarser --resolution\n", w, h, resolution_m, kMaxGridCells);
+    std::fprintf(err,
+                 "hybridloc-map export-grid: %.0f x %.0f cells at %.3f m is too big (at most %zu cells): "
+                 "choose a coarser --resolution\n",
+                 w, h, resolution_m, kMaxGridCells);
     return kMapUsage;
   }
   g.width = static_cast<long>(w);
@@ -116,7 +118,8 @@ int export_grid_command(const LoadedMap& m, const std::string& prefix, double re
   }
 
   std::ostringstream pgm;
-  pgm << "P5\n# hybridloc-map export-grid, " << resolution_m << " m/cell\n" << g.width << ' ' << g.height << "\n255\n";
+  pgm << "P5\n# hybridloc-map export-grid, " << resolution_m << " m/cell\n"
+      << g.width << ' ' << g.height << "\n255\n";
   std::string bytes = pgm.str();
   for (long iy = g.height - 1; iy >= 0; --iy) {  // PGM rows top down: highest y first
     bytes.append(reinterpret_cast<const char*>(&g.cells[static_cast<std::size_t>(iy * g.width)]),
@@ -139,8 +142,10 @@ int export_grid_command(const LoadedMap& m, const std::string& prefix, double re
     std::fprintf(err, "hybridloc-map export-grid: %s\n", error.c_str());
     return kMapFileError;
   }
-  std::fprintf(out, "wrote %s.pgm and %s.yaml: %ld x %ld cells at %.3f m, origin (%.3f, %.3f) m, %zu occupied, "
-               "%zu free\n", prefix.c_str(), prefix.c_str(), g.width, g.height, resolution_m, g.x0_mm / 1000.0,
+  std::fprintf(out,
+               "wrote %s.pgm and %s.yaml: %ld x %ld cells at %.3f m, origin (%.3f, %.3f) m, %zu occupied, "
+               "%zu free\n",
+               prefix.c_str(), prefix.c_str(), g.width, g.height, resolution_m, g.x0_mm / 1000.0,
                g.y0_mm / 1000.0, occupied, free_cells);
   return kMapOk;
 }

@@ -44,8 +44,8 @@ void text_info(const LoadedMap& m, const std::string& path, std::FILE* out) {
   std::fprintf(out,
                "built for: descriptor %u, nodes %u, objects %u (%u per node), features %u (%u per object), "
                "edges %u, label %u bytes, region %u vertices, scan %u points\n",
-               c.descriptor_dim, c.nodes, c.objects, c.objects_per_node, c.map_features, c.features_per_object,
-               c.edges, c.label_bytes, c.region_vertices, c.scan_points);
+               c.descriptor_dim, c.nodes, c.objects, c.objects_per_node, c.map_features,
+               c.features_per_object, c.edges, c.label_bytes, c.region_vertices, c.scan_points);
   std::fprintf(out, "sections:\n");
   for (std::uint32_t i = 0; i < info.section_count; ++i) {
     const algo::MapImageSectionEntry& e = info.sections[i];
@@ -55,12 +55,14 @@ void text_info(const LoadedMap& m, const std::string& path, std::FILE* out) {
   std::fprintf(out, "%zu nodes (pose of the node frame in the map frame):\n", map.node_count());
   for (std::size_t n = 0; n < map.node_count(); ++n) {
     const algo::MapNode& node = map.node(n);
-    std::fprintf(out, "  %zu %-12s x %9.1f mm  y %9.1f mm  theta %7.2f deg  scan %4zu points  region %2zu vertices\n",
-                 n, node.name.text, node.pose_in_map.x_mm, node.pose_in_map.y_mm,
-                 algo::rad_to_deg(node.pose_in_map.theta_rad), node.scan_mm.size(), node.region_mm.size());
+    std::fprintf(
+        out, "  %zu %-12s x %9.1f mm  y %9.1f mm  theta %7.2f deg  scan %4zu points  region %2zu vertices\n",
+        n, node.name.text, node.pose_in_map.x_mm, node.pose_in_map.y_mm,
+        algo::rad_to_deg(node.pose_in_map.theta_rad), node.scan_mm.size(), node.region_mm.size());
     std::fprintf(out, "     objects:");
     for (std::uint16_t o : node.objects) {
-      std::fprintf(out, " %s (%u)", map.object(o).label.text, static_cast<unsigned>(map.object(o).feature_count));
+      std::fprintf(out, " %s (%u)", map.object(o).label.text,
+                   static_cast<unsigned>(map.object(o).feature_count));
     }
     std::fprintf(out, "\n");
   }
@@ -77,46 +79,53 @@ void json_info(const LoadedMap& m, const std::string& path, std::FILE* out) {
   const algo::Map& map = *m.map;
   const algo::MapImageInfo& info = *m.info;
   const algo::MapImageCapacities& c = info.built_for;
-  std::fprintf(out, "{\n  \"file\": %s,\n  \"bytes\": %u,\n  \"format_version\": %u,\n", json_string(path.c_str()).c_str(),
-               info.file_bytes, static_cast<unsigned>(info.format_version));
-  std::fprintf(out,
-               "  \"built_for\": {\"descriptor_dim\": %u, \"nodes\": %u, \"objects\": %u, \"objects_per_node\": %u, "
-               "\"features_per_object\": %u, \"map_features\": %u, \"edges\": %u, \"label_bytes\": %u, "
-               "\"region_vertices\": %u, \"scan_points\": %u},\n",
-               c.descriptor_dim, c.nodes, c.objects, c.objects_per_node, c.features_per_object, c.map_features,
-               c.edges, c.label_bytes, c.region_vertices, c.scan_points);
+  std::fprintf(out, "{\n  \"file\": %s,\n  \"bytes\": %u,\n  \"format_version\": %u,\n",
+               json_string(path.c_str()).c_str(), info.file_bytes,
+               static_cast<unsigned>(info.format_version));
+  std::fprintf(
+      out,
+      "  \"built_for\": {\"descriptor_dim\": %u, \"nodes\": %u, \"objects\": %u, \"objects_per_node\": %u, "
+      "\"features_per_object\": %u, \"map_features\": %u, \"edges\": %u, \"label_bytes\": %u, "
+      "\"region_vertices\": %u, \"scan_points\": %u},\n",
+      c.descriptor_dim, c.nodes, c.objects, c.objects_per_node, c.features_per_object, c.map_features,
+      c.edges, c.label_bytes, c.region_vertices, c.scan_points);
   std::fprintf(out, "  \"sections\": [");
   for (std::uint32_t i = 0; i < info.section_count; ++i) {
     const algo::MapImageSectionEntry& e = info.sections[i];
-    std::fprintf(out, "%s\n    {\"id\": %s, \"name\": \"%s\", \"offset\": %u, \"bytes\": %u, \"crc32\": \"0x%08X\"}",
-                 i == 0 ? "" : ",", json_string(fourcc(e.id).c_str()).c_str(), algo::map_section_name(e.id), e.offset,
-                 e.bytes, e.crc32);
+    std::fprintf(
+        out, "%s\n    {\"id\": %s, \"name\": \"%s\", \"offset\": %u, \"bytes\": %u, \"crc32\": \"0x%08X\"}",
+        i == 0 ? "" : ",", json_string(fourcc(e.id).c_str()).c_str(), algo::map_section_name(e.id), e.offset,
+        e.bytes, e.crc32);
   }
-  std::fprintf(out, "\n  ],\n  \"node_count\": %zu,\n  \"object_count\": %zu,\n  \"feature_count\": %zu,\n"
+  std::fprintf(out,
+               "\n  ],\n  \"node_count\": %zu,\n  \"object_count\": %zu,\n  \"feature_count\": %zu,\n"
                "  \"edge_count\": %zu,\n  \"nodes\": [",
                map.node_count(), map.object_count(), map.features().size(), map.edges().size());
   for (std::size_t n = 0; n < map.node_count(); ++n) {
     const algo::MapNode& node = map.node(n);
     std::fprintf(out,
-                 "%s\n    {\"index\": %zu, \"name\": %s, \"pose\": {\"x_mm\": %.3f, \"y_mm\": %.3f, \"theta_deg\": %.4f}, "
+                 "%s\n    {\"index\": %zu, \"name\": %s, \"pose\": {\"x_mm\": %.3f, \"y_mm\": %.3f, "
+                 "\"theta_deg\": %.4f}, "
                  "\"scan_points\": %zu, \"region_vertices\": %zu, \"objects\": [",
                  n == 0 ? "" : ",", n, json_string(node.name.text).c_str(), node.pose_in_map.x_mm,
                  node.pose_in_map.y_mm, algo::rad_to_deg(node.pose_in_map.theta_rad), node.scan_mm.size(),
                  node.region_mm.size());
     for (std::size_t k = 0; k < node.objects.size(); ++k) {
       const algo::MapObject& o = map.object(node.objects[k]);
-      std::fprintf(out, "%s{\"label\": %s, \"features\": %u, \"centroid_mm\": [%.1f, %.1f, %.1f]}", k == 0 ? "" : ", ",
-                   json_string(o.label.text).c_str(), static_cast<unsigned>(o.feature_count), o.centroid_mm.x_mm,
-                   o.centroid_mm.y_mm, o.centroid_mm.z_mm);
+      std::fprintf(out, "%s{\"label\": %s, \"features\": %u, \"centroid_mm\": [%.1f, %.1f, %.1f]}",
+                   k == 0 ? "" : ", ", json_string(o.label.text).c_str(),
+                   static_cast<unsigned>(o.feature_count), o.centroid_mm.x_mm, o.centroid_mm.y_mm,
+                   o.centroid_mm.z_mm);
     }
     std::fprintf(out, "]}");
   }
   std::fprintf(out, "\n  ],\n  \"edges\": [");
   for (std::size_t k = 0; k < map.edges().size(); ++k) {
     const algo::MapEdge& e = map.edges()[k];
-    std::fprintf(out, "%s\n    {\"from\": %u, \"to\": %u, \"x_mm\": %.3f, \"y_mm\": %.3f, \"theta_deg\": %.4f}",
-                 k == 0 ? "" : ",", static_cast<unsigned>(e.from), static_cast<unsigned>(e.to), e.to_in_from.x_mm,
-                 e.to_in_from.y_mm, algo::rad_to_deg(e.to_in_from.theta_rad));
+    std::fprintf(out,
+                 "%s\n    {\"from\": %u, \"to\": %u, \"x_mm\": %.3f, \"y_mm\": %.3f, \"theta_deg\": %.4f}",
+                 k == 0 ? "" : ",", static_cast<unsigned>(e.from), static_cast<unsigned>(e.to),
+                 e.to_in_from.x_mm, e.to_in_from.y_mm, algo::rad_to_deg(e.to_in_from.theta_rad));
   }
   std::fprintf(out, "\n  ]\n}\n");
 }

@@ -23,10 +23,10 @@ void usage(std::FILE* f) {
 
 int check_command(const LoadedMap& m, const std::string& path, std::FILE* out) {
   const algo::MapImageInfo& i = *m.info;
-  std::fprintf(out,
-               "%s: ok, format version %u, %u bytes, %u nodes, %u objects, %u features, %u edges, %u sections\n",
-               path.c_str(), static_cast<unsigned>(i.format_version), i.file_bytes, i.nodes, i.objects, i.features,
-               i.edges, i.section_count);
+  std::fprintf(
+      out, "%s: ok, format version %u, %u bytes, %u nodes, %u objects, %u features, %u edges, %u sections\n",
+      path.c_str(), static_cast<unsigned>(i.format_version), i.file_bytes, i.nodes, i.objects, i.features,
+      i.edges, i.section_count);
   return kMapOk;
 }
 
