@@ -586,7 +586,10 @@ Status MapImageDecoder::check(Span<const std::uint8_t> image) {
   info_ = MapImageInfo();
   reason_[0] = '\0';
   nodes_ = scans_ = regions_ = objects_ = features_ = edges_ = nullptr;
-  if (image.data() == nullptr && !image.empty()) return refuse(Status::kInvalidArgument);
+  if (image.data() == nullptr && !image.empty()) {
+    Reason(reason_).s("no image bytes (null data)");
+    return refuse(Status::kInvalidArgument);
+  }
   HL_TRY(check_header(image));
   HL_TRY(check_sections(image));
   HL_TRY(check_contents(image));

@@ -90,6 +90,29 @@ std::vector<std::uint8_t> with_section(const std::vector<std::uint8_t>& img, Map
   return out;
 }
 
+// A new image with one more section (id, payload) at the end of the table and the file.
+std::vector<std::uint8_t> with_extra_section(const std::vector<std::uint8_t>& img, std::uint32_t id,
+                                             const std::vector<std::uint8_t>& payload) {
+  const std::uint32_t count = le32(img.data() + 16);
+  const std::size_t table_end = kMapImageHeaderBytes + count * kMapImageTableEntryBytes;
+  std::vector<std::uint8_t> out(img.begin(), img.begin() + static_cast<long>(table_end));
+  out.insert(out.end(), kMapImageTableEntryBytes, 0);
+  out.insert(out.end(), img.begin() + static_cast<long>(table_end), img.end());
+  for (std::uint32_t i = 0; i < count; ++i) {
+    std::uint8_t* t = out.data() + kMapImageHeaderBytes + i * kMapImageTableEntryBytes;
+    set_le32(t + 4, le32(t + 4) + static_cast<std::uint32_t>(kMapImageTableEntryBytes));
+  }
+  std::uint8_t* t = out.data() + table_end;
+  set_le32(t, id);
+  set_le32(t + 4, static_cast<std::uint32_t>(out.size()));
+  set_le32(t + 8, static_cast<std::uint32_t>(payload.size()));
+  out.insert(out.end(), payload.begin(), payload.end());
+  set_le32(out.data() + 12, static_cast<std::uint32_t>(out.size()));
+  set_le32(out.data() + 16, count + 1);
+  CHECK(seal_map_image(Span<std::uint8_t>(out.data(), out.size())) == Status::kOk);
+  return out;
+}
+
 struct Outcome {
   Status status;
   std::string reason;
@@ -334,4 +357,37 @@ TEST(MapImage, RefusalsAreCounted) {
   LONGS_EQUAL(before + 1, g_decoder.refusal_count());
   CHECK(decode(image_copy()).status == Status::kOk);
   LONGS_EQUAL(before + 1, g_decoder.refusal_count());
+}
+
+TEST(MapImage, AnOptionalSectionOfALaterWriterIsSkippedAndADuplicateIsRefused) {
+  const std::vector<std::uint8_t> good = image_copy();
+  const std::vector<std::uint8_t> extra = {1, 2, 3, 4, 5, 6, 7};
+  Outcome o = decode(with_extra_section(good, 0x41525458u /* "XTRA" */, extra));
+  CHECK_TEXT(o.status == Status::kOk, o.reason.c_str());
+  LONGS_EQUAL(7, g_decoder.info().section_count);
+  STRCMP_EQUAL("", test::map_difference(g_map, g_decoded));
+
+  std::uint32_t bytes = 0;
+  const std::size_t edges = section_offset(good, MapSection::kEdges, &bytes);
+  const std::vector<std::uint8_t> again(good.begin() + static_cast<long>(edges),
+                                        good.begin() + static_cast<long>(edges + bytes));
+  o = decode(with_extra_section(good, static_cast<std::uint32_t>(MapSection::kEdges), again));
+  CHECK(o.status == Status::kParseError);
+  STRCMP_EQUAL("section 'edges' appears twice", o.reason.c_str());
+}
+
+TEST(MapImage, TrailingBytesAndACheckWithoutAMapAreHandled) {
+  std::vector<std::uint8_t> img = image_copy();
+  img.push_back(0);
+  const Outcome o = decode(img);
+  CHECK(o.status == Status::kParseError);
+  STRCMP_EQUAL(
+      ("file is " + std::to_string(img.size()) + " bytes, the header says " + std::to_string(img.size() - 1))
+          .c_str(),
+      o.reason.c_str());
+  // check() validates everything but touches no map.
+  CHECK(g_decoder.check(Span<const std::uint8_t>(g_image, g_image_bytes)) == Status::kOk);
+  LONGS_EQUAL(360, g_decoder.info().features);
+  CHECK(g_decoder.decode(Span<const std::uint8_t>(g_image, g_image_bytes), nullptr) ==
+        Status::kInvalidArgument);
 }

@@ -35,6 +35,8 @@ inline constexpr std::size_t kMapImageReasonCapacity = 112;
 
 static_assert(kLabelCapacity <= kMapImageLabelBytes, "a label must fit the image's label field");
 static_assert(kMaxNodes <= 65535 && kMaxObjects <= 65535, "node and object indices are 16-bit in the image");
+static_assert(kMaxFeaturesPerObject <= 65535, "an object's feature count is 16-bit in the image");
+static_assert(kMaxRegionVertices <= kMaxScanPoints, "the decoder reads regions into its scan scratch");
 
 // Record sizes of the version-1 sections (each section: u32 count, then the records).
 inline constexpr std::size_t kMapImageNodeRecordBytes = 48;
