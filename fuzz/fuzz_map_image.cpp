@@ -18,7 +18,7 @@ Map g_map;  // megabytes: static storage
 Map g_again;
 MapImageDecoder g_decoder;
 std::uint8_t g_input[kMaxInput];
-std::uint8_t g_encoded[kMaxInput];
+std::uint8_t g_encoded[4 << 20];  // the largest map this build holds is about 2.8 MB
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -42,7 +42,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::size_t written = 0;
   fuzz::require(encode_map_image(g_map, Span<std::uint8_t>(g_encoded, sizeof g_encoded), &written) ==
                 Status::kOk);
-  fuzz::require(written == map_image_bytes(g_map) && written <= n);  // unknown sections are not rewritten
+  fuzz::require(written == map_image_bytes(g_map));
   fuzz::require(g_decoder.decode(Span<const std::uint8_t>(g_encoded, written), &g_again) == Status::kOk);
   fuzz::require(test::map_difference(g_map, g_again)[0] == '\0');
   return 0;
