@@ -80,6 +80,8 @@ Status build_map(const Simulator& sim, const MapBuildOptions& options, algo::Map
                     where + ": region of " + std::to_string(region.size()) + " vertices" +
                         limit("kMaxRegionVertices", algo::kMaxRegionVertices));
     }
+    const Status pose_set = map->set_node_pose(node_index, node.pose);
+    if (pose_set != Status::kOk) return failed(report, pose_set, where + ": node pose");
 
     // Group object features by truth object. A surface feature seen in two
     // adjacent directions enters the model once (its first measurement), as a
