@@ -24,6 +24,10 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# Real data shared by tests and benchmarks (read in place), and the committed PCA-SIFT eigenspace.
+set(HYBRIDLOC_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "The shared real data")
+set(HYBRIDLOC_PCA_EIGENSPACE_PATH "${PROJECT_SOURCE_DIR}/data/pca_sift/eigenspace.bin")
+
 add_subdirectory(base)
 add_subdirectory(algo)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hal/CMakeLists.txt)

@@ -70,6 +70,7 @@ class PcaEigenspace {
   // Gradient-major: the kPcaOutputDim weights of gradient entry c are contiguous (one SIMD axpy each).
   alignas(64) float basis_[kPcaGradientDim * kPcaOutputDim] = {};
   float eigenvalues_[kPcaOutputDim] = {};
+  float mean_projection_[kPcaOutputDim] = {};  // E * mean, computed by load()
   std::uint32_t training_patches_ = 0;
   std::uint32_t training_images_ = 0;
   bool loaded_ = false;

@@ -128,6 +128,7 @@ class SiftBuffersRef {
 
  private:
   friend class SiftExtractor;
+  friend struct SiftPipeline;
   Span<float> levels_;  // (kSiftMaxScalesPerOctave + 3) levels of capacity_width x capacity_height
   Span<float> row_;     // one padded row for the separable blur
   Span<Keypoint> keypoints_;
@@ -192,6 +193,16 @@ class SiftExtractor {
   }
   const SiftCounters& counters() const { return counters_; }
 
+  // For the eigenspace trainer (tools/train_pca): when set, extract() hands every keypoint that gets a
+  // slot (a later, stronger one may still replace it under the cap) with its
+  // PCA-SIFT gradient vector (kPcaGradientDim floats, unit norm) to `sink`, whatever the descriptor
+  // kind, without needing an eigenspace. Null (the default) turns it off.
+  using GradientSink = void (*)(void* user, const Keypoint& keypoint, const float* gradient);
+  void set_gradient_sink(GradientSink sink, void* user) {
+    gradient_sink_ = sink;
+    gradient_user_ = user;
+  }
+
  private:
   friend struct SiftPipeline;  // sift.cpp
 
@@ -201,6 +212,8 @@ class SiftExtractor {
   std::size_t count_ = 0;
   bool has_pca_ = false;
   bool has_sift_ = false;
+  GradientSink gradient_sink_ = nullptr;
+  void* gradient_user_ = nullptr;
 };
 
 }  // namespace hybridloc::algo
