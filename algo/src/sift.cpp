@@ -126,17 +126,29 @@ struct SiftPipeline {
   // DoG of layer l at flat index i of the current octave.
   float dog(const float* const* g, std::uint32_t l, std::size_t i) const { return g[l + 1][i] - g[l][i]; }
 
+  // v (the DoG at i, layer l) is >= (v > 0) or <= (v < 0) its 26 neighbours. The in-layer
+  // neighbours, cheapest and most often decisive, are tested first.
   bool is_extremum(const float* const* g, std::uint32_t l, std::size_t i, float v) const {
     const std::size_t w = width;
-    const std::size_t offsets[9] = {i - w - 1, i - w, i - w + 1, i - 1, i, i + 1, i + w - 1, i + w, i + w + 1};
+    const std::size_t ring[8] = {i - 1, i + 1, i - w, i + w, i - w - 1, i - w + 1, i + w - 1, i + w + 1};
+    const float* lo = g[l];
+    const float* hi = g[l + 1];
     if (v > 0.0f) {
-      for (std::uint32_t dl = 0; dl < 3; ++dl)
-        for (std::size_t o : offsets)
+      for (std::size_t o : ring)
+        if (hi[o] - lo[o] > v) return false;
+      for (std::uint32_t dl = 0; dl < 3; dl += 2) {
+        if (dog(g, l + dl - 1, i) > v) return false;
+        for (std::size_t o : ring)
           if (dog(g, l + dl - 1, o) > v) return false;
+      }
     } else {
-      for (std::uint32_t dl = 0; dl < 3; ++dl)
-        for (std::size_t o : offsets)
+      for (std::size_t o : ring)
+        if (hi[o] - lo[o] < v) return false;
+      for (std::uint32_t dl = 0; dl < 3; dl += 2) {
+        if (dog(g, l + dl - 1, i) < v) return false;
+        for (std::size_t o : ring)
           if (dog(g, l + dl - 1, o) < v) return false;
+      }
     }
     return true;
   }
@@ -187,9 +199,9 @@ struct SiftPipeline {
         ++ex.counters_.rejected_unstable;
         return;
       }
-      xi += std::lround(ox);
-      yi += std::lround(oy);
-      li += std::lround(os);
+      xi += static_cast<std::int64_t>(std::floor(ox + 0.5f));
+      yi += static_cast<std::int64_t>(std::floor(oy + 0.5f));
+      li += static_cast<std::int64_t>(std::floor(os + 0.5f));
       if (li < 1 || li > static_cast<std::int64_t>(s)) {
         ++ex.counters_.rejected_unstable;
         return;
@@ -226,18 +238,26 @@ struct SiftPipeline {
     const float threshold = 0.5f * p.contrast_threshold / static_cast<float>(s);
     const std::uint32_t border = p.border_px;
     if (width <= 2 * border || height <= 2 * border) return;
-    float* row = b.row_.data();
+    // Two rows of scratch: the signed DoG row and the prefilter (>= 0 marks a candidate).
+    float* dog_row = b.row_.data();
+    float* pre = b.row_.data() + width;
     const Eigen::Index n = static_cast<Eigen::Index>(width);
+    const Eigen::Index inner = n - 2;
+    using Row = Eigen::Map<Eigen::ArrayXf>;
+    using ConstRow = Eigen::Map<const Eigen::ArrayXf>;
     for (std::uint32_t l = 1; l <= s; ++l) {
       for (std::uint32_t y = border; y < height - border; ++y) {
         const std::size_t base = static_cast<std::size_t>(y) * width;
-        Eigen::Map<Eigen::ArrayXf>(row, n) =
-            (Eigen::Map<const Eigen::ArrayXf>(g[l + 1] + base, n) - Eigen::Map<const Eigen::ArrayXf>(g[l] + base, n))
-                .abs();
+        Row(dog_row, n) = ConstRow(g[l + 1] + base, n) - ConstRow(g[l] + base, n);
+        // Vectorized prefilter: |D| above the threshold and an extremum along the row
+        // ((c - left) * (c - right) >= 0); the full 26-neighbour test follows for the few left.
+        const ConstRow c(dog_row + 1, inner);
+        Row(pre + 1, inner) =
+            ((c - ConstRow(dog_row, inner)) * (c - ConstRow(dog_row + 2, inner))).min(c.abs() - threshold);
         for (std::uint32_t x = border; x < width - border; ++x) {
-          if (row[x] <= threshold) continue;
+          if (!(pre[x] > 0.0f)) continue;
           const std::size_t i = base + x;
-          if (!is_extremum(g, l, i, dog(g, l, i))) continue;
+          if (!is_extremum(g, l, i, dog_row[x])) continue;
           ++ex.counters_.extrema;
           refine_and_emit(g, octave, l, x, y);
         }

@@ -13,6 +13,8 @@ constexpr float kPi = 3.14159265358979f;
 constexpr float kTwoPi = 6.28318530717959f;
 constexpr int kMaxWindowRadiusPx = 96;
 
+inline int round_int(float v) { return static_cast<int>(std::floor(v + 0.5f)); }
+
 inline int clamp_int(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 inline float bilinear(const FloatImage& img, float x, float y) {
@@ -53,13 +55,13 @@ std::uint32_t dominant_orientations(const FloatImage& level, float x, float y, f
                                     std::uint32_t max_angles) {
   constexpr int kBins = static_cast<int>(kSiftOrientationBins);
   const float window_sigma = 1.5f * sigma_px;
-  const int radius = clamp_int(static_cast<int>(std::lround(3.0f * window_sigma)), 1, kMaxWindowRadiusPx);
+  const int radius = clamp_int((round_int(3.0f * window_sigma)), 1, kMaxWindowRadiusPx);
   float ex[kMaxWindowRadiusPx + 1];
   for (int k = 0; k <= radius; ++k)
     ex[k] = std::exp(-static_cast<float>(k * k) / (2.0f * window_sigma * window_sigma));
   float raw[kBins] = {};
-  const int cx = static_cast<int>(std::lround(x));
-  const int cy = static_cast<int>(std::lround(y));
+  const int cx = (round_int(x));
+  const int cy = (round_int(y));
   const int w = static_cast<int>(level.width_px);
   const int h = static_cast<int>(level.height_px);
   const float to_bin = static_cast<float>(kBins) / kTwoPi;
@@ -76,7 +78,7 @@ std::uint32_t dominant_orientations(const FloatImage& level, float x, float y, f
       const float dx = mid[xx + 1] - mid[xx - 1];
       const float dy = down[xx] - up[xx];
       const float mag = std::sqrt(dx * dx + dy * dy);
-      int bin = static_cast<int>(std::lround(fast_atan2(dy, dx) * to_bin));
+      int bin = (round_int(fast_atan2(dy, dx) * to_bin));
       bin = bin < 0 ? bin + kBins : (bin >= kBins ? bin - kBins : bin);
       raw[bin] += wy * ex[i < 0 ? -i : i] * mag;
     }
@@ -113,7 +115,7 @@ void sift128_descriptor(const FloatImage& level, float x, float y, float sigma_p
   constexpr int kO = static_cast<int>(kSiftCellBins);
   const float cell_px = 3.0f * sigma_px;
   const int radius =
-      clamp_int(static_cast<int>(std::lround(cell_px * 1.41421356f * (kD + 1) * 0.5f)), 1, kMaxWindowRadiusPx);
+      clamp_int((round_int(cell_px * 1.41421356f * (kD + 1) * 0.5f)), 1, kMaxWindowRadiusPx);
   float ex[kMaxWindowRadiusPx + 1];
   // exp(-(rx^2 + ry^2) / (2 (d/2)^2)) in cell units = exp(-(i^2 + j^2) / (2 (d/2 * cell)^2)).
   const float window = 0.5f * static_cast<float>(kD) * cell_px;
@@ -121,8 +123,8 @@ void sift128_descriptor(const FloatImage& level, float x, float y, float sigma_p
   float hist[kD + 2][kD + 2][kO] = {};
   const float cos_t = std::cos(angle_rad) / cell_px;
   const float sin_t = std::sin(angle_rad) / cell_px;
-  const int cx = static_cast<int>(std::lround(x));
-  const int cy = static_cast<int>(std::lround(y));
+  const int cx = (round_int(x));
+  const int cy = (round_int(y));
   const float fx = x - static_cast<float>(cx);
   const float fy = y - static_cast<float>(cy);
   const int w = static_cast<int>(level.width_px);
@@ -210,13 +212,21 @@ void pca_gradient_vector(const FloatImage& level, float x, float y, float sigma_
       patch[v][u] = bilinear(level, x + c * du - s * dv, y + s * du + c * dv);
     }
   }
+  // Gaussian window of half the patch side (as SIFT-128's), tabulated per row and column.
+  float window[kSide];
+  const float window_sigma = kPcaWindowSigmaPatches * static_cast<float>(kSide - 1);
+  for (int k = 0; k < kSide; ++k) {
+    const float d = static_cast<float>(k) - kHalf;
+    window[k] = std::exp(-d * d / (2.0f * window_sigma * window_sigma));
+  }
   float norm2 = 0.0f;
   float* gx = gradient;
   float* gy = gradient + kInner * kInner;
   for (int v = 1; v <= kInner; ++v) {
     for (int u = 1; u <= kInner; ++u) {
-      const float a = patch[v][u + 1] - patch[v][u - 1];
-      const float b = patch[v + 1][u] - patch[v - 1][u];
+      const float wgt = window[v] * window[u];
+      const float a = (patch[v][u + 1] - patch[v][u - 1]) * wgt;
+      const float b = (patch[v + 1][u] - patch[v - 1][u]) * wgt;
       *gx++ = a;
       *gy++ = b;
       norm2 += a * a + b * b;

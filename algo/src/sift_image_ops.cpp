@@ -81,13 +81,21 @@ void gaussian_blur(const FloatImage& src, float sigma_px, float* row, FloatImage
   const std::uint32_t pad = radius;
   for (std::uint32_t y = 0; y < h; ++y) {
     // Vertical pass into the padded row (edges replicated by clamping the row index).
+    // Taps in pairs: one pass over the accumulator row per two taps.
+    auto pair = [&](std::uint32_t j) {
+      const std::uint32_t up = y >= j ? y - j : 0;
+      const std::uint32_t down = y + j < h ? y + j : h - 1;
+      return weight[j] * (ConstRowMap(src.row(up), n) + ConstRowMap(src.row(down), n));
+    };
     RowMap acc(row + pad, n);
-    acc = weight[0] * ConstRowMap(src.row(y), n);
-    for (std::uint32_t k = 1; k <= radius; ++k) {
-      const std::uint32_t up = y >= k ? y - k : 0;
-      const std::uint32_t down = y + k < h ? y + k : h - 1;
-      acc += weight[k] * (ConstRowMap(src.row(up), n) + ConstRowMap(src.row(down), n));
+    std::uint32_t tap = 1;
+    if (radius % 2 == 1) {
+      acc = weight[0] * ConstRowMap(src.row(y), n) + pair(1);
+      tap = 2;
+    } else {
+      acc = weight[0] * ConstRowMap(src.row(y), n);
     }
+    for (; tap + 1 <= radius; tap += 2) acc += pair(tap) + pair(tap + 1);
     const float left = row[pad];
     const float right = row[pad + w - 1];
     for (std::uint32_t k = 1; k <= pad; ++k) {
@@ -96,9 +104,17 @@ void gaussian_blur(const FloatImage& src, float sigma_px, float* row, FloatImage
     }
     // Horizontal pass.
     RowMap out(dst->row(y), n);
-    out = weight[0] * ConstRowMap(row + pad, n);
-    for (std::uint32_t k = 1; k <= radius; ++k)
-      out += weight[k] * (ConstRowMap(row + pad - k, n) + ConstRowMap(row + pad + k, n));
+    auto hpair = [&](std::uint32_t t) {
+      return weight[t] * (ConstRowMap(row + pad - t, n) + ConstRowMap(row + pad + t, n));
+    };
+    std::uint32_t t = 1;
+    if (radius % 2 == 1) {
+      out = weight[0] * ConstRowMap(row + pad, n) + hpair(1);
+      t = 2;
+    } else {
+      out = weight[0] * ConstRowMap(row + pad, n);
+    }
+    for (; t + 1 <= radius; t += 2) out += hpair(t) + hpair(t + 1);
   }
 }
 

@@ -4,7 +4,7 @@
 // the feature buffers, and writes JSON (--json OUT). Images: graf1, graf3, box_in_scene from the shared
 // data, plus any --image NAME=PATH (e.g. a rendered home image).
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -28,13 +28,21 @@ namespace hybridloc::bench {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+// Thread CPU time: the machine is shared, so wall time would count other processes' slices.
+struct Clock {
+  using time_point = double;
+  static double now() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+  }
+};
 using algo::DescriptorKind;
 
 // Host workspace: graf doubled (1600 x 1280) and aloe (1282 x 1110) fit.
 using HostSiftBuffers = algo::SiftBuffers<2600, 2240, 16384>;
 
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+double ms_since(Clock::time_point t0) { return Clock::now() - t0; }
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -202,7 +210,7 @@ bool read_file(const std::string& path, std::vector<std::uint8_t>* out) {
 void usage() {
   std::fprintf(stderr,
                "usage: hybridloc-bench features [--peer opencv] [--json OUT] [--image NAME=PATH]...\n"
-               "       [--repetitions N] [--upsample 0|1] [--eigenspace PATH] [--data DIR]\n");
+               "       [--repetitions N] [--upsample 0|1] [--contrast T] [--eigenspace PATH] [--data DIR]\n");
 }
 
 }  // namespace
@@ -212,6 +220,7 @@ int run_features(int argc, char** argv) {
   std::string json_path;
   int reps = 5;
   int upsample = 1;
+  float contrast = algo::SiftParams().contrast_threshold;
   std::string data_dir = HYBRIDLOC_BENCH_SHARED_DATA_DIR;
   std::string eigen_path = HYBRIDLOC_PCA_EIGENSPACE_PATH;
   std::vector<std::pair<std::string, std::string>> extra;
@@ -230,6 +239,8 @@ int run_features(int argc, char** argv) {
       reps = std::atoi(argv[++i]);
     } else if (a == "--upsample" && has) {
       upsample = std::atoi(argv[++i]);
+    } else if (a == "--contrast" && has) {
+      contrast = static_cast<float>(std::atof(argv[++i]));
     } else if (a == "--eigenspace" && has) {
       eigen_path = argv[++i];
     } else if (a == "--data" && has) {
@@ -303,6 +314,7 @@ int run_features(int argc, char** argv) {
 #endif
   algo::SiftParams params;
   params.upsample = upsample != 0;
+  params.contrast_threshold = contrast;
   for (std::size_t i = 0; i < images.size(); ++i) {
     Row r;
     r.name = images[i].name;
@@ -344,7 +356,7 @@ int run_features(int argc, char** argv) {
   }
 #endif
 
-  std::printf("hybridloc-bench features: one thread, median of %d runs, upsample %s\n", reps,
+  std::printf("hybridloc-bench features: one thread, thread CPU time, median of %d runs, upsample %s\n", reps,
               params.upsample ? "on" : "off");
   std::printf("| image | size | ours PCA-SIFT-36 ms | ours SIFT-128 ms | ours keypoints | OpenCV ms | OpenCV keypoints | ours/OpenCV (PCA) |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
@@ -355,6 +367,18 @@ int run_features(int argc, char** argv) {
   std::printf("graf1 -> graf3 (ratio 0.8, H1to3p <= 3 px): ours PCA-SIFT-36 %d correct of %d matches; ours SIFT-128 %d "
               "of %zu; OpenCV SIFT %d of %d\n",
               pca_correct, pca_matches, s_correct, s_m.size(), cv_correct, cv_matches);
+  {
+    // Keypoints at the same position and scale as an earlier one (two extrema refined to one point).
+    std::size_t dup = 0;
+    const auto& pts = rows[0].pca.points;
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (std::fabs(pts[i].x - pts[j].x) < 1e-3f && std::fabs(pts[i].y - pts[j].y) < 1e-3f) {
+          ++dup;
+          break;
+        }
+    std::printf("graf1: %zu keypoints share their position with an earlier one (several orientations or duplicates)\n", dup);
+  }
   const algo::SiftCounters& c = rows[0].pca.counters;
   std::printf("graf1 counters: extrema %u, unstable %u, low contrast %u, edge %u, border %u, found %u, capped %u, octaves %u\n",
               c.extrema, c.rejected_unstable, c.rejected_contrast, c.rejected_edge, c.rejected_border,

@@ -130,7 +130,7 @@ class SiftBuffersRef {
   friend class SiftExtractor;
   friend struct SiftPipeline;
   Span<float> levels_;  // (kSiftMaxScalesPerOctave + 3) levels of capacity_width x capacity_height
-  Span<float> row_;     // one padded row for the separable blur
+  Span<float> row_;     // one padded row for the separable blur, two rows for the detector
   Span<Keypoint> keypoints_;
   Span<Descriptor> pca36_;
   Span<Sift128Descriptor> sift128_;
@@ -150,7 +150,8 @@ class SiftBuffers : public SiftBuffersRef {
  public:
   static constexpr std::size_t kLevelPx = MaxWidthPx * MaxHeightPx;
   static constexpr std::size_t kLevels = kSiftMaxScalesPerOctave + 3;
-  static constexpr std::size_t kRowFloats = MaxWidthPx + 2 * kSiftMaxKernelRadiusPx;
+  // One padded row for the blur, or two rows for the extremum prefilter.
+  static constexpr std::size_t kRowFloats = 2 * MaxWidthPx + 2 * kSiftMaxKernelRadiusPx;
 
   SiftBuffers()
       : SiftBuffersRef(Span<float>(levels_storage_, kLevels * kLevelPx), Span<float>(row_storage_, kRowFloats),

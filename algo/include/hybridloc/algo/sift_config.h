@@ -42,7 +42,9 @@ inline constexpr std::size_t kPcaGradientSidePx = kPcaPatchSidePx - 2;
 inline constexpr std::size_t kPcaGradientDim = 2 * kPcaGradientSidePx * kPcaGradientSidePx;  // 3042
 inline constexpr std::size_t kPcaOutputDim = kDescriptorDim;                                  // 36
 // Side of the PCA-SIFT patch in units of the keypoint's sigma (SIFT-128's 4 cells of 3 sigma span 12).
-inline constexpr float kPcaPatchSupportSigmas = 12.0f;
+inline constexpr float kPcaPatchSupportSigmas = 16.0f;
+// Gaussian weight of the gradients, sigma in units of the patch side (0.5: half the side, as SIFT-128).
+inline constexpr float kPcaWindowSigmaPatches = 0.25f;
 
 static_assert(kSift128Dim == 128, "SIFT-128 is 4 x 4 x 8");
 static_assert(kPcaGradientDim == 3042, "Ke & Sukthankar's 41 x 41 patch gives 3042 gradients");
