@@ -304,7 +304,9 @@ Status SiftExtractor::extract(const GrayImageRef& image, const SiftParams& param
                                                                                             : params.max_keypoints;
   const float block = static_cast<float>(1u << halvings);
   run.base_scale = block / static_cast<float>(factor);
-  run.base_offset = 0.5f * (block - 1.0f);
+  // Halving: first-octave pixel x covers input pixels [x b, x b + b - 1], centre x b + (b - 1) / 2.
+  // Doubling: first-octave pixel x is at x / 2 - 1/4 of the (halved) image.
+  run.base_offset = 0.5f * (block - 1.0f) - (params.upsample ? 0.25f * block : 0.0f);
 
   // First octave: the (halved, doubled) image, blurred from its own blur to sigma0.
   run.width = image.width_px() >> halvings;

@@ -42,21 +42,32 @@ void convert_and_halve(const GrayImageRef& image, std::uint32_t halvings, FloatI
 }
 
 void upsample2(const FloatImage& src, FloatImage* dst) {
+  // Pixel centres: dst pixel x lies at src x / 2 - 0.25, so every dst pixel takes 3/4 of its nearest
+  // src pixel and 1/4 of the next one in each direction (a uniform blur, unlike copying even pixels).
   const std::uint32_t w = src.width_px;
   const std::uint32_t h = src.height_px;
   dst->width_px = 2 * w;
   dst->height_px = 2 * h;
   for (std::uint32_t y = 0; y < h; ++y) {
-    const float* a = src.row(y);
-    const float* b = src.row(y + 1 < h ? y + 1 : y);
+    const float* mid = src.row(y);
+    const float* up = src.row(y > 0 ? y - 1 : 0);
+    const float* down = src.row(y + 1 < h ? y + 1 : y);
     float* even = dst->row(2 * y);
     float* odd = dst->row(2 * y + 1);
     for (std::uint32_t x = 0; x < w; ++x) {
-      const std::uint32_t x1 = x + 1 < w ? x + 1 : x;
-      even[2 * x] = a[x];
-      even[2 * x + 1] = 0.5f * (a[x] + a[x1]);
-      odd[2 * x] = 0.5f * (a[x] + b[x]);
-      odd[2 * x + 1] = 0.25f * (a[x] + a[x1] + b[x] + b[x1]);
+      const std::uint32_t xl = x > 0 ? x - 1 : 0;
+      const std::uint32_t xr = x + 1 < w ? x + 1 : x;
+      // Columns at x - 1/4 and x + 1/4 of the rows above/below blended at y -/+ 1/4.
+      const float m_l = 0.75f * mid[x] + 0.25f * mid[xl];
+      const float m_r = 0.75f * mid[x] + 0.25f * mid[xr];
+      const float u_l = 0.75f * up[x] + 0.25f * up[xl];
+      const float u_r = 0.75f * up[x] + 0.25f * up[xr];
+      const float d_l = 0.75f * down[x] + 0.25f * down[xl];
+      const float d_r = 0.75f * down[x] + 0.25f * down[xr];
+      even[2 * x] = 0.75f * m_l + 0.25f * u_l;
+      even[2 * x + 1] = 0.75f * m_r + 0.25f * u_r;
+      odd[2 * x] = 0.75f * m_l + 0.25f * d_l;
+      odd[2 * x + 1] = 0.75f * m_r + 0.25f * d_r;
     }
   }
 }

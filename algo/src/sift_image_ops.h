@@ -20,7 +20,8 @@ struct FloatImage {
 // dst.data must hold (w >> halvings) * (h >> halvings) floats; sets dst's size.
 void convert_and_halve(const GrayImageRef& image, std::uint32_t halvings, FloatImage* dst);
 
-// dst (2w x 2h) = bilinear doubling of src: dst(x, y) samples src(x / 2, y / 2).
+// dst (2w x 2h) = bilinear doubling of src: dst(x, y) samples src(x / 2 - 1/4, y / 2 - 1/4)
+// (pixel areas halved, centres kept), edges replicated.
 void upsample2(const FloatImage& src, FloatImage* dst);
 
 // dst = src blurred by a Gaussian of sigma_px (separable, radius ceil(4 sigma) clamped to
