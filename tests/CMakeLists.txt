@@ -9,7 +9,8 @@ add_library(hybridloc_test_support STATIC support/heap_guard.cpp support/synthet
 target_include_directories(hybridloc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hybridloc_test_support PUBLIC PkgConfig::CPPUTEST hybridloc_algo PRIVATE hybridloc_warnings)
 target_compile_definitions(hybridloc_test_support PUBLIC
-  HYBRIDLOC_SHARED_DATA_DIR="${HYBRIDLOC_SHARED_DATA_DIR}" HYBRIDLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  HYBRIDLOC_SHARED_DATA_DIR="${HYBRIDLOC_SHARED_DATA_DIR}" HYBRIDLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HYBRIDLOC_PCA_EIGENSPACE_PATH="${HYBRIDLOC_PCA_EIGENSPACE_PATH}")
 
 file(GLOB ALGO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/algo/*.cpp)
 add_executable(hybridloc_algo_tests main.cpp ${ALGO_TEST_SOURCES})

@@ -116,7 +116,7 @@ Status PcaEigenspace::project(const float* gradient, Descriptor* out) const {
   for (; c < kPcaGradientDim; ++c) acc0 += Eigen::Map<const Proj>(basis_ + c * kPcaOutputDim) * gradient[c];
   Proj v = (acc0 + acc1) + (acc2 + acc3) - Eigen::Map<const Proj>(mean_projection_);
   const float norm = std::sqrt((v * v).sum());
-  if (!(norm > 1e-12f)) {
+  if (!(norm > 1e-5f)) {  // unit inputs project to ~0.1..1; rounding leaves ~1e-7
     *out = Descriptor();
     return Status::kDegenerateGeometry;
   }

@@ -57,7 +57,8 @@ class PcaEigenspace {
 
   // out = unit(E (g - mean)): the descriptor of one gradient vector of kPcaGradientDim floats (the
   // caller normalises g to unit length first, as training did). kInvalidArgument when not loaded;
-  // a zero projection gives the zero descriptor and kDegenerateGeometry.
+  // a projection shorter than 1e-5 (the mean itself) gives the zero descriptor and
+  // kDegenerateGeometry.
   Status project(const float* gradient, Descriptor* out) const;
 
   const float* mean() const { return mean_; }
