@@ -67,14 +67,16 @@ Status PcaEigenspace::load(Span<const std::uint8_t> bytes) {
   if (bytes.size() < kPcaFileHeaderBytes) return refuse(PcaLoadError::kTruncated, Status::kParseError);
   const std::uint8_t* p = bytes.data();
   if (std::memcmp(p, kPcaFileMagic, 8) != 0) return refuse(PcaLoadError::kBadMagic, Status::kParseError);
-  if (read_u32(p + 8) != kPcaFileVersion) return refuse(PcaLoadError::kUnsupportedVersion, Status::kOutOfRange);
+  if (read_u32(p + 8) != kPcaFileVersion)
+    return refuse(PcaLoadError::kUnsupportedVersion, Status::kOutOfRange);
   if (read_u32(p + 12) != kPcaPatchSidePx || read_u32(p + 16) != kPcaGradientDim ||
       read_u32(p + 20) != kPcaOutputDim)
     return refuse(PcaLoadError::kDimensionMismatch, Status::kOutOfRange);
   if (bytes.size() < kPcaFileBytes) return refuse(PcaLoadError::kTruncated, Status::kParseError);
   if (bytes.size() > kPcaFileBytes) return refuse(PcaLoadError::kTrailingBytes, Status::kParseError);
   const std::uint32_t crc = crc32_ieee(Span<const std::uint8_t>(p, kPcaFileBytes - 4));
-  if (crc != read_u32(p + kPcaFileBytes - 4)) return refuse(PcaLoadError::kChecksumMismatch, Status::kCrcError);
+  if (crc != read_u32(p + kPcaFileBytes - 4))
+    return refuse(PcaLoadError::kChecksumMismatch, Status::kCrcError);
   const std::uint8_t* q = p + kPcaFileHeaderBytes;
   for (std::size_t c = 0; c < kPcaGradientDim; ++c, q += 4) {
     mean_[c] = read_f32(q);
@@ -96,7 +98,8 @@ Status PcaEigenspace::load(Span<const std::uint8_t> bytes) {
   Proj mean_proj = Proj::Zero();
   for (std::size_t c = 0; c < kPcaGradientDim; ++c)
     mean_proj += Eigen::Map<const Proj>(basis_ + c * kPcaOutputDim) * mean_[c];
-  for (std::size_t i = 0; i < kPcaOutputDim; ++i) mean_projection_[i] = mean_proj(static_cast<Eigen::Index>(i));
+  for (std::size_t i = 0; i < kPcaOutputDim; ++i)
+    mean_projection_[i] = mean_proj(static_cast<Eigen::Index>(i));
   last_error_ = PcaLoadError::kNone;
   loaded_ = true;
   return Status::kOk;

@@ -47,7 +47,10 @@ struct SiftPipeline {
   alignas(16) float gradient[kPcaGradientDim];
 
   SiftPipeline(SiftExtractor& e, const SiftParams& params)
-      : ex(e), p(params), b(e.buffers_), level_px(static_cast<std::size_t>(b.capacity_width_px_) * b.capacity_height_px_) {}
+      : ex(e),
+        p(params),
+        b(e.buffers_),
+        level_px(static_cast<std::size_t>(b.capacity_width_px_) * b.capacity_height_px_) {}
 
   detail::FloatImage level(std::uint32_t i) const {
     detail::FloatImage img;
@@ -92,13 +95,15 @@ struct SiftPipeline {
     return true;
   }
 
-  void emit(std::uint32_t octave, std::uint32_t layer, float x_oct, float y_oct, float layer_offset, float response) {
+  void emit(std::uint32_t octave, std::uint32_t layer, float x_oct, float y_oct, float layer_offset,
+            float response) {
     const std::uint32_t s = p.scales_per_octave;
     const float sigma_oct =
         p.sigma0_px * std::exp2((static_cast<float>(layer) + layer_offset) / static_cast<float>(s));
     const detail::FloatImage g = level(layer);
     float angles[kSiftMaxOrientationsPerPoint];
-    const std::uint32_t n = detail::dominant_orientations(g, x_oct, y_oct, sigma_oct, angles, kSiftMaxOrientationsPerPoint);
+    const std::uint32_t n =
+        detail::dominant_orientations(g, x_oct, y_oct, sigma_oct, angles, kSiftMaxOrientationsPerPoint);
     const float octave_scale = std::ldexp(1.0f, static_cast<int>(octave)) * base_scale;
     for (std::uint32_t k = 0; k < n; ++k) {
       ++ex.counters_.keypoints_found;
@@ -174,11 +179,12 @@ struct SiftPipeline {
       dxx = dog(g, l, i + 1) + dog(g, l, i - 1) - 2.0f * c;
       dyy = dog(g, l, i + uw) + dog(g, l, i - uw) - 2.0f * c;
       const float dss = dog(g, l + 1, i) + dog(g, l - 1, i) - 2.0f * c;
-      dxy = 0.25f * (dog(g, l, i + uw + 1) - dog(g, l, i + uw - 1) - dog(g, l, i - uw + 1) + dog(g, l, i - uw - 1));
+      dxy = 0.25f *
+            (dog(g, l, i + uw + 1) - dog(g, l, i + uw - 1) - dog(g, l, i - uw + 1) + dog(g, l, i - uw - 1));
       const float dxs =
           0.25f * (dog(g, l + 1, i + 1) - dog(g, l + 1, i - 1) - dog(g, l - 1, i + 1) + dog(g, l - 1, i - 1));
-      const float dys =
-          0.25f * (dog(g, l + 1, i + uw) - dog(g, l + 1, i - uw) - dog(g, l - 1, i + uw) + dog(g, l - 1, i - uw));
+      const float dys = 0.25f * (dog(g, l + 1, i + uw) - dog(g, l + 1, i - uw) - dog(g, l - 1, i + uw) +
+                                 dog(g, l - 1, i - uw));
       // Solve H * offset = -gradient by the adjugate (H symmetric).
       const float a00 = dyy * dss - dys * dys, a01 = dxs * dys - dxy * dss, a02 = dxy * dys - dxs * dyy;
       const float a11 = dxx * dss - dxs * dxs, a12 = dxy * dxs - dxx * dys, a22 = dxx * dyy - dxy * dxy;
@@ -206,7 +212,8 @@ struct SiftPipeline {
         ++ex.counters_.rejected_unstable;
         return;
       }
-      if (xi < border || xi >= w - border || yi < border || yi >= static_cast<std::int64_t>(height) - border) {
+      if (xi < border || xi >= w - border || yi < border ||
+          yi >= static_cast<std::int64_t>(height) - border) {
         ++ex.counters_.rejected_border;
         return;
       }
@@ -280,10 +287,13 @@ Status SiftExtractor::extract(const GrayImageRef& image, const SiftParams& param
     return s;
   };
   if (params.validate() != Status::kOk) return refuse(Status::kInvalidArgument);
-  const bool want_pca = params.descriptor == DescriptorKind::kPcaSift36 || params.descriptor == DescriptorKind::kBoth;
-  const bool want_sift = params.descriptor == DescriptorKind::kSift128 || params.descriptor == DescriptorKind::kBoth;
+  const bool want_pca =
+      params.descriptor == DescriptorKind::kPcaSift36 || params.descriptor == DescriptorKind::kBoth;
+  const bool want_sift =
+      params.descriptor == DescriptorKind::kSift128 || params.descriptor == DescriptorKind::kBoth;
   if (want_pca && (eigenspace_ == nullptr || !eigenspace_->loaded())) return refuse(Status::kInvalidArgument);
-  if (image.width_px() == 0 || image.height_px() == 0 || image.data() == nullptr) return refuse(Status::kEmptyInput);
+  if (image.width_px() == 0 || image.height_px() == 0 || image.data() == nullptr)
+    return refuse(Status::kEmptyInput);
 
   const std::uint32_t factor = params.upsample ? 2u : 1u;
   std::uint32_t halvings = 0;
@@ -300,8 +310,9 @@ Status SiftExtractor::extract(const GrayImageRef& image, const SiftParams& param
   has_sift_ = want_sift;
 
   SiftPipeline run(*this, params);
-  run.cap = params.max_keypoints == 0 || params.max_keypoints > buffers_.keypoints_.size() ? buffers_.keypoints_.size()
-                                                                                            : params.max_keypoints;
+  run.cap = params.max_keypoints == 0 || params.max_keypoints > buffers_.keypoints_.size()
+                ? buffers_.keypoints_.size()
+                : params.max_keypoints;
   const float block = static_cast<float>(1u << halvings);
   run.base_scale = block / static_cast<float>(factor);
   // Halving: first-octave pixel x covers input pixels [x b, x b + b - 1], centre x b + (b - 1) / 2.
@@ -319,8 +330,8 @@ Status SiftExtractor::extract(const GrayImageRef& image, const SiftParams& param
   }
   run.width = w0;
   run.height = h0;
-  const float own_blur = halvings > 0 ? 0.5f * static_cast<float>(factor)
-                                      : params.assumed_blur_px * static_cast<float>(factor);
+  const float own_blur =
+      halvings > 0 ? 0.5f * static_cast<float>(factor) : params.assumed_blur_px * static_cast<float>(factor);
   const float init = std::sqrt(std::fmax(params.sigma0_px * params.sigma0_px - own_blur * own_blur, 0.01f));
   {
     detail::FloatImage dst = run.level(0);
@@ -330,8 +341,8 @@ Status SiftExtractor::extract(const GrayImageRef& image, const SiftParams& param
   for (std::uint32_t i = 0; i < s + 3; ++i)
     run.sigma_total[i] = params.sigma0_px * std::exp2(static_cast<float>(i) / static_cast<float>(s));
 
-  const std::uint32_t min_side = 2 * params.border_px + 3 > kSiftMinOctaveSidePx ? 2 * params.border_px + 3
-                                                                                 : kSiftMinOctaveSidePx;
+  const std::uint32_t min_side =
+      2 * params.border_px + 3 > kSiftMinOctaveSidePx ? 2 * params.border_px + 3 : kSiftMinOctaveSidePx;
   const std::uint32_t max_octaves = params.max_octaves == 0 ? kSiftMaxOctaves : params.max_octaves;
   for (std::uint32_t octave = 0; octave < max_octaves; ++octave) {
     if ((w0 >> octave) < min_side || (h0 >> octave) < min_side) break;

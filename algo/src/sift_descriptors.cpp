@@ -13,9 +13,13 @@ constexpr float kPi = 3.14159265358979f;
 constexpr float kTwoPi = 6.28318530717959f;
 constexpr int kMaxWindowRadiusPx = 96;
 
-inline int round_int(float v) { return static_cast<int>(std::floor(v + 0.5f)); }
+inline int round_int(float v) {
+  return static_cast<int>(std::floor(v + 0.5f));
+}
 
-inline int clamp_int(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
+inline int clamp_int(int v, int lo, int hi) {
+  return v < lo ? lo : (v > hi ? hi : v);
+}
 
 inline float bilinear(const FloatImage& img, float x, float y) {
   const float max_x = static_cast<float>(img.width_px - 1);
@@ -51,8 +55,8 @@ float fast_atan2(float y, float x) {
   return y < 0.0f ? -r : r;
 }
 
-std::uint32_t dominant_orientations(const FloatImage& level, float x, float y, float sigma_px, float* angles_rad,
-                                    std::uint32_t max_angles) {
+std::uint32_t dominant_orientations(const FloatImage& level, float x, float y, float sigma_px,
+                                    float* angles_rad, std::uint32_t max_angles) {
   constexpr int kBins = static_cast<int>(kSiftOrientationBins);
   const float window_sigma = 1.5f * sigma_px;
   const int radius = clamp_int((round_int(3.0f * window_sigma)), 1, kMaxWindowRadiusPx);
@@ -88,7 +92,8 @@ std::uint32_t dominant_orientations(const FloatImage& level, float x, float y, f
   float highest = 0.0f;
   for (int b = 0; b < kBins; ++b) {
     const float v = (raw[(b + kBins - 2) % kBins] + raw[(b + 2) % kBins]) * (1.0f / 16.0f) +
-                    (raw[(b + kBins - 1) % kBins] + raw[(b + 1) % kBins]) * (4.0f / 16.0f) + raw[b] * (6.0f / 16.0f);
+                    (raw[(b + kBins - 1) % kBins] + raw[(b + 1) % kBins]) * (4.0f / 16.0f) +
+                    raw[b] * (6.0f / 16.0f);
     hist[b] = v;
     if (v > highest) highest = v;
   }
@@ -114,8 +119,7 @@ void sift128_descriptor(const FloatImage& level, float x, float y, float sigma_p
   constexpr int kD = static_cast<int>(kSiftCells);
   constexpr int kO = static_cast<int>(kSiftCellBins);
   const float cell_px = 3.0f * sigma_px;
-  const int radius =
-      clamp_int((round_int(cell_px * 1.41421356f * (kD + 1) * 0.5f)), 1, kMaxWindowRadiusPx);
+  const int radius = clamp_int((round_int(cell_px * 1.41421356f * (kD + 1) * 0.5f)), 1, kMaxWindowRadiusPx);
   float ex[kMaxWindowRadiusPx + 1];
   // exp(-(rx^2 + ry^2) / (2 (d/2)^2)) in cell units = exp(-(i^2 + j^2) / (2 (d/2 * cell)^2)).
   const float window = 0.5f * static_cast<float>(kD) * cell_px;
@@ -147,7 +151,8 @@ void sift128_descriptor(const FloatImage& level, float x, float y, float sigma_p
       const float ry = -sin_t * di + cos_t * dj;
       const float rbin = ry + half;
       const float cbin = rx + half;
-      if (rbin <= -1.0f || rbin >= static_cast<float>(kD) || cbin <= -1.0f || cbin >= static_cast<float>(kD)) continue;
+      if (rbin <= -1.0f || rbin >= static_cast<float>(kD) || cbin <= -1.0f || cbin >= static_cast<float>(kD))
+        continue;
       const float dx = mid[xx + 1] - mid[xx - 1];
       const float dy = down[xx] - up[xx];
       const float mag = std::sqrt(dx * dx + dy * dy) * wy * ex[i < 0 ? -i : i];

@@ -15,8 +15,8 @@ float fast_atan2(float y, float x);
 
 // Orientations of the gradient histogram peaks (36 bins, window 1.5 sigma, peaks >= 0.8 of the
 // highest, parabolic interpolation). Returns how many were written to angles_rad (<= max_angles).
-std::uint32_t dominant_orientations(const FloatImage& level, float x, float y, float sigma_px, float* angles_rad,
-                                    std::uint32_t max_angles);
+std::uint32_t dominant_orientations(const FloatImage& level, float x, float y, float sigma_px,
+                                    float* angles_rad, std::uint32_t max_angles);
 
 // Lowe's descriptor: 4 x 4 cells of 3 sigma, 8 bins, trilinear votes, Gaussian window of half the
 // descriptor width, unit norm, components clamped at 0.2, unit norm again.

@@ -165,7 +165,8 @@ TEST(Sift, OrientationTurnsWithTheRotatedPattern) {
       const double y = 0.5 * h + std::sin(t) * bx + std::cos(t) * by;
       double best = 1e9;
       for (const Keypoint& k : sift.keypoints()) {
-        if (std::hypot(k.x_px - x, k.y_px - y) > 0.5 || std::fabs(k.sigma_px / r.sigma_px - 1.0f) > 0.05f) continue;
+        if (std::hypot(k.x_px - x, k.y_px - y) > 0.5 || std::fabs(k.sigma_px / r.sigma_px - 1.0f) > 0.05f)
+          continue;
         const double err = std::fabs(wrap_deg((k.angle_rad - r.angle_rad) * 180.0 / kPiRad - turn));
         if (err < best) best = err;
       }
@@ -182,8 +183,8 @@ TEST(Sift, OrientationTurnsWithTheRotatedPattern) {
           best_err[b] = tmp;
         }
     const double median_err = compared > 0 ? best_err[compared / 2] : 1e9;
-    std::printf("turn %.0f deg: %zu keypoints found again, %zu within 3 deg, median error %.2f deg\n", turn, compared,
-                within3, median_err);
+    std::printf("turn %.0f deg: %zu keypoints found again, %zu within 3 deg, median error %.2f deg\n", turn,
+                compared, within3, median_err);
     CHECK(compared > 60);
     // Measured: a quarter turn maps the pixel grid onto itself, 129 of 134 within 3 deg, median
     // 0.02 deg; 30 and 145 deg resample it (central differences are not isotropic), 74 of 124 and
@@ -199,7 +200,8 @@ TEST(Sift, EigenspaceFileIsOrthonormalAndProjectsItsOwnAxes) {
   for (std::size_t i = 0; i < kPcaOutputDim; i += 7)
     for (std::size_t j = i; j < kPcaOutputDim; j += 5) {
       double dot = 0.0;
-      for (std::size_t c = 0; c < kPcaGradientDim; ++c) dot += g_eigenspace.component(i, c) * g_eigenspace.component(j, c);
+      for (std::size_t c = 0; c < kPcaGradientDim; ++c)
+        dot += g_eigenspace.component(i, c) * g_eigenspace.component(j, c);
       DOUBLES_EQUAL(i == j ? 1.0 : 0.0, dot, 1e-3);
     }
   CHECK(g_eigenspace.eigenvalue(0) >= g_eigenspace.eigenvalue(1));
@@ -208,7 +210,8 @@ TEST(Sift, EigenspaceFileIsOrthonormalAndProjectsItsOwnAxes) {
   // mean + 0.3 e_3 - 0.4 e_10 projects to (0.6, -0.8) on axes 3 and 10, zero elsewhere.
   static float g[kPcaGradientDim];
   for (std::size_t c = 0; c < kPcaGradientDim; ++c)
-    g[c] = g_eigenspace.mean()[c] + 0.3f * g_eigenspace.component(3, c) - 0.4f * g_eigenspace.component(10, c);
+    g[c] =
+        g_eigenspace.mean()[c] + 0.3f * g_eigenspace.component(3, c) - 0.4f * g_eigenspace.component(10, c);
   Descriptor d;
   CHECK(g_eigenspace.project(g, &d) == Status::kOk);
   for (std::size_t i = 0; i < kPcaOutputDim; ++i) {

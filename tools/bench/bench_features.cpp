@@ -42,7 +42,9 @@ using algo::DescriptorKind;
 // Host workspace: graf doubled (1600 x 1280) and aloe (1282 x 1110) fit.
 using HostSiftBuffers = algo::SiftBuffers<2600, 2240, 16384>;
 
-double ms_since(Clock::time_point t0) { return Clock::now() - t0; }
+double ms_since(Clock::time_point t0) {
+  return Clock::now() - t0;
+}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -91,7 +93,8 @@ struct Point {
 
 // Ratio-test matches (nearest / second nearest < ratio, on L2 distances) of a to b.
 template <typename D>
-std::vector<std::pair<int, int>> ratio_matches(const std::vector<D>& a, const std::vector<D>& b, float ratio) {
+std::vector<std::pair<int, int>> ratio_matches(const std::vector<D>& a, const std::vector<D>& b,
+                                               float ratio) {
   std::vector<std::pair<int, int>> out;
   for (std::size_t i = 0; i < a.size(); ++i) {
     float d1 = 1e30f, d2 = 1e30f;
@@ -120,8 +123,10 @@ int count_correct(const std::vector<std::pair<int, int>>& matches, const std::ve
   int n = 0;
   for (const auto& m : matches) {
     double x = 0, y = 0;
-    if (!h.map(a[static_cast<std::size_t>(m.first)].x, a[static_cast<std::size_t>(m.first)].y, &x, &y)) continue;
-    if (std::hypot(x - b[static_cast<std::size_t>(m.second)].x, y - b[static_cast<std::size_t>(m.second)].y) <= max_px)
+    if (!h.map(a[static_cast<std::size_t>(m.first)].x, a[static_cast<std::size_t>(m.first)].y, &x, &y))
+      continue;
+    if (std::hypot(x - b[static_cast<std::size_t>(m.second)].x,
+                   y - b[static_cast<std::size_t>(m.second)].y) <= max_px)
       ++n;
   }
   return n;
@@ -141,7 +146,8 @@ struct OursRun {
   std::string error;
 };
 
-OursRun run_ours(const sim::Picture& pic, const algo::SiftParams& params, algo::SiftExtractor& sift, int reps) {
+OursRun run_ours(const sim::Picture& pic, const algo::SiftParams& params, algo::SiftExtractor& sift,
+                 int reps) {
   OursRun r;
   std::vector<std::uint8_t> pixels = pic.gray;
   GrayImageRef image(pixels.data(), pixels.size());
@@ -294,7 +300,8 @@ int run_features(int argc, char** argv) {
   }
   auto eigenspace = std::make_unique<algo::PcaEigenspace>();
   if (eigenspace->load(Span<const std::uint8_t>(eigen_bytes.data(), eigen_bytes.size())) != Status::kOk) {
-    std::fprintf(stderr, "features: %s: %s\n", eigen_path.c_str(), algo::pca_load_error_message(eigenspace->last_error()));
+    std::fprintf(stderr, "features: %s: %s\n", eigen_path.c_str(),
+                 algo::pca_load_error_message(eigenspace->last_error()));
     return 1;
   }
   auto buffers = std::make_unique<HostSiftBuffers>();
@@ -343,8 +350,8 @@ int run_features(int argc, char** argv) {
     rows.push_back(r);
   }
   const int pca_matches = static_cast<int>(ratio_matches(rows[0].pca.pca, rows[1].pca.pca, 0.8f).size());
-  const int pca_correct = count_correct(ratio_matches(rows[0].pca.pca, rows[1].pca.pca, 0.8f), rows[0].pca.points,
-                                        rows[1].pca.points, h13, 3.0);
+  const int pca_correct = count_correct(ratio_matches(rows[0].pca.pca, rows[1].pca.pca, 0.8f),
+                                        rows[0].pca.points, rows[1].pca.points, h13, 3.0);
   const auto s_m = ratio_matches(rows[0].s128.sift, rows[1].s128.sift, 0.8f);
   const int s_correct = count_correct(s_m, rows[0].s128.points, rows[1].s128.points, h13, 3.0);
   int cv_matches = -1, cv_correct = -1;
@@ -358,15 +365,20 @@ int run_features(int argc, char** argv) {
 
   std::printf("hybridloc-bench features: one thread, thread CPU time, median of %d runs, upsample %s\n", reps,
               params.upsample ? "on" : "off");
-  std::printf("| image | size | ours PCA-SIFT-36 ms | ours SIFT-128 ms | ours keypoints | OpenCV ms | OpenCV keypoints | ours/OpenCV (PCA) |\n");
+  std::printf(
+      "| image | size | ours PCA-SIFT-36 ms | ours SIFT-128 ms | ours keypoints | OpenCV ms | OpenCV "
+      "keypoints | ours/OpenCV (PCA) |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
-    std::printf("| %s | %dx%d | %.1f | %.1f | %zu | %.1f | %zu | %.2f |\n", r.name.c_str(), r.w, r.h, r.pca.ms,
-                r.s128.ms, r.pca.points.size(), r.cv_ms, r.cv_kp, r.cv_ms > 0 ? r.pca.ms / r.cv_ms : 0.0);
+    std::printf("| %s | %dx%d | %.1f | %.1f | %zu | %.1f | %zu | %.2f |\n", r.name.c_str(), r.w, r.h,
+                r.pca.ms, r.s128.ms, r.pca.points.size(), r.cv_ms, r.cv_kp,
+                r.cv_ms > 0 ? r.pca.ms / r.cv_ms : 0.0);
   }
-  std::printf("graf1 -> graf3 (ratio 0.8, H1to3p <= 3 px): ours PCA-SIFT-36 %d correct of %d matches; ours SIFT-128 %d "
-              "of %zu; OpenCV SIFT %d of %d\n",
-              pca_correct, pca_matches, s_correct, s_m.size(), cv_correct, cv_matches);
+  std::printf(
+      "graf1 -> graf3 (ratio 0.8, H1to3p <= 3 px): ours PCA-SIFT-36 %d correct of %d matches; ours SIFT-128 "
+      "%d "
+      "of %zu; OpenCV SIFT %d of %d\n",
+      pca_correct, pca_matches, s_correct, s_m.size(), cv_correct, cv_matches);
   {
     // Keypoints at the same position and scale as an earlier one (two extrema refined to one point).
     std::size_t dup = 0;
@@ -377,16 +389,23 @@ int run_features(int argc, char** argv) {
           ++dup;
           break;
         }
-    std::printf("graf1: %zu keypoints share their position with an earlier one (several orientations or duplicates)\n", dup);
+    std::printf(
+        "graf1: %zu keypoints share their position with an earlier one (several orientations or "
+        "duplicates)\n",
+        dup);
   }
   const algo::SiftCounters& c = rows[0].pca.counters;
-  std::printf("graf1 counters: extrema %u, unstable %u, low contrast %u, edge %u, border %u, found %u, capped %u, octaves %u\n",
-              c.extrema, c.rejected_unstable, c.rejected_contrast, c.rejected_edge, c.rejected_border,
-              c.keypoints_found, c.dropped_by_cap, c.octaves);
-  std::printf("footprint: host buffers SiftBuffers<2600,2240,16384> %zu bytes; camera buffers SiftBuffers<%zu,%zu,%zu> %zu "
-              "bytes; PcaEigenspace %zu bytes\n",
-              buffers->footprint_bytes(), algo::kCameraMaxWidthPx, algo::kCameraMaxHeightPx, algo::kCameraMaxKeypoints,
-              sizeof(algo::CameraSiftBuffers), sizeof(algo::PcaEigenspace));
+  std::printf(
+      "graf1 counters: extrema %u, unstable %u, low contrast %u, edge %u, border %u, found %u, capped %u, "
+      "octaves %u\n",
+      c.extrema, c.rejected_unstable, c.rejected_contrast, c.rejected_edge, c.rejected_border,
+      c.keypoints_found, c.dropped_by_cap, c.octaves);
+  std::printf(
+      "footprint: host buffers SiftBuffers<2600,2240,16384> %zu bytes; camera buffers "
+      "SiftBuffers<%zu,%zu,%zu> %zu "
+      "bytes; PcaEigenspace %zu bytes\n",
+      buffers->footprint_bytes(), algo::kCameraMaxWidthPx, algo::kCameraMaxHeightPx,
+      algo::kCameraMaxKeypoints, sizeof(algo::CameraSiftBuffers), sizeof(algo::PcaEigenspace));
 
   if (!json_path.empty()) {
     std::ofstream out(json_path);
@@ -394,8 +413,8 @@ int run_features(int argc, char** argv) {
       std::fprintf(stderr, "features: %s: cannot write\n", json_path.c_str());
       return 1;
     }
-    out << "{\n  \"threads\": 1,\n  \"repetitions\": " << reps << ",\n  \"upsample\": "
-        << (params.upsample ? "true" : "false") << ",\n  \"images\": [\n";
+    out << "{\n  \"threads\": 1,\n  \"repetitions\": " << reps
+        << ",\n  \"upsample\": " << (params.upsample ? "true" : "false") << ",\n  \"images\": [\n";
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const Row& r = rows[i];
       out << "    {\"name\": \"" << r.name << "\", \"width_px\": " << r.w << ", \"height_px\": " << r.h
@@ -405,10 +424,13 @@ int run_features(int argc, char** argv) {
       out << "}" << (i + 1 < rows.size() ? "," : "") << "\n";
     }
     out << "  ],\n  \"graf1_to_graf3\": {\"ratio\": 0.8, \"max_reprojection_px\": 3,\n"
-        << "    \"ours_pca_sift36\": {\"matches\": " << pca_matches << ", \"correct_matches\": " << pca_correct << "},\n"
-        << "    \"ours_sift128\": {\"matches\": " << s_m.size() << ", \"correct_matches\": " << s_correct << "}";
+        << "    \"ours_pca_sift36\": {\"matches\": " << pca_matches
+        << ", \"correct_matches\": " << pca_correct << "},\n"
+        << "    \"ours_sift128\": {\"matches\": " << s_m.size() << ", \"correct_matches\": " << s_correct
+        << "}";
     if (cv_matches >= 0)
-      out << ",\n    \"opencv_sift\": {\"matches\": " << cv_matches << ", \"correct_matches\": " << cv_correct << "}";
+      out << ",\n    \"opencv_sift\": {\"matches\": " << cv_matches << ", \"correct_matches\": " << cv_correct
+          << "}";
     out << "\n  },\n  \"footprint_bytes\": {\"host_buffers\": " << buffers->footprint_bytes()
         << ", \"camera_buffers\": " << sizeof(algo::CameraSiftBuffers)
         << ", \"pca_eigenspace\": " << sizeof(algo::PcaEigenspace) << "}\n}\n";

@@ -52,7 +52,8 @@ void put_f32(std::vector<std::uint8_t>* out, float f) {
 }
 
 bool is_evaluation_image(const std::string& path) {
-  std::string base = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+  std::string base =
+      path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
   std::transform(base.begin(), base.end(), base.begin(), [](unsigned char ch) { return std::tolower(ch); });
   return base.find("graf") != std::string::npos || base.find("box") != std::string::npos ||
          base.find("aloe") != std::string::npos;
@@ -96,7 +97,8 @@ int main(int argc, char** argv) {
   std::uint32_t images = 0;
   for (const std::string& path : pictures) {
     if (is_evaluation_image(path)) {
-      std::fprintf(stderr, "hybridloc-train-pca: %s is an evaluation image; refusing to train on it\n", path.c_str());
+      std::fprintf(stderr, "hybridloc-train-pca: %s is an evaluation image; refusing to train on it\n",
+                   path.c_str());
       return 2;
     }
     sim::Picture pic;
@@ -136,8 +138,8 @@ int main(int argc, char** argv) {
       ++k;
     }
     ++images;
-    std::printf("%s: %dx%d, %zu keypoints, %zu patches kept\n", path.c_str(), pic.width_px, pic.height_px, found,
-                collector.count() - before);
+    std::printf("%s: %dx%d, %zu keypoints, %zu patches kept\n", path.c_str(), pic.width_px, pic.height_px,
+                found, collector.count() - before);
   }
   const std::size_t n = collector.count();
   if (n < static_cast<std::size_t>(kDim)) {
@@ -189,8 +191,9 @@ int main(int argc, char** argv) {
     values(i) = es.eigenvalues()(block - 1 - i);
   }
   const double total = cov.trace();
-  std::printf("%zu patches from %u pictures; variance kept by %d components: %.1f %% (first %.4g, last %.4g)\n", n,
-              images, kOut, 100.0 * values.sum() / total, values(0), values(kOut - 1));
+  std::printf(
+      "%zu patches from %u pictures; variance kept by %d components: %.1f %% (first %.4g, last %.4g)\n", n,
+      images, kOut, 100.0 * values.sum() / total, values(0), values(kOut - 1));
 
   std::vector<std::uint8_t> bytes;
   for (int k = 0; k < 8; ++k) bytes.push_back(static_cast<std::uint8_t>(algo::kPcaFileMagic[k]));

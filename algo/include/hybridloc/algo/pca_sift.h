@@ -33,13 +33,13 @@ inline constexpr std::size_t kPcaFileBytes =
 // Why load() refused a file (the Status says the class of error, this says which check).
 enum class PcaLoadError : std::uint8_t {
   kNone = 0,
-  kTruncated,          // fewer bytes than the header or the dimensions announce (kParseError)
-  kTrailingBytes,      // more bytes than announced (kParseError)
-  kBadMagic,           // not an eigenspace file (kParseError)
-  kUnsupportedVersion, // version != kPcaFileVersion (kOutOfRange)
-  kDimensionMismatch,  // patch side / dims differ from sift_config.h (kOutOfRange)
-  kChecksumMismatch,   // CRC-32 differs (kCrcError)
-  kNonFinite,          // NaN or infinity in the numbers (kNonFiniteInput)
+  kTruncated,           // fewer bytes than the header or the dimensions announce (kParseError)
+  kTrailingBytes,       // more bytes than announced (kParseError)
+  kBadMagic,            // not an eigenspace file (kParseError)
+  kUnsupportedVersion,  // version != kPcaFileVersion (kOutOfRange)
+  kDimensionMismatch,   // patch side / dims differ from sift_config.h (kOutOfRange)
+  kChecksumMismatch,    // CRC-32 differs (kCrcError)
+  kNonFinite,           // NaN or infinity in the numbers (kNonFiniteInput)
 };
 const char* pca_load_error_message(PcaLoadError e);
 

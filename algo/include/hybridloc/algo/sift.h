@@ -31,13 +31,13 @@
 namespace hybridloc::algo {
 
 struct Keypoint {
-  float x_px = 0.0f;       // input-image pixels
+  float x_px = 0.0f;  // input-image pixels
   float y_px = 0.0f;
-  float sigma_px = 0.0f;   // scale: sigma of the Gaussian at the keypoint's level, input pixels
-  float angle_rad = 0.0f;  // dominant orientation, [0, 2*pi)
-  float response = 0.0f;   // |DoG| at the refined extremum, intensities scaled to [0, 1]
-  std::uint8_t octave = 0; // 0 = first octave (the doubled image when SiftParams::upsample)
-  std::uint8_t layer = 0;  // DoG layer of the extremum in its octave, 1..S
+  float sigma_px = 0.0f;      // scale: sigma of the Gaussian at the keypoint's level, input pixels
+  float angle_rad = 0.0f;     // dominant orientation, [0, 2*pi)
+  float response = 0.0f;      // |DoG| at the refined extremum, intensities scaled to [0, 1]
+  std::uint8_t octave = 0;    // 0 = first octave (the doubled image when SiftParams::upsample)
+  std::uint8_t layer = 0;     // DoG layer of the extremum in its octave, 1..S
   float layer_offset = 0.0f;  // sub-scale refinement, [-0.5, 0.5] layers
 };
 
@@ -69,9 +69,9 @@ struct SiftParams {
   // Lowe's contrast threshold on |D| at the refined extremum, expressed for S = 3 as OpenCV does:
   // a point is kept when |D| * S >= contrast_threshold (intensities in [0, 1]).
   float contrast_threshold = 0.04f;
-  float edge_ratio = 10.0f;            // r of Lowe's tr^2/det < (r+1)^2/r
-  std::uint32_t border_px = 5;         // extrema closer than this to an octave's edge are rejected
-  bool upsample = false;               // double the image before the first octave (Lowe, OpenCV)
+  float edge_ratio = 10.0f;     // r of Lowe's tr^2/det < (r+1)^2/r
+  std::uint32_t border_px = 5;  // extrema closer than this to an octave's edge are rejected
+  bool upsample = false;        // double the image before the first octave (Lowe, OpenCV)
   // An image larger than the buffers: false = refuse (kBufferTooSmall), true = halve it until it
   // fits (the keypoints are still reported in input pixels). Counted either way.
   bool downscale_to_fit = false;
@@ -85,16 +85,16 @@ struct SiftParams {
 
 // What one extract() saw. images_refused and images_downscaled count over the extractor's life.
 struct SiftCounters {
-  std::uint32_t extrema = 0;             // scale-space extrema above the preliminary threshold
-  std::uint32_t rejected_unstable = 0;   // refinement did not converge or left the octave
-  std::uint32_t rejected_contrast = 0;   // |D| below the contrast threshold after refinement
-  std::uint32_t rejected_edge = 0;       // principal-curvature ratio above edge_ratio
-  std::uint32_t rejected_border = 0;     // too close to the octave's edge (incl. after refinement)
-  std::uint32_t keypoints_found = 0;     // accepted keypoints (one per orientation), before the cap
-  std::uint32_t dropped_by_cap = 0;      // weakest keypoints dropped to stay within the cap
-  std::uint32_t octaves = 0;             // octaves built
-  std::uint32_t images_refused = 0;      // lifetime: images refused (too big, empty, bad params)
-  std::uint32_t images_downscaled = 0;   // lifetime: images halved to fit (downscale_to_fit)
+  std::uint32_t extrema = 0;            // scale-space extrema above the preliminary threshold
+  std::uint32_t rejected_unstable = 0;  // refinement did not converge or left the octave
+  std::uint32_t rejected_contrast = 0;  // |D| below the contrast threshold after refinement
+  std::uint32_t rejected_edge = 0;      // principal-curvature ratio above edge_ratio
+  std::uint32_t rejected_border = 0;    // too close to the octave's edge (incl. after refinement)
+  std::uint32_t keypoints_found = 0;    // accepted keypoints (one per orientation), before the cap
+  std::uint32_t dropped_by_cap = 0;     // weakest keypoints dropped to stay within the cap
+  std::uint32_t octaves = 0;            // octaves built
+  std::uint32_t images_refused = 0;     // lifetime: images refused (too big, empty, bad params)
+  std::uint32_t images_downscaled = 0;  // lifetime: images halved to fit (downscale_to_fit)
 };
 
 // Size-erased workspace: spans over storage owned by a SiftBuffers<...>. The scale space holds one
@@ -110,13 +110,15 @@ class SiftBuffersRef {
   std::size_t capacity_keypoints() const { return keypoints_.size(); }
   // Bytes of every buffer this workspace owns (scale space, rows, keypoints, descriptors).
   std::size_t footprint_bytes() const {
-    return levels_.size() * sizeof(float) + row_.size() * sizeof(float) + keypoints_.size() * sizeof(Keypoint) +
-           pca36_.size() * sizeof(Descriptor) + sift128_.size() * sizeof(Sift128Descriptor);
+    return levels_.size() * sizeof(float) + row_.size() * sizeof(float) +
+           keypoints_.size() * sizeof(Keypoint) + pca36_.size() * sizeof(Descriptor) +
+           sift128_.size() * sizeof(Sift128Descriptor);
   }
 
  protected:
   SiftBuffersRef(Span<float> levels, Span<float> row, Span<Keypoint> keypoints, Span<Descriptor> pca36,
-                 Span<Sift128Descriptor> sift128, std::uint32_t capacity_width_px, std::uint32_t capacity_height_px)
+                 Span<Sift128Descriptor> sift128, std::uint32_t capacity_width_px,
+                 std::uint32_t capacity_height_px)
       : levels_(levels),
         row_(row),
         keypoints_(keypoints),
@@ -154,10 +156,11 @@ class SiftBuffers : public SiftBuffersRef {
   static constexpr std::size_t kRowFloats = 2 * MaxWidthPx + 2 * kSiftMaxKernelRadiusPx;
 
   SiftBuffers()
-      : SiftBuffersRef(Span<float>(levels_storage_, kLevels * kLevelPx), Span<float>(row_storage_, kRowFloats),
-                       Span<Keypoint>(keypoint_storage_, MaxKeypoints), Span<Descriptor>(pca_storage_, MaxKeypoints),
-                       Span<Sift128Descriptor>(sift_storage_, MaxKeypoints), static_cast<std::uint32_t>(MaxWidthPx),
-                       static_cast<std::uint32_t>(MaxHeightPx)) {}
+      : SiftBuffersRef(Span<float>(levels_storage_, kLevels * kLevelPx),
+                       Span<float>(row_storage_, kRowFloats), Span<Keypoint>(keypoint_storage_, MaxKeypoints),
+                       Span<Descriptor>(pca_storage_, MaxKeypoints),
+                       Span<Sift128Descriptor>(sift_storage_, MaxKeypoints),
+                       static_cast<std::uint32_t>(MaxWidthPx), static_cast<std::uint32_t>(MaxHeightPx)) {}
 
  private:
   alignas(64) float levels_storage_[kLevels * kLevelPx];

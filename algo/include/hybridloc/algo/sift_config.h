@@ -40,7 +40,7 @@ inline constexpr std::size_t kSift128Dim = kSiftCells * kSiftCells * kSiftCellBi
 inline constexpr std::size_t kPcaPatchSidePx = 41;
 inline constexpr std::size_t kPcaGradientSidePx = kPcaPatchSidePx - 2;
 inline constexpr std::size_t kPcaGradientDim = 2 * kPcaGradientSidePx * kPcaGradientSidePx;  // 3042
-inline constexpr std::size_t kPcaOutputDim = kDescriptorDim;                                  // 36
+inline constexpr std::size_t kPcaOutputDim = kDescriptorDim;                                 // 36
 // Side of the PCA-SIFT patch in units of the keypoint's sigma (SIFT-128's 4 cells of 3 sigma span 12).
 inline constexpr float kPcaPatchSupportSigmas = 16.0f;
 // Gaussian weight of the gradients, sigma in units of the patch side (0.5: half the side, as SIFT-128).
