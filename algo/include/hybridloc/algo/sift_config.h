@@ -18,7 +18,7 @@ inline constexpr std::size_t kCameraMaxKeypoints = 2048;
 
 // Scale space: scales per octave S accepted by SiftParams (Lowe uses 3), octaves at most.
 inline constexpr std::uint32_t kSiftMinScalesPerOctave = 2;
-inline constexpr std::uint32_t kSiftMaxScalesPerOctave = 5;
+inline constexpr std::uint32_t kSiftMaxScalesPerOctave = 3;
 inline constexpr std::uint32_t kSiftMaxOctaves = 12;
 // Smallest octave side processed (an octave smaller than this is not built).
 inline constexpr std::uint32_t kSiftMinOctaveSidePx = 16;
