@@ -107,17 +107,11 @@ Status PcaEigenspace::load(Span<const std::uint8_t> bytes) {
 
 Status PcaEigenspace::project(const float* gradient, Descriptor* out) const {
   if (!loaded_ || gradient == nullptr || out == nullptr) return Status::kInvalidArgument;
-  // Four accumulators break the add dependency chain.
-  Proj acc0 = Proj::Zero(), acc1 = Proj::Zero(), acc2 = Proj::Zero(), acc3 = Proj::Zero();
-  std::size_t c = 0;
-  for (; c + 4 <= kPcaGradientDim; c += 4) {
-    acc0 += Eigen::Map<const Proj>(basis_ + c * kPcaOutputDim) * gradient[c];
-    acc1 += Eigen::Map<const Proj>(basis_ + (c + 1) * kPcaOutputDim) * gradient[c + 1];
-    acc2 += Eigen::Map<const Proj>(basis_ + (c + 2) * kPcaOutputDim) * gradient[c + 2];
-    acc3 += Eigen::Map<const Proj>(basis_ + (c + 3) * kPcaOutputDim) * gradient[c + 3];
-  }
-  for (; c < kPcaGradientDim; ++c) acc0 += Eigen::Map<const Proj>(basis_ + c * kPcaOutputDim) * gradient[c];
-  Proj v = (acc0 + acc1) + (acc2 + acc3) - Eigen::Map<const Proj>(mean_projection_);
+  // One 36-float accumulator: nine SIMD registers on SSE (NEON: nine of 32), already nine independent
+  // add chains; more accumulators would spill.
+  Proj acc = Proj::Zero();
+  for (std::size_t c = 0; c < kPcaGradientDim; ++c) acc += Eigen::Map<const Proj>(basis_ + c * kPcaOutputDim) * gradient[c];
+  Proj v = acc - Eigen::Map<const Proj>(mean_projection_);
   const float norm = std::sqrt((v * v).sum());
   if (!(norm > 1e-5f)) {  // unit inputs project to ~0.1..1; rounding leaves ~1e-7
     *out = Descriptor();
