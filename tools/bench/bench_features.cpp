@@ -312,6 +312,7 @@ int run_features(int argc, char** argv) {
     int w, h;
     OursRun pca, s128, both;
     double cv_ms = -1;
+    double pca_median_ms = 0, s128_median_ms = 0, cv_median_ms = -1;
     std::size_t cv_kp = 0;
   };
   std::vector<Row> rows;
@@ -327,26 +328,41 @@ int run_features(int argc, char** argv) {
     r.name = images[i].name;
     r.w = images[i].picture.width_px;
     r.h = images[i].picture.height_px;
-    params.descriptor = DescriptorKind::kPcaSift36;
-    r.pca = run_ours(images[i].picture, params, sift, reps);
-    params.descriptor = DescriptorKind::kSift128;
-    r.s128 = run_ours(images[i].picture, params, sift, reps);
-    if (!r.pca.error.empty() || !r.s128.error.empty()) {
-      std::fprintf(stderr, "features: %s: extraction failed: %s\n", r.name.c_str(),
-                   (r.pca.error + r.s128.error).c_str());
-      return 1;
-    }
-#if defined(HYBRIDLOC_HAVE_OPENCV_SIFT)
-    if (peer) {
-      CvRun c = run_opencv(images[i].picture, reps);
-      r.cv_ms = c.ms;
-      r.cv_kp = c.points.size();
-      if (i < 2) {
-        cv_pts[i] = c.points;
-        cv_desc[i] = c.desc;
+    // Interleaved repetitions (ours PCA, ours SIFT-128, OpenCV, again...), so that a busy spell of the
+    // shared machine hits all three alike; the table shows the fastest of each (least disturbed).
+    std::vector<double> t_pca, t_s128, t_cv;
+    for (int k = 0; k < reps; ++k) {
+      params.descriptor = DescriptorKind::kPcaSift36;
+      r.pca = run_ours(images[i].picture, params, sift, 1);
+      params.descriptor = DescriptorKind::kSift128;
+      r.s128 = run_ours(images[i].picture, params, sift, 1);
+      if (!r.pca.error.empty() || !r.s128.error.empty()) {
+        std::fprintf(stderr, "features: %s: extraction failed: %s\n", r.name.c_str(),
+                     (r.pca.error + r.s128.error).c_str());
+        return 1;
       }
-    }
+      t_pca.push_back(r.pca.ms);
+      t_s128.push_back(r.s128.ms);
+#if defined(HYBRIDLOC_HAVE_OPENCV_SIFT)
+      if (peer) {
+        CvRun c = run_opencv(images[i].picture, 1);
+        t_cv.push_back(c.ms);
+        r.cv_kp = c.points.size();
+        if (i < 2) {
+          cv_pts[i] = c.points;
+          cv_desc[i] = c.desc;
+        }
+      }
 #endif
+    }
+    r.pca.ms = *std::min_element(t_pca.begin(), t_pca.end());
+    r.s128.ms = *std::min_element(t_s128.begin(), t_s128.end());
+    r.pca_median_ms = median(t_pca);
+    r.s128_median_ms = median(t_s128);
+    if (!t_cv.empty()) {
+      r.cv_ms = *std::min_element(t_cv.begin(), t_cv.end());
+      r.cv_median_ms = median(t_cv);
+    }
     rows.push_back(r);
   }
   const int pca_matches = static_cast<int>(ratio_matches(rows[0].pca.pca, rows[1].pca.pca, 0.8f).size());
@@ -363,7 +379,7 @@ int run_features(int argc, char** argv) {
   }
 #endif
 
-  std::printf("hybridloc-bench features: one thread, thread CPU time, median of %d runs, upsample %s\n", reps,
+  std::printf("hybridloc-bench features: one thread, thread CPU time, fastest of %d interleaved runs, upsample %s\n", reps,
               params.upsample ? "on" : "off");
   std::printf(
       "| image | size | ours PCA-SIFT-36 ms | ours SIFT-128 ms | ours keypoints | OpenCV ms | OpenCV "
@@ -413,14 +429,18 @@ int run_features(int argc, char** argv) {
       std::fprintf(stderr, "features: %s: cannot write\n", json_path.c_str());
       return 1;
     }
-    out << "{\n  \"threads\": 1,\n  \"repetitions\": " << reps
+    out << "{\n  \"threads\": 1,\n  \"clock\": \"thread CPU time, fastest of interleaved repetitions\",\n"
+        << "  \"repetitions\": " << reps
         << ",\n  \"upsample\": " << (params.upsample ? "true" : "false") << ",\n  \"images\": [\n";
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const Row& r = rows[i];
       out << "    {\"name\": \"" << r.name << "\", \"width_px\": " << r.w << ", \"height_px\": " << r.h
-          << ", \"ours_ms\": " << r.pca.ms << ", \"ours_sift128_ms\": " << r.s128.ms
+          << ", \"ours_ms\": " << r.pca.ms << ", \"ours_median_ms\": " << r.pca_median_ms
+          << ", \"ours_sift128_ms\": " << r.s128.ms << ", \"ours_sift128_median_ms\": " << r.s128_median_ms
           << ", \"ours_keypoints\": " << r.pca.points.size();
-      if (r.cv_ms >= 0) out << ", \"opencv_ms\": " << r.cv_ms << ", \"opencv_keypoints\": " << r.cv_kp;
+      if (r.cv_ms >= 0)
+        out << ", \"opencv_ms\": " << r.cv_ms << ", \"opencv_median_ms\": " << r.cv_median_ms
+            << ", \"opencv_keypoints\": " << r.cv_kp;
       out << "}" << (i + 1 < rows.size() ? "," : "") << "\n";
     }
     out << "  ],\n  \"graf1_to_graf3\": {\"ratio\": 0.8, \"max_reprojection_px\": 3,\n"
