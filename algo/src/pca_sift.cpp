@@ -110,7 +110,8 @@ Status PcaEigenspace::project(const float* gradient, Descriptor* out) const {
   // One 36-float accumulator: nine SIMD registers on SSE (NEON: nine of 32), already nine independent
   // add chains; more accumulators would spill.
   Proj acc = Proj::Zero();
-  for (std::size_t c = 0; c < kPcaGradientDim; ++c) acc += Eigen::Map<const Proj>(basis_ + c * kPcaOutputDim) * gradient[c];
+  for (std::size_t c = 0; c < kPcaGradientDim; ++c)
+    acc += Eigen::Map<const Proj>(basis_ + c * kPcaOutputDim) * gradient[c];
   Proj v = acc - Eigen::Map<const Proj>(mean_projection_);
   const float norm = std::sqrt((v * v).sum());
   if (!(norm > 1e-5f)) {  // unit inputs project to ~0.1..1; rounding leaves ~1e-7

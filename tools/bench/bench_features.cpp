@@ -379,8 +379,9 @@ int run_features(int argc, char** argv) {
   }
 #endif
 
-  std::printf("hybridloc-bench features: one thread, thread CPU time, fastest of %d interleaved runs, upsample %s\n", reps,
-              params.upsample ? "on" : "off");
+  std::printf(
+      "hybridloc-bench features: one thread, thread CPU time, fastest of %d interleaved runs, upsample %s\n",
+      reps, params.upsample ? "on" : "off");
   std::printf(
       "| image | size | ours PCA-SIFT-36 ms | ours SIFT-128 ms | ours keypoints | OpenCV ms | OpenCV "
       "keypoints | ours/OpenCV (PCA) |\n");
@@ -430,8 +431,8 @@ int run_features(int argc, char** argv) {
       return 1;
     }
     out << "{\n  \"threads\": 1,\n  \"clock\": \"thread CPU time, fastest of interleaved repetitions\",\n"
-        << "  \"repetitions\": " << reps
-        << ",\n  \"upsample\": " << (params.upsample ? "true" : "false") << ",\n  \"images\": [\n";
+        << "  \"repetitions\": " << reps << ",\n  \"upsample\": " << (params.upsample ? "true" : "false")
+        << ",\n  \"images\": [\n";
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const Row& r = rows[i];
       out << "    {\"name\": \"" << r.name << "\", \"width_px\": " << r.w << ", \"height_px\": " << r.h
