@@ -5,7 +5,8 @@ pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
 
 set(HYBRIDLOC_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "The shared real data")
 
-add_library(hybridloc_test_support STATIC support/heap_guard.cpp support/synthetic_scene.cpp)
+add_library(hybridloc_test_support STATIC support/heap_guard.cpp support/synthetic_scene.cpp
+  support/synthetic_stereo.cpp)
 target_include_directories(hybridloc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hybridloc_test_support PUBLIC PkgConfig::CPPUTEST hybridloc_algo PRIVATE hybridloc_warnings)
 target_compile_definitions(hybridloc_test_support PUBLIC
