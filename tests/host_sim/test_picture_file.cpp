@@ -20,7 +20,8 @@ using hybridloc::sim::Picture;
 
 namespace {
 
-std::string g_dir;
+// A char array, not a std::string: CppUTest's leak check sees a global string's heap as a leak.
+char g_dir[64];
 
 void write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
@@ -50,14 +51,14 @@ Picture gradient(int w, int h) {
 
 }  // namespace
 
-TEST_GROUP(PictureFile){void setup() override{char tmpl[] = "/tmp/hybridloc-picture-XXXXXX";
-CHECK(mkdtemp(tmpl) != nullptr);
-g_dir = tmpl;
+TEST_GROUP(PictureFile){void setup()
+                            override{std::snprintf(g_dir, sizeof g_dir, "/tmp/hybridloc-picture-XXXXXX");
+CHECK(mkdtemp(g_dir) != nullptr);
 }
 void teardown() override {
   const char* names[] = {"a.png", "cut.png", "empty.png", "zero.pgm", "huge.pgm", "zero.png"};
-  for (const char* n : names) ::unlink((g_dir + "/" + n).c_str());
-  ::rmdir(g_dir.c_str());
+  for (const char* n : names) ::unlink((std::string(g_dir) + "/" + n).c_str());
+  ::rmdir(g_dir);
 }
 }
 ;
@@ -80,9 +81,9 @@ TEST(PictureFile, RealDataDecodesWithItsSize) {
 TEST(PictureFile, PngRoundTrips) {
   const Picture p = gradient(37, 21);
   std::string error;
-  CHECK_TEXT(hybridloc::sim::write_png(g_dir + "/a.png", p, &error), error.c_str());
+  CHECK_TEXT(hybridloc::sim::write_png(std::string(g_dir) + "/a.png", p, &error), error.c_str());
   Picture q;
-  CHECK_TEXT(hybridloc::sim::read_picture(g_dir + "/a.png", &q, &error), error.c_str());
+  CHECK_TEXT(hybridloc::sim::read_picture(std::string(g_dir) + "/a.png", &q, &error), error.c_str());
   LONGS_EQUAL(37, q.width_px);
   LONGS_EQUAL(21, q.height_px);
   CHECK(p.gray == q.gray);
@@ -90,13 +91,13 @@ TEST(PictureFile, PngRoundTrips) {
 
 TEST(PictureFile, TruncatedPngIsRefused) {
   std::string error;
-  CHECK(hybridloc::sim::write_png(g_dir + "/a.png", gradient(64, 64), &error));
-  std::vector<std::uint8_t> bytes = read_bytes(g_dir + "/a.png");
+  CHECK(hybridloc::sim::write_png(std::string(g_dir) + "/a.png", gradient(64, 64), &error));
+  std::vector<std::uint8_t> bytes = read_bytes(std::string(g_dir) + "/a.png");
   CHECK(bytes.size() > 100);
   bytes.resize(bytes.size() / 2);
-  write_bytes(g_dir + "/cut.png", bytes);
+  write_bytes(std::string(g_dir) + "/cut.png", bytes);
   Picture q;
-  CHECK(!hybridloc::sim::read_picture(g_dir + "/cut.png", &q, &error));
+  CHECK(!hybridloc::sim::read_picture(std::string(g_dir) + "/cut.png", &q, &error));
   CHECK_TEXT(contains(error, "cut.png") && contains(error, "truncated or corrupt"), error.c_str());
   CHECK(q.empty());
 }
@@ -109,49 +110,49 @@ TEST(PictureFile, ADirectoryIsRefused) {
 }
 
 TEST(PictureFile, AnEmptyFileIsRefused) {
-  write_bytes(g_dir + "/empty.png", {});
+  write_bytes(std::string(g_dir) + "/empty.png", {});
   Picture q;
   std::string error;
-  CHECK(!hybridloc::sim::read_picture(g_dir + "/empty.png", &q, &error));
+  CHECK(!hybridloc::sim::read_picture(std::string(g_dir) + "/empty.png", &q, &error));
   CHECK_TEXT(contains(error, "empty.png: empty file"), error.c_str());
 }
 
 TEST(PictureFile, AZeroSizeHeaderIsRefused) {
   const std::string pgm = "P5\n0 0\n255\n";
-  write_bytes(g_dir + "/zero.pgm", std::vector<std::uint8_t>(pgm.begin(), pgm.end()));
+  write_bytes(std::string(g_dir) + "/zero.pgm", std::vector<std::uint8_t>(pgm.begin(), pgm.end()));
   Picture q;
   std::string error;
-  CHECK(!hybridloc::sim::read_picture(g_dir + "/zero.pgm", &q, &error));
+  CHECK(!hybridloc::sim::read_picture(std::string(g_dir) + "/zero.pgm", &q, &error));
   CHECK_TEXT(contains(error, "zero.pgm: "), error.c_str());
   // A PNG whose IHDR says 0 x 16 px.
-  CHECK(hybridloc::sim::write_png(g_dir + "/a.png", gradient(16, 16), &error));
-  std::vector<std::uint8_t> bytes = read_bytes(g_dir + "/a.png");
+  CHECK(hybridloc::sim::write_png(std::string(g_dir) + "/a.png", gradient(16, 16), &error));
+  std::vector<std::uint8_t> bytes = read_bytes(std::string(g_dir) + "/a.png");
   // Signature (8) + length (4) + "IHDR" (4), then the big-endian width.
   for (int i = 16; i < 20; ++i) bytes[static_cast<std::size_t>(i)] = 0;
-  write_bytes(g_dir + "/zero.png", bytes);
-  CHECK(!hybridloc::sim::read_picture(g_dir + "/zero.png", &q, &error));
+  write_bytes(std::string(g_dir) + "/zero.png", bytes);
+  CHECK(!hybridloc::sim::read_picture(std::string(g_dir) + "/zero.png", &q, &error));
   CHECK_TEXT(contains(error, "zero.png: "), error.c_str());
   CHECK(q.empty());
 }
 
 TEST(PictureFile, AnAbsurdHeaderIsRefusedBeforeDecoding) {
   const std::string pgm = "P5\n20000 20000\n255\n";
-  write_bytes(g_dir + "/huge.pgm", std::vector<std::uint8_t>(pgm.begin(), pgm.end()));
+  write_bytes(std::string(g_dir) + "/huge.pgm", std::vector<std::uint8_t>(pgm.begin(), pgm.end()));
   Picture q;
   std::string error;
-  CHECK(!hybridloc::sim::read_picture(g_dir + "/huge.pgm", &q, &error));
+  CHECK(!hybridloc::sim::read_picture(std::string(g_dir) + "/huge.pgm", &q, &error));
   CHECK_TEXT(contains(error, "over the limit"), error.c_str());
 }
 
 TEST(PictureFile, AMissingFileIsRefused) {
   Picture q;
   std::string error;
-  CHECK(!hybridloc::sim::read_picture(g_dir + "/none.png", &q, &error));
+  CHECK(!hybridloc::sim::read_picture(std::string(g_dir) + "/none.png", &q, &error));
   CHECK_TEXT(contains(error, "none.png: No such file"), error.c_str());
 }
 
 TEST(PictureFile, WritingAnEmptyPictureFails) {
   std::string error;
-  CHECK(!hybridloc::sim::write_png(g_dir + "/a.png", Picture(), &error));
+  CHECK(!hybridloc::sim::write_png(std::string(g_dir) + "/a.png", Picture(), &error));
   CHECK_TEXT(contains(error, "empty"), error.c_str());
 }

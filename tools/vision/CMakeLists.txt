@@ -1,6 +1,6 @@
 # hybridloc-vision: keypoints, matching, object outline (RANSAC homography) and stereo depth on
 # picture files. A library (the whole tool behind run_vision()) and a thin main.
-add_library(hybridloc_vision STATIC vision.cpp cli_args.cpp features.cpp matching.cpp homography.cpp
+add_library(hybridloc_vision STATIC vision.cpp cli_args.cpp feature_extractor.cpp matching.cpp homography.cpp
   opencv_xml.cpp json_writer.cpp disparity_eval.cpp)
 target_include_directories(hybridloc_vision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hybridloc_vision PUBLIC hybridloc_host_sim hybridloc_algo PRIVATE hybridloc_warnings)

@@ -1,5 +1,5 @@
 // hybridloc-vision commands (vision.h): argument checks, picture loading, feature extraction
-// (features.h), matching (matching.h), homographies (homography.h), stereo depth (algo
+// (feature_extractor.h), matching (matching.h), homographies (homography.h), stereo depth (algo
 // StereoDepth) and the JSON result files (json_writer.h).
 #include "vision.h"
 
@@ -12,7 +12,7 @@
 
 #include "cli_args.h"
 #include "disparity_eval.h"
-#include "features.h"
+#include "feature_extractor.h"
 #include "homography.h"
 #include "hybridloc/algo/stereo_depth.h"
 #include "json_writer.h"
@@ -30,7 +30,7 @@ constexpr const char* kUsage =
     "PX]\n"
     "                               [--min-zncc Z] [--uniqueness U] [--focal-px F --baseline-mm B] --json "
     "OUT\n"
-    "  common: [--descriptor pca-sift|sift] [--upsample] [--eigenspace FILE]\n";
+    "  common: [--descriptor sift|pca-sift] [--no-upsample] [--eigenspace FILE]\n";
 
 // What a command needs to report an error.
 struct Io {
@@ -64,7 +64,7 @@ bool write_text(const std::string& path, const std::string& text, std::string* e
 
 // Options every command accepts, and how they set up extraction.
 const std::set<std::string> kCommonValues = {"json", "descriptor", "eigenspace"};
-const std::set<std::string> kCommonFlags = {"upsample"};
+const std::set<std::string> kCommonFlags = {"no-upsample"};
 
 std::set<std::string> with_common(std::set<std::string> s, const std::set<std::string>& common) {
   s.insert(common.begin(), common.end());
@@ -76,17 +76,13 @@ bool extract_options(const ParsedArgs& a, ExtractOptions* o, std::string* error)
     *error = "--descriptor must be pca-sift or sift, not '" + a.get("descriptor") + "'";
     return false;
   }
-  o->upsample = a.flags.count("upsample") > 0;
+  o->upsample = a.flags.count("no-upsample") == 0;  // Lowe doubles the image first
   o->eigenspace_path = a.get("eigenspace");
   return true;
 }
 
 bool load(const std::string& path, sim::Picture* p, std::string* error) {
   return sim::read_picture(path, p, error);
-}
-
-void write_keypoint_pair(JsonWriter& j, const algo::Keypoint& k) {
-  j.begin_array().value(static_cast<double>(k.x_px)).value(static_cast<double>(k.y_px)).end_array();
 }
 
 // ---- match ----

@@ -1,5 +1,5 @@
-// FeatureExtractor (features.h): SiftExtractor over heap-allocated buffers for the vision tool.
-#include "features.h"
+// FeatureExtractor (feature_extractor.h): SiftExtractor over heap-allocated buffers for the vision tool.
+#include "feature_extractor.h"
 
 #include <chrono>
 #include <fstream>
@@ -60,7 +60,8 @@ bool FeatureExtractor::extract(const sim::Picture& picture, const ExtractOptions
       static_cast<std::size_t>(picture.height_px) > max_h) {
     return fail("picture of " + std::to_string(picture.width_px) + " x " + std::to_string(picture.height_px) +
                 " px is over the vision tool's capacity of " + std::to_string(max_w) + " x " +
-                std::to_string(max_h) + " px" + (options.upsample ? " (with --upsample)" : ""));
+                std::to_string(max_h) + " px" +
+                (options.upsample ? " (doubled first; --no-upsample takes twice the size)" : ""));
   }
   const bool pca = options.descriptors && options.descriptor == DescriptorChoice::kPcaSift;
   if (pca) {

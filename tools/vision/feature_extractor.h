@@ -13,8 +13,8 @@
 
 namespace hybridloc::vision {
 
-// Largest first octave the tool's buffers hold: the aloe pair (1282 x 1110) twice over with
-// --upsample; keypoints kept per image.
+// Largest first octave the tool's buffers hold: the aloe pair (1282 x 1110) doubled (the default
+// upsampling); keypoints kept per image.
 inline constexpr std::size_t kVisionMaxOctaveWidthPx = 2600;
 inline constexpr std::size_t kVisionMaxOctaveHeightPx = 2240;
 inline constexpr std::size_t kVisionMaxKeypoints = 32768;
@@ -34,7 +34,7 @@ struct ImageFeatures {
 struct ExtractOptions {
   DescriptorChoice descriptor = DescriptorChoice::kSift;
   bool descriptors = true;      // false: keypoints only
-  bool upsample = false;        // double the image first (Lowe)
+  bool upsample = true;         // double the image first (Lowe, OpenCV); --no-upsample clears it
   std::string eigenspace_path;  // PCA-SIFT projection; empty = the repository's data file
 };
 
