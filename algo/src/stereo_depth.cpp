@@ -31,29 +31,6 @@ WindowSums window_sums(const GrayImageRef& img, std::int32_t x0, std::int32_t y0
   return s;
 }
 
-// ZNCC of the fixed window `a` (sums sa, n * variance va_n) against window b of the other image at
-// (xb, y0). -1 when b has no variance.
-float zncc(const GrayImageRef& a_img, std::int32_t xa, const GrayImageRef& b_img, std::int32_t xb,
-           std::int32_t y0, std::int32_t r, std::int32_t n, std::int32_t sum_a, double var_a_n) {
-  std::int32_t sum_b = 0, sum_bb = 0, sum_ab = 0;
-  for (std::int32_t y = y0 - r; y <= y0 + r; ++y) {
-    const std::uint8_t* pa = a_img.row(static_cast<std::uint32_t>(y)) + (xa - r);
-    const std::uint8_t* pb = b_img.row(static_cast<std::uint32_t>(y)) + (xb - r);
-    for (std::int32_t i = 0; i <= 2 * r; ++i) {
-      const std::int32_t va = pa[i], vb = pb[i];
-      sum_b += vb;
-      sum_bb += vb * vb;
-      sum_ab += va * vb;
-    }
-  }
-  const double var_b_n =
-      static_cast<double>(n) * sum_bb - static_cast<double>(sum_b) * static_cast<double>(sum_b);
-  if (!(var_b_n > 0.0)) return -1.0f;
-  const double cov_n =
-      static_cast<double>(n) * sum_ab - static_cast<double>(sum_a) * static_cast<double>(sum_b);
-  return static_cast<float>(cov_n / std::sqrt(var_a_n * var_b_n));
-}
-
 bool image_ok(const GrayImageRef& img) {
   return img.data() != nullptr && img.width_px() > 0 && img.height_px() > 0;
 }
@@ -128,6 +105,57 @@ void StereoDepth::count(StereoReject r) {
   }
 }
 
+void StereoDepth::correlate(const GrayImageRef& a, std::int32_t xa, const GrayImageRef& b, std::int32_t xb0,
+                            std::int32_t count, std::int32_t y0, std::int32_t sum_a, double var_a_n,
+                            float* out) {
+  const std::int32_t r = config_.window_radius_px;
+  const std::int32_t side = 2 * r + 1;
+  const std::int32_t n = side * side;
+  const std::int32_t columns = count + 2 * r;
+  for (std::int32_t t = 0; t < count; ++t) products_[t] = 0;
+  for (std::int32_t c = 0; c < columns; ++c) {
+    column_sum_[c] = 0;
+    column_sum_sq_[c] = 0;
+  }
+  // Sums of products for every candidate at once: each pixel of the fixed window multiplies a
+  // contiguous run of the other row (one long loop the compiler vectorizes).
+  for (std::int32_t y = y0 - r; y <= y0 + r; ++y) {
+    const std::uint8_t* pa = a.row(static_cast<std::uint32_t>(y)) + (xa - r);
+    const std::uint8_t* pb = b.row(static_cast<std::uint32_t>(y)) + (xb0 - r);
+    for (std::int32_t i = 0; i < side; ++i) {
+      const std::int32_t va = pa[i];
+      const std::uint8_t* run = pb + i;
+      for (std::int32_t t = 0; t < count; ++t) products_[t] += va * static_cast<std::int32_t>(run[t]);
+    }
+    for (std::int32_t c = 0; c < columns; ++c) {
+      const std::int32_t v = pb[c];
+      column_sum_[c] += v;
+      column_sum_sq_[c] += v * v;
+    }
+  }
+  // Window sums of the candidates slide along the column sums.
+  std::int32_t sum_b = 0, sum_bb = 0;
+  for (std::int32_t c = 0; c < side; ++c) {
+    sum_b += column_sum_[c];
+    sum_bb += column_sum_sq_[c];
+  }
+  for (std::int32_t t = 0; t < count; ++t) {
+    if (t > 0) {
+      sum_b += column_sum_[t + side - 1] - column_sum_[t - 1];
+      sum_bb += column_sum_sq_[t + side - 1] - column_sum_sq_[t - 1];
+    }
+    const double var_b_n =
+        static_cast<double>(n) * sum_bb - static_cast<double>(sum_b) * static_cast<double>(sum_b);
+    if (!(var_b_n > 0.0) || !(var_a_n > 0.0)) {
+      out[t] = -1.0f;
+      continue;
+    }
+    const double cov_n =
+        static_cast<double>(n) * products_[t] - static_cast<double>(sum_a) * static_cast<double>(sum_b);
+    out[t] = static_cast<float>(cov_n / std::sqrt(var_a_n * var_b_n));
+  }
+}
+
 StereoMatch StereoDepth::match_one(const GrayImageRef& left, const GrayImageRef& right, const ImagePoint& p) {
   StereoMatch m;
   m.reject = StereoReject::kOutOfImage;
@@ -156,12 +184,15 @@ StereoMatch StereoDepth::match_one(const GrayImageRef& left, const GrayImageRef&
     return m;
   }
 
-  // Cost curve (ZNCC, higher is better) over the disparity range.
+  // Cost curve (ZNCC, higher is better) over the disparity range: right centres xi - d_hi ..
+  // xi - d_lo, so back_score_[t] is disparity d_hi - t; score_ is indexed by d - d_lo.
+  const std::int32_t count = d_hi - d_lo + 1;
+  correlate(left, xi, right, xi - d_hi, count, yi, ls.sum, var_l_n, back_score_);
+  for (std::int32_t t = 0; t < count; ++t) score_[d_hi - t - d_lo] = back_score_[t];
   std::int32_t best_d = d_lo;
   float best = -2.0f;
   for (std::int32_t d = d_lo; d <= d_hi; ++d) {
-    const float s = zncc(left, xi, right, xi - d, yi, r, n, ls.sum, var_l_n);
-    score_[d - d_lo] = s;
+    const float s = score_[d - d_lo];
     if (s > best) {
       best = s;
       best_d = d;
@@ -205,8 +236,10 @@ StereoMatch StereoDepth::match_one(const GrayImageRef& left, const GrayImageRef&
   float back_best = -2.0f;
   const std::int32_t back_hi =
       (w - 1 - r) - xr < config_.max_disparity_px ? (w - 1 - r) - xr : config_.max_disparity_px;
+  if (back_hi >= d_lo)
+    correlate(right, xr, left, xr + d_lo, back_hi - d_lo + 1, yi, rs.sum, var_r_n, back_score_);
   for (std::int32_t d = d_lo; d <= back_hi; ++d) {
-    const float s = zncc(right, xr, left, xr + d, yi, r, n, rs.sum, var_r_n);
+    const float s = back_score_[d - d_lo];
     if (s > back_best) {
       back_best = s;
       back_d = d;

@@ -107,11 +107,21 @@ class StereoDepth {
 
  private:
   StereoMatch match_one(const GrayImageRef& left, const GrayImageRef& right, const ImagePoint& p);
+  // out[t] = ZNCC of the window of `a` centred at (xa, y0) against the window of `b` centred at
+  // (xb0 + t, y0), t < count (count <= kStereoMaxDisparityPx + 1; every window inside its image).
+  void correlate(const GrayImageRef& a, std::int32_t xa, const GrayImageRef& b, std::int32_t xb0,
+                 std::int32_t count, std::int32_t y0, std::int32_t sum_a, double var_a_n, float* out);
   void count(StereoReject r);
 
   StereoConfig config_;
   StereoCounters counters_;
-  float score_[kStereoMaxDisparityPx + 1] = {};  // ZNCC per disparity of the keypoint being matched
+  // Scratch of one keypoint: ZNCC per disparity (forward), ZNCC of the right-to-left search, the
+  // sums of products per candidate, and column sums of the candidates' rows.
+  float score_[kStereoMaxDisparityPx + 1] = {};
+  float back_score_[kStereoMaxDisparityPx + 1] = {};
+  std::int32_t products_[kStereoMaxDisparityPx + 1] = {};
+  std::int32_t column_sum_[kStereoMaxDisparityPx + 2 * kStereoMaxWindowRadiusPx + 1] = {};
+  std::int32_t column_sum_sq_[kStereoMaxDisparityPx + 2 * kStereoMaxWindowRadiusPx + 1] = {};
 };
 
 }  // namespace hybridloc::algo
