@@ -100,6 +100,7 @@ bool FeatureExtractor::extract(const sim::Picture& picture, const ExtractOptions
   const auto t1 = std::chrono::steady_clock::now();
   if (s != Status::kOk) return fail(std::string("SIFT extraction refused the picture: ") + status_message(s));
   out->extraction_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  out->dropped_by_cap = sift.counters().dropped_by_cap;
   const Span<const algo::Keypoint> kps = sift.keypoints();
   out->keypoints.assign(kps.begin(), kps.end());
   if (options.descriptors) {

@@ -29,6 +29,7 @@ struct ImageFeatures {
   std::vector<float> descriptors;  // keypoints.size() x dim, empty when not asked for
   std::size_t dim = 0;
   double extraction_ms = 0.0;
+  std::size_t dropped_by_cap = 0;  // weakest keypoints dropped to stay within kVisionMaxKeypoints
 };
 
 struct ExtractOptions {

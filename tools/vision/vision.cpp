@@ -3,6 +3,7 @@
 // StereoDepth) and the JSON result files (json_writer.h).
 #include "vision.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -135,6 +136,7 @@ int cmd_match(const std::vector<std::string>& args, const Io& io) {
   j.key("upsample").value(eo.upsample);
   j.key("ratio").value(ratio);
   j.key("keypoints").begin_array().value(fa.keypoints.size()).value(fb.keypoints.size()).end_array();
+  j.key("keypoints_dropped").begin_array().value(fa.dropped_by_cap).value(fb.dropped_by_cap).end_array();
   j.key("extraction_ms").begin_array().value(fa.extraction_ms).value(fb.extraction_ms).end_array();
   j.key("matches").value(matches.size());
   if (with_h) {
@@ -221,6 +223,7 @@ int cmd_find(const std::vector<std::string>& args, const Io& io) {
   j.key("ratio").value(ratio);
   j.key("threshold_px").value(threshold);
   j.key("keypoints").begin_array().value(fo.keypoints.size()).value(fs.keypoints.size()).end_array();
+  j.key("keypoints_dropped").begin_array().value(fo.dropped_by_cap).value(fs.dropped_by_cap).end_array();
   j.key("extraction_ms").begin_array().value(fo.extraction_ms).value(fs.extraction_ms).end_array();
   j.key("matches").value(matches.size());
   j.key("found").value(corners_ok);
@@ -345,18 +348,21 @@ int cmd_stereo(const std::vector<std::string>& args, const Io& io) {
       if (seen.insert({k.x_px, k.y_px}).second) points.push_back(algo::ImagePoint{k.x_px, k.y_px});
     }
   }
-  if (points.size() > algo::kStereoMaxKeypoints) points.resize(algo::kStereoMaxKeypoints);
   std::vector<algo::StereoMatch> res(points.size());
   GrayImageRef left(pl.gray.data(), pl.gray.size()), right(pr.gray.data(), pr.gray.size());
   left.set_size(static_cast<std::uint32_t>(pl.width_px), static_cast<std::uint32_t>(pl.height_px));
   right.set_size(static_cast<std::uint32_t>(pr.width_px), static_cast<std::uint32_t>(pr.height_px));
   auto sd = std::make_unique<algo::StereoDepth>(sc);
   const auto t0 = std::chrono::steady_clock::now();
-  const Span<const algo::ImagePoint> pts(points.data(), points.size());
-  const Span<algo::StereoMatch> out(res.data(), res.size());
-  const Status s = with_3d
-                       ? sd->compute(left, right, pts, calib, algo::CameraMount{}, algo::CaptureAngles{}, out)
-                       : sd->match(left, right, pts, out);
+  // One call takes at most kStereoMaxKeypoints: more positions go in several calls (counters add up).
+  Status s = Status::kOk;
+  for (std::size_t first = 0; first < points.size() && s == Status::kOk; first += algo::kStereoMaxKeypoints) {
+    const std::size_t n = std::min(algo::kStereoMaxKeypoints, points.size() - first);
+    const Span<const algo::ImagePoint> pts(points.data() + first, n);
+    const Span<algo::StereoMatch> out(res.data() + first, n);
+    s = with_3d ? sd->compute(left, right, pts, calib, algo::CameraMount{}, algo::CaptureAngles{}, out)
+                : sd->match(left, right, pts, out);
+  }
   const auto t1 = std::chrono::steady_clock::now();
   if (s != Status::kOk)
     return failure(io, std::string("stereo depth refused the pair: ") + status_message(s));
@@ -380,6 +386,7 @@ int cmd_stereo(const std::vector<std::string>& args, const Io& io) {
   j.key("size_px").begin_array().value(pl.width_px).value(pl.height_px).end_array();
   j.key("upsample").value(eo.upsample);
   j.key("keypoints").value(fl.keypoints.size());
+  j.key("keypoints_dropped").value(fl.dropped_by_cap);
   j.key("positions").value(points.size());
   j.key("matched").value(samples.size());
   j.key("rejected").begin_object();
