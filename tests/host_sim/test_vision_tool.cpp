@@ -183,15 +183,15 @@ TEST(VisionTool, FindsTheBoxInTheSceneWhereOpenCvDoes) {
   CHECK_EQUAL(0, r.exit_code);
   const std::string j = slurp(std::string(g_dir) + "/box.json");
   CHECK_TEXT(j.find("\"found\":true") != std::string::npos, j.c_str());
-  // Measured 73 inliers of 81 ratio-test (0.75) matches; OpenCV 4.6 SIFT gets 75 of 80.
-  CHECK(number(j, "inliers") >= 65);
+  // Measured 74 inliers of 78 ratio-test (0.75) matches; OpenCV 4.6 SIFT gets 75 of 80.
+  CHECK_TEXT(number(j, "inliers") >= 68, r.output.c_str());
   // The outline OpenCV 4.6 finds (SIFT, ratio 0.75, findHomography RANSAC 3 px, the corners
   // (0,0) (w,0) (w,h) (0,h) through perspectiveTransform), measured in a throwaway check:
   const double ref[8] = {118.84, 160.92, 284.71, 175.13, 267.98, 298.63, 89.45, 272.62};
   const std::vector<double> c = numbers(j, "corners");
   LONGS_EQUAL(8, c.size());
   for (int k = 0; k < 8; ++k)
-    DOUBLES_EQUAL(ref[k], c[static_cast<std::size_t>(k)], 2.0);  // measured within 0.8 px
+    DOUBLES_EQUAL(ref[k], c[static_cast<std::size_t>(k)], 1.0);  // measured within 0.25 px
 }
 
 TEST(VisionTool, AloeDisparitiesAgreeWithTheGroundTruth) {
@@ -200,10 +200,10 @@ TEST(VisionTool, AloeDisparitiesAgreeWithTheGroundTruth) {
                  kData + "/stereo/aloeGT.png --json " + std::string(g_dir) + "/aloe.json");
   CHECK_EQUAL(0, r.exit_code);
   const std::string j = slurp(std::string(g_dir) + "/aloe.json");
-  // Measured: 14167 matched of 18261 positions, 97.85 % within 1 px of the 13838 with a known GT.
-  CHECK(number(j, "matched") >= 13000);
-  CHECK(number(j, "within_1px_rate") >= 0.97);
-  CHECK(number(j, "gt_known") >= 12500);
+  // Measured: 14365 matched of 18503 positions, 97.97 % within 1 px of the 14024 with a known GT.
+  CHECK_TEXT(number(j, "matched") >= 14000, r.output.c_str());
+  CHECK(number(j, "within_1px_rate") >= 0.975);
+  CHECK(number(j, "gt_known") >= 13700);
   LONGS_EQUAL(static_cast<long>(number(j, "matched")), static_cast<long>(numbers(j, "points").size() / 3));
 }
 
@@ -213,10 +213,10 @@ TEST(VisionTool, GrafMatchesAreCheckedAgainstTheGroundTruthHomography) {
                  "/images/H1to3p.xml --json " + std::string(g_dir) + "/graf.json");
   CHECK_EQUAL(0, r.exit_code);
   const std::string j = slurp(std::string(g_dir) + "/graf.json");
-  // Measured: 2725 / 3587 keypoints, 642 ratio-test (0.8) matches, 387 correct within 3 px
+  // Measured: 2728 / 3594 keypoints, 697 ratio-test (0.8) matches, 404 correct within 3 px
   // (OpenCV 4.6: 686 and 394).
-  CHECK(number(j, "matches") >= 600);
-  CHECK(number(j, "correct_matches") >= 370);
+  CHECK_TEXT(number(j, "matches") >= 660, r.output.c_str());
+  CHECK(number(j, "correct_matches") >= 394);
   LONGS_EQUAL(2, numbers(j, "keypoints").size());
   LONGS_EQUAL(2, numbers(j, "extraction_ms").size());
 }
@@ -240,15 +240,15 @@ TEST(VisionTool, FindsAWarpedTextureWhereTheKnownHomographyPutsIt) {
                            std::string(g_dir) + "/scene.png --json " + g_dir + "/find.json");
   CHECK_EQUAL(0, r.exit_code);
   const std::string j = slurp(std::string(g_dir) + "/find.json");
-  CHECK_TEXT(number(j, "inliers") >= 450, r.output.c_str());  // measured 500 of 522 matches
+  CHECK_TEXT(number(j, "inliers") >= 480, r.output.c_str());  // measured 521 of 539 matches
   const std::vector<double> corners = numbers(j, "corners");
   LONGS_EQUAL(8, corners.size());
   const Point2d in[4] = {{0, 0}, {493, 0}, {493, 356}, {0, 356}};
   for (int k = 0; k < 4; ++k) {
     Point2d q;
     CHECK(hybridloc::vision::apply_homography(h, in[k], &q));
-    DOUBLES_EQUAL(q.x, corners[static_cast<std::size_t>(2 * k)], 1.0);  // measured within 0.05 px
-    DOUBLES_EQUAL(q.y, corners[static_cast<std::size_t>(2 * k + 1)], 1.0);
+    DOUBLES_EQUAL(q.x, corners[static_cast<std::size_t>(2 * k)], 0.5);  // measured within 0.1 px
+    DOUBLES_EQUAL(q.y, corners[static_cast<std::size_t>(2 * k + 1)], 0.5);
   }
 }
 
@@ -264,8 +264,8 @@ TEST(VisionTool, MatchCountsCorrectMatchesUnderAKnownHomography) {
   CHECK_EQUAL(0, r.exit_code);
   const std::string j = slurp(std::string(g_dir) + "/m.json");
   const double matches = number(j, "matches"), correct = number(j, "correct_matches");
-  // Measured: 377 matches, 370 correct.
-  CHECK_TEXT(matches >= 350, r.output.c_str());
+  // Measured: 394 matches, 385 correct.
+  CHECK_TEXT(matches >= 360, r.output.c_str());
   CHECK(correct >= 0.95 * matches);
   // The same pair against a wrong homography: hardly any match is "correct".
   write_h_xml(std::string(g_dir) + "/wrong.xml", Matrix3{1, 0, 40, 0, 1, 0, 0, 0, 1});
@@ -298,8 +298,8 @@ TEST(VisionTool, StereoOfAShiftedTextureRecoversItsDisparities) {
                            std::string(g_dir) + "/s.json");
   CHECK_EQUAL(0, r.exit_code);
   const std::string j = slurp(std::string(g_dir) + "/s.json");
-  // Measured: 2957 matched of 3122 positions, all 2900 with a known disparity within 1 px.
-  CHECK_TEXT(number(j, "matched") >= 2800, r.output.c_str());
+  // Measured: 3277 matched of 3447 positions, all 3214 with a known disparity within 1 px.
+  CHECK_TEXT(number(j, "matched") >= 3100, r.output.c_str());
   CHECK(number(j, "within_1px_rate") >= 0.99);
   CHECK(number(j, "mean_abs_error_px") < 0.3);
 }
@@ -401,5 +401,5 @@ TEST(VisionTool, PcaSiftDescriptorsAlsoFindTheBox) {
   CHECK_EQUAL(0, r.exit_code);
   const std::string j = slurp(std::string(g_dir) + "/box.json");
   CHECK(j.find("\"descriptor\":\"pca-sift\"") != std::string::npos);
-  CHECK(number(j, "inliers") >= 55);  // measured 66
+  CHECK_TEXT(number(j, "inliers") >= 68, r.output.c_str());  // measured 75 of 85 matches
 }
