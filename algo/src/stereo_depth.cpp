@@ -266,21 +266,26 @@ StereoMatch StereoDepth::match_one(const GrayImageRef& left, const GrayImageRef&
   return m;
 }
 
+Status StereoDepth::refuse(Status s, const char* why) {
+  ++counters_.refused_calls;
+  last_refusal_ = why;
+  return s;
+}
+
 Status StereoDepth::match(const GrayImageRef& left, const GrayImageRef& right,
                           Span<const ImagePoint> keypoints, Span<StereoMatch> out) {
-  Status s = Status::kOk;
-  if (!image_ok(left) || !image_ok(right) || left.width_px() != right.width_px() ||
-      left.height_px() != right.height_px()) {
-    s = Status::kInvalidArgument;
-  } else if (left.width_px() > kStereoMaxImageSidePx || left.height_px() > kStereoMaxImageSidePx ||
-             keypoints.size() > kStereoMaxKeypoints) {
-    s = Status::kCapacityExceeded;
-  } else if (out.size() < keypoints.size() || (keypoints.size() > 0 && keypoints.data() == nullptr)) {
-    s = Status::kBufferTooSmall;
+  if (!image_ok(left) || !image_ok(right)) return refuse(Status::kInvalidArgument, "an image is empty");
+  if (left.width_px() != right.width_px() || left.height_px() != right.height_px()) {
+    return refuse(Status::kInvalidArgument, "the left and right images differ in size");
   }
-  if (s != Status::kOk) {
-    ++counters_.refused_calls;
-    return s;
+  if (left.width_px() > kStereoMaxImageSidePx || left.height_px() > kStereoMaxImageSidePx) {
+    return refuse(Status::kCapacityExceeded, "an image side is over kStereoMaxImageSidePx");
+  }
+  if (keypoints.size() > kStereoMaxKeypoints) {
+    return refuse(Status::kCapacityExceeded, "more keypoints than kStereoMaxKeypoints");
+  }
+  if (out.size() < keypoints.size() || (keypoints.size() > 0 && keypoints.data() == nullptr)) {
+    return refuse(Status::kBufferTooSmall, "the output is shorter than the keypoints");
   }
   for (std::size_t i = 0; i < keypoints.size(); ++i) {
     out[i] = match_one(left, right, keypoints[i]);
@@ -293,16 +298,13 @@ Status StereoDepth::match(const GrayImageRef& left, const GrayImageRef& right,
 Status StereoDepth::locate(const StereoCalibration& calib, const CameraMount& mount,
                            const CaptureAngles& angles, Span<const ImagePoint> keypoints,
                            Span<StereoMatch> matches) {
-  Status s = calib.check();
-  if (s == Status::kOk) s = mount.check();
-  if (s == Status::kOk && (!std::isfinite(angles.pan_rad) || !std::isfinite(angles.tilt_rad))) {
-    s = Status::kNonFiniteInput;
+  if (calib.check() != Status::kOk) return refuse(calib.check(), "the calibration is not usable");
+  if (mount.check() != Status::kOk) return refuse(mount.check(), "the camera mount has NaN or infinity");
+  if (!std::isfinite(angles.pan_rad) || !std::isfinite(angles.tilt_rad)) {
+    return refuse(Status::kNonFiniteInput, "the pan/tilt angles have NaN or infinity");
   }
-  if (s == Status::kOk && matches.size() < keypoints.size()) s = Status::kBufferTooSmall;
-  if (s != Status::kOk) {
-    ++counters_.refused_calls;
-    return s;
-  }
+  if (matches.size() < keypoints.size())
+    return refuse(Status::kBufferTooSmall, "the matches are fewer than the keypoints");
   for (std::size_t i = 0; i < keypoints.size(); ++i) {
     StereoMatch& m = matches[i];
     if (!m.valid) continue;
@@ -324,12 +326,8 @@ Status StereoDepth::compute(const GrayImageRef& left, const GrayImageRef& right,
                             Span<const ImagePoint> keypoints, const StereoCalibration& calib,
                             const CameraMount& mount, const CaptureAngles& angles, Span<StereoMatch> out) {
   // Check the geometry first so that a bad calibration refuses the call before any work.
-  Status s = calib.check();
-  if (s == Status::kOk) s = mount.check();
-  if (s != Status::kOk) {
-    ++counters_.refused_calls;
-    return s;
-  }
+  if (calib.check() != Status::kOk) return refuse(calib.check(), "the calibration is not usable");
+  if (mount.check() != Status::kOk) return refuse(mount.check(), "the camera mount has NaN or infinity");
   HL_TRY(match(left, right, keypoints, out));
   return locate(calib, mount, angles, keypoints, out);
 }

@@ -187,6 +187,7 @@ TEST(StereoDepth, PairsOfDifferentSizesAreRefused) {
   CHECK(sd.match(g_left, g_right, pts, Span<StereoMatch>(g_out, kGridPoints)) == Status::kInvalidArgument);
   DOUBLES_EQUAL(123.0, g_out[0].disparity_px, 0.0);  // untouched
   LONGS_EQUAL(1, sd.counters().refused_calls);
+  STRCMP_EQUAL("the left and right images differ in size", sd.last_refusal());
   LONGS_EQUAL(0, sd.counters().keypoints);
   CHECK(g_right.set_size(0, 0) == Status::kOk);
   CHECK(g_left.set_size(0, 0) == Status::kOk);

@@ -365,7 +365,8 @@ int cmd_stereo(const std::vector<std::string>& args, const Io& io) {
   }
   const auto t1 = std::chrono::steady_clock::now();
   if (s != Status::kOk)
-    return failure(io, std::string("stereo depth refused the pair: ") + status_message(s));
+    return failure(io, std::string("stereo depth refused the pair: ") + status_message(s) + " (" +
+                           sd->last_refusal() + ")");
   const double stereo_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
 
   std::vector<DisparitySample> samples;

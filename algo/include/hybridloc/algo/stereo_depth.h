@@ -104,6 +104,8 @@ class StereoDepth {
 
   const StereoCounters& counters() const { return counters_; }
   void reset_counters() { counters_ = StereoCounters(); }
+  // Why the last refused call was refused ("" when none was): a sentence for logs.
+  const char* last_refusal() const { return last_refusal_; }
 
  private:
   StereoMatch match_one(const GrayImageRef& left, const GrayImageRef& right, const ImagePoint& p);
@@ -112,9 +114,11 @@ class StereoDepth {
   void correlate(const GrayImageRef& a, std::int32_t xa, const GrayImageRef& b, std::int32_t xb0,
                  std::int32_t count, std::int32_t y0, std::int32_t sum_a, double var_a_n, float* out);
   void count(StereoReject r);
+  Status refuse(Status s, const char* why);  // counts and records a refused call
 
   StereoConfig config_;
   StereoCounters counters_;
+  const char* last_refusal_ = "";
   // Scratch of one keypoint: ZNCC per disparity (forward), ZNCC of the right-to-left search, the
   // sums of products per candidate, and column sums of the candidates' rows.
   float score_[kStereoMaxDisparityPx + 1] = {};
