@@ -2,6 +2,7 @@
 #include "support/synthetic_stereo.h"
 
 #include <cmath>
+#include <vector>
 
 namespace hybridloc::test {
 namespace {
@@ -72,12 +73,39 @@ bool make_stereo_pair(const TextureParams& t, std::uint32_t width_px, std::uint3
       right->set_size(width_px, height_px) != Status::kOk) {
     return false;
   }
+  // sin(kx x + ky y + p) = sin(kx x) cos(ky y + p) + cos(kx x) sin(ky y + p): tables of the x terms
+  // for the left image and each shift, so a pixel costs multiply-adds only (fast under qemu too).
   const Components c = draw_components(t);
+  const std::size_t w = width_px;
+  std::vector<double> sx(3 * w * static_cast<std::size_t>(c.n)), cx(sx.size());
+  const double shifts[3] = {0.0, disparity_top_px, disparity_bottom_px};
+  for (std::size_t s = 0; s < 3; ++s) {
+    for (int k = 0; k < c.n; ++k) {
+      for (std::size_t x = 0; x < w; ++x) {
+        const double a = c.kx[k] * (static_cast<double>(x) + shifts[s]);
+        const std::size_t i = (s * static_cast<std::size_t>(c.n) + static_cast<std::size_t>(k)) * w + x;
+        sx[i] = std::sin(a);
+        cx[i] = std::cos(a);
+      }
+    }
+  }
+  double cy[kMaxComponents], sy[kMaxComponents];
   for (std::uint32_t y = 0; y < height_px; ++y) {
-    const double d = y < split_row ? disparity_top_px : disparity_bottom_px;
-    for (std::uint32_t x = 0; x < width_px; ++x) {
-      left->at(x, y) = to_gray(value(c, x, y));
-      right->at(x, y) = to_gray(value(c, x + d, y));
+    for (int k = 0; k < c.n; ++k) {
+      cy[k] = std::cos(c.ky[k] * y + c.phase[k]);
+      sy[k] = std::sin(c.ky[k] * y + c.phase[k]);
+    }
+    const std::size_t shift = y < split_row ? 1 : 2;
+    for (std::size_t x = 0; x < w; ++x) {
+      double vl = 0.0, vr = 0.0;
+      for (int k = 0; k < c.n; ++k) {
+        const std::size_t il = static_cast<std::size_t>(k) * w + x;
+        const std::size_t ir = (shift * static_cast<std::size_t>(c.n) + static_cast<std::size_t>(k)) * w + x;
+        vl += sx[il] * cy[k] + cx[il] * sy[k];
+        vr += sx[ir] * cy[k] + cx[ir] * sy[k];
+      }
+      left->at(static_cast<std::uint32_t>(x), y) = to_gray(128.0 + c.amplitude * vl);
+      right->at(static_cast<std::uint32_t>(x), y) = to_gray(128.0 + c.amplitude * vr);
     }
   }
   return true;
