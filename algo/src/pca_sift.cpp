@@ -49,15 +49,6 @@ const char* pca_load_error_message(PcaLoadError e) {
   return "unknown eigenspace error";
 }
 
-std::uint32_t crc32_ieee(Span<const std::uint8_t> bytes) {
-  std::uint32_t crc = 0xFFFFFFFFu;
-  for (std::uint8_t b : bytes) {
-    crc ^= b;
-    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
-  return ~crc;
-}
-
 Status PcaEigenspace::load(Span<const std::uint8_t> bytes) {
   loaded_ = false;
   auto refuse = [this](PcaLoadError e, Status s) {

@@ -19,6 +19,7 @@
 
 #include "hybridloc/algo/features.h"
 #include "hybridloc/algo/sift_config.h"
+#include "hybridloc/algo/crc32.h"
 #include "hybridloc/base/span.h"
 #include "hybridloc/base/status.h"
 
@@ -43,8 +44,7 @@ enum class PcaLoadError : std::uint8_t {
 };
 const char* pca_load_error_message(PcaLoadError e);
 
-// CRC-32 (IEEE 802.3, reflected, as zlib's crc32) of bytes; the training tool writes it with this.
-std::uint32_t crc32_ieee(Span<const std::uint8_t> bytes);
+// The file's checksum is crc32_ieee() (crc32.h), the map image's CRC; the training tool writes it.
 
 class PcaEigenspace {
  public:
