@@ -27,7 +27,9 @@
 //
 // The two bedrooms are translated copies (same size, door, furniture and node
 // pose relative to the room): their layouts alone are alike. C and J are two
-// copies of one poster (same appearance seed and size, different labels).
+// copies of one poster (same appearance seed and size, different labels) for the
+// feature-level camera; the rendered camera paints them with different pictures
+// (one per object: objects that share a picture must share a label).
 #include <string>
 #include <utility>
 
@@ -166,6 +168,20 @@ World builtin_home() {
       node("kitchen", 7800, 3400, 180, rect(5900, 2800, 10000, 5000)),
       node("bedroom2", 4350, 3400, 90, rect(2950, 2800, 5900, 5000)),
   };
+
+  // The rendered camera's pictures (docs/world-format.md), one per object from the shared
+  // textures folder. C and J have different labels, so they get different pictures.
+  const char* const pictures[][2] = {
+      {"A", "butterfly.jpg"},  {"B", "messi5.jpg"},       {"C", "fruits.jpg"},       {"D", "home.jpg"},
+      {"E", "orange.jpg"},     {"F", "board.jpg"},        {"G", "ela_original.jpg"}, {"H", "smarties.png"},
+      {"I", "cards.png"},      {"J", "squirrel_cls.jpg"}, {"K", "stuff.jpg"},        {"L", "apple.jpg"},
+      {"M", "chicky_512.png"}, {"N", "basketball1.png"},
+  };
+  for (ObjectSpec& o : w.objects) {
+    for (const auto& p : pictures) {
+      if (o.label == p[0]) o.texture = p[1];
+    }
+  }
 
   w.lasers = {laser(150.0, 0.0), laser(-150.0, 180.0)};
   return w;

@@ -26,6 +26,9 @@ constexpr int kMaxBeamsPerLaser = 3600;
 constexpr int kMaxCameraDirections = 36;
 constexpr double kMaxClutterPerM = 100.0;
 constexpr std::size_t kMaxPolygonVertices = 1000;
+constexpr double kMinImageSidePx = 16;  // rendered image size limits
+constexpr double kMaxImageSidePx = 4096;
+constexpr double kMaxGrayNoiseSigma = 100.0;
 
 class LineParser {
  public:
@@ -33,6 +36,7 @@ class LineParser {
       : source_(source), line_(line), tokens_(std::move(tokens)) {}
 
   const std::vector<std::string>& tokens() const { return tokens_; }
+  int line() const { return line_; }
   const std::string& error() const { return error_; }
 
   bool fail(const std::string& message) {
@@ -180,6 +184,7 @@ bool parse_camera(LineParser& p, CameraSpec* c) {
     bool lo_open;
   };
   double directions = c->directions;
+  double width_px = c->image_width_px, height_px = c->image_height_px;
   const Key keys[] = {
       {"directions", &directions, 1, kMaxCameraDirections, false},
       {"hfov_deg", &c->hfov_deg, 0, 179, true},
@@ -194,6 +199,11 @@ bool parse_camera(LineParser& p, CameraSpec* c) {
       {"disparity_noise_px", &c->disparity_noise_px, 0, 1e3, false},
       {"pixel_noise_px", &c->pixel_noise_px, 0, 1e3, false},
       {"clutter_per_m", &c->clutter_per_m, 0, kMaxClutterPerM, false},
+      {"image_width_px", &width_px, kMinImageSidePx, kMaxImageSidePx, false},
+      {"image_height_px", &height_px, kMinImageSidePx, kMaxImageSidePx, false},
+      {"cx_px", &c->cx_px, -kMaxImageSidePx, 2 * kMaxImageSidePx, false},
+      {"cy_px", &c->cy_px, -kMaxImageSidePx, 2 * kMaxImageSidePx, false},
+      {"gray_noise_sigma", &c->gray_noise_sigma, 0, kMaxGrayNoiseSigma, false},
   };
   std::set<std::string> seen;
   for (std::size_t i = 1; i < p.tokens().size(); ++i) {
@@ -217,21 +227,42 @@ bool parse_camera(LineParser& p, CameraSpec* c) {
       return p.fail("camera: " + key + "=" + t.substr(eq + 1) + " is outside " + (k->lo_open ? "(" : "[") +
                     LineParser::fmt(k->lo) + ", " + LineParser::fmt(k->hi) + "]");
     }
-    if (k->value == &directions && v != std::floor(v)) return p.fail("camera: directions must be an integer");
+    const bool integral = k->value == &directions || k->value == &width_px || k->value == &height_px;
+    if (integral && v != std::floor(v)) return p.fail("camera: " + key + " must be an integer");
     *k->value = v;
   }
   c->directions = static_cast<int>(directions);
+  c->image_width_px = static_cast<int>(width_px);
+  c->image_height_px = static_cast<int>(height_px);
+  // The principal point defaults to the centre of the image size given.
+  if (seen.count("cx_px") == 0) c->cx_px = 0.5 * (c->image_width_px - 1);
+  if (seen.count("cy_px") == 0) c->cy_px = 0.5 * (c->image_height_px - 1);
   return true;
 }
 
 bool parse_object(LineParser& p, ObjectSpec* o) {
   const std::size_t got = p.tokens().size() - 1;
-  const bool absent = got == 12 && p.tokens()[12] == "absent";
-  if (got != 11 && !absent) {
+  if (got < 11 || got > 13) {
     return p.fail(
         "'object' needs 11 values (LABEL KIND X_MM Y_MM BASE_Z_MM YAW_DEG WIDTH_MM DEPTH_MM HEIGHT_MM "
-        "FEATURES SEED) and an optional 'absent', got " +
+        "FEATURES SEED) and optional 'texture=FILE' and 'absent', got " +
         std::to_string(got));
+  }
+  bool absent = false, textured = false;
+  for (std::size_t i = 12; i <= got; ++i) {
+    const std::string& t = p.tokens()[i];
+    if (t == "absent" && !absent) {
+      absent = true;
+    } else if (t.rfind("texture=", 0) == 0 && !textured) {
+      textured = true;
+      o->texture = t.substr(8);
+      if (o->texture.empty()) return p.fail("object: texture= needs a file name");
+    } else {
+      return p.fail(
+          "'object' needs 11 values (LABEL KIND X_MM Y_MM BASE_Z_MM YAW_DEG WIDTH_MM DEPTH_MM HEIGHT_MM "
+          "FEATURES SEED) and optional 'texture=FILE' and 'absent' (each at most once), got '" +
+          t + "'");
+    }
   }
   if (!p.label(1, "LABEL", &o->label)) return false;
   const std::string& kind = p.tokens()[2];
@@ -256,41 +287,53 @@ bool parse_object(LineParser& p, ObjectSpec* o) {
   o->feature_count = static_cast<int>(features);
   o->appearance_seed = static_cast<std::uint32_t>(seed);
   o->present = !absent;
+  o->source_line = p.line();
   return true;
 }
 
 bool same_appearance(const ObjectSpec& a, const ObjectSpec& b) {
   return a.kind == b.kind && a.width_mm == b.width_mm && a.depth_mm == b.depth_mm &&
          a.height_mm == b.height_mm && a.feature_count == b.feature_count &&
-         a.appearance_seed == b.appearance_seed;
+         a.appearance_seed == b.appearance_seed && a.texture == b.texture;
 }
 
-bool parse_line(LineParser& p, World* w, bool* have_world, bool* have_camera, bool* have_clutter) {
+struct Seen {
+  bool world = false, camera = false, clutter = false, textures = false;
+};
+
+bool parse_line(LineParser& p, World* w, Seen* seen) {
   const std::vector<std::string>& t = p.tokens();
   const std::string& rec = t[0];
   if (rec == "world") {
-    if (*have_world) return p.fail("second 'world' record");
+    if (seen->world) return p.fail("second 'world' record");
     if (!need_count(p, 3, "NAME WIDTH_MM HEIGHT_MM")) return false;
     w->name = t[1];
     if (!p.positive(2, "WIDTH_MM", kMaxWorldSizeMm, &w->width_mm) ||
         !p.positive(3, "HEIGHT_MM", kMaxWorldSizeMm, &w->height_mm)) {
       return false;
     }
-    *have_world = true;
+    seen->world = true;
     return true;
   }
   if (rec == "clutter_seed") {
-    if (*have_clutter) return p.fail("second 'clutter_seed' record");
+    if (seen->clutter) return p.fail("second 'clutter_seed' record");
     if (!need_count(p, 1, "SEED")) return false;
     long long seed = 0;
     if (!p.integer(1, "SEED", 0, 4294967295ll, &seed)) return false;
     w->clutter_seed = static_cast<std::uint32_t>(seed);
-    *have_clutter = true;
+    seen->clutter = true;
+    return true;
+  }
+  if (rec == "textures") {
+    if (seen->textures) return p.fail("second 'textures' record");
+    if (!need_count(p, 1, "DIR")) return false;
+    w->textures_dir = t[1];
+    seen->textures = true;
     return true;
   }
   if (rec == "camera") {
-    if (*have_camera) return p.fail("second 'camera' record");
-    *have_camera = true;
+    if (seen->camera) return p.fail("second 'camera' record");
+    seen->camera = true;
     return parse_camera(p, &w->camera);
   }
   if (rec == "laser") {
@@ -313,6 +356,10 @@ bool parse_line(LineParser& p, World* w, bool* have_world, bool* have_camera, bo
     for (const ObjectSpec& other : w->objects) {
       if (other.label == o.label && !same_appearance(other, o)) {
         return p.fail("label '" + o.label + "' is already used by an object of another appearance");
+      }
+      if (!o.texture.empty() && other.texture == o.texture && other.label != o.label) {
+        return p.fail("texture '" + o.texture + "' is already painted on object '" + other.label +
+                      "': objects that share a picture must share a label");
       }
     }
     w->objects.push_back(o);
@@ -390,7 +437,8 @@ bool parse_world(const std::string& text, const std::string& source_name, World*
     return false;
   }
   World w;
-  bool have_world = false, have_camera = false, have_clutter = false;
+  w.source_name = source_name;
+  Seen seen;
   std::istringstream in(text);
   std::string line;
   int line_no = 0;
@@ -399,12 +447,12 @@ bool parse_world(const std::string& text, const std::string& source_name, World*
     std::vector<std::string> tokens = split_tokens(line);
     if (tokens.empty()) continue;
     LineParser p(source_name, line_no, std::move(tokens));
-    if (!parse_line(p, &w, &have_world, &have_camera, &have_clutter)) {
+    if (!parse_line(p, &w, &seen)) {
       err = p.error();
       return false;
     }
   }
-  if (!have_world) {
+  if (!seen.world) {
     err = source_name + ":" + std::to_string(line_no) + ": end of file without a 'world' record";
     return false;
   }
@@ -438,7 +486,10 @@ std::string format_world(const World& w) {
      << " baseline_mm=" << fmt_exact(c.baseline_mm)
      << " disparity_noise_px=" << fmt_exact(c.disparity_noise_px)
      << " pixel_noise_px=" << fmt_exact(c.pixel_noise_px) << " clutter_per_m=" << fmt_exact(c.clutter_per_m)
-     << '\n';
+     << " image_width_px=" << c.image_width_px << " image_height_px=" << c.image_height_px
+     << " cx_px=" << fmt_exact(c.cx_px) << " cy_px=" << fmt_exact(c.cy_px)
+     << " gray_noise_sigma=" << fmt_exact(c.gray_noise_sigma) << '\n';
+  if (!w.textures_dir.empty()) os << "textures " << w.textures_dir << '\n';
   os << "# laser X_MM Y_MM THETA_DEG HEIGHT_MM FOV_DEG STEP_DEG MAX_RANGE_MM NOISE_SIGMA_MM SPURIOUS\n";
   for (const LaserSpec& l : w.lasers) {
     os << "laser " << fmt_exact(l.mount.x_mm) << ' ' << fmt_exact(l.mount.y_mm) << ' '
@@ -453,13 +504,13 @@ std::string format_world(const World& w) {
     os << '\n';
   }
   os << "# object LABEL KIND X_MM Y_MM BASE_Z_MM YAW_DEG WIDTH_MM DEPTH_MM HEIGHT_MM FEATURES SEED "
-        "[absent]\n";
+        "[texture=FILE] [absent]\n";
   for (const ObjectSpec& o : w.objects) {
     os << "object " << o.label << ' ' << (o.kind == ObjectKind::kBox ? "box" : "panel") << ' '
        << fmt_exact(o.x_mm) << ' ' << fmt_exact(o.y_mm) << ' ' << fmt_exact(o.base_z_mm) << ' '
        << fmt_angle_deg(o.yaw_rad) << ' ' << fmt_exact(o.width_mm) << ' ' << fmt_exact(o.depth_mm) << ' '
        << fmt_exact(o.height_mm) << ' ' << o.feature_count << ' ' << o.appearance_seed
-       << (o.present ? "" : " absent") << '\n';
+       << (o.texture.empty() ? "" : " texture=" + o.texture) << (o.present ? "" : " absent") << '\n';
   }
   os << "# node NAME X_MM Y_MM THETA_DEG region X1 Y1 X2 Y2 X3 Y3 ...\n";
   for (const NodeSpec& n : w.nodes) {

@@ -41,9 +41,12 @@ std::string first_difference(const World& a, const World& b, double tol_rad) {
       ca.max_incidence_deg != cb.max_incidence_deg || ca.detection_probability != cb.detection_probability ||
       ca.descriptor_noise != cb.descriptor_noise || ca.focal_px != cb.focal_px ||
       ca.baseline_mm != cb.baseline_mm || ca.disparity_noise_px != cb.disparity_noise_px ||
-      ca.pixel_noise_px != cb.pixel_noise_px || ca.clutter_per_m != cb.clutter_per_m) {
+      ca.pixel_noise_px != cb.pixel_noise_px || ca.clutter_per_m != cb.clutter_per_m ||
+      ca.image_width_px != cb.image_width_px || ca.image_height_px != cb.image_height_px ||
+      ca.cx_px != cb.cx_px || ca.cy_px != cb.cy_px || ca.gray_noise_sigma != cb.gray_noise_sigma) {
     return "camera";
   }
+  if (a.textures_dir != b.textures_dir) return "textures";
   if (a.lasers.size() != b.lasers.size()) return "laser count";
   for (std::size_t i = 0; i < a.lasers.size(); ++i) {
     const LaserSpec &la = a.lasers[i], &lb = b.lasers[i];
@@ -68,7 +71,7 @@ std::string first_difference(const World& a, const World& b, double tol_rad) {
         oa.base_z_mm != ob.base_z_mm || !near(oa.yaw_rad, ob.yaw_rad, tol_rad) ||
         oa.width_mm != ob.width_mm || oa.depth_mm != ob.depth_mm || oa.height_mm != ob.height_mm ||
         oa.feature_count != ob.feature_count || oa.appearance_seed != ob.appearance_seed ||
-        oa.present != ob.present) {
+        oa.present != ob.present || oa.texture != ob.texture) {
       return "object " + oa.label;
     }
   }
@@ -149,7 +152,14 @@ TEST(WorldFile, EveryFieldSurvivesARoundTrip) {
   o.yaw_rad = -2.5;
   o.present = false;
   o.appearance_seed = 0;
+  o.texture = "pictures/chair.png";
   w.objects.push_back(o);
+  w.textures_dir = "/srv/textures";
+  w.camera.image_width_px = 320;
+  w.camera.image_height_px = 241;
+  w.camera.cx_px = 160.25;
+  w.camera.cy_px = 1.0 / 3.0;
+  w.camera.gray_noise_sigma = 0.0;
   w.nodes.push_back(NodeSpec{"n0", algo::Pose2{1, 2, 3.0}, Polygon{{{0, 0}, {10, 0}, {10, 10}, {0, 10}}}});
   w.people.push_back(PersonSpec{100, 200, 150, 1100});
 
@@ -159,6 +169,52 @@ TEST(WorldFile, EveryFieldSurvivesARoundTrip) {
   STRCMP_EQUAL("", error.c_str());
   STRCMP_EQUAL("", first_difference(w, parsed, 1e-14).c_str());
   CHECK_FALSE(parsed.objects[0].present);
+  STRCMP_EQUAL("pictures/chair.png", parsed.objects[0].texture.c_str());
+}
+
+TEST(WorldFile, RenderedCameraFieldsHaveDefaultsAndOldFilesStayValid) {
+  World w;
+  std::string error;
+  // A world file of before the rendered camera: no texture, no image keys.
+  CHECK_TRUE(
+      parse_world("world w 100 200\ncamera focal_px=400\nobject A panel 0 0 0 0 100 20 100 10 1 absent\n",
+                  "old.world", &w, &error));
+  LONGS_EQUAL(640, w.camera.image_width_px);
+  LONGS_EQUAL(480, w.camera.image_height_px);
+  DOUBLES_EQUAL(319.5, w.camera.cx_px, 0.0);
+  DOUBLES_EQUAL(239.5, w.camera.cy_px, 0.0);
+  DOUBLES_EQUAL(2.0, w.camera.gray_noise_sigma, 0.0);
+  STRCMP_EQUAL("", w.objects[0].texture.c_str());
+  CHECK_FALSE(w.objects[0].present);
+  LONGS_EQUAL(3, w.objects[0].source_line);
+  STRCMP_EQUAL("old.world", w.source_name.c_str());
+  // The principal point follows the image size unless given; options come in either order.
+  CHECK_TRUE(
+      parse_world("world w 100 200\ncamera image_width_px=320 image_height_px=240 cy_px=100\n"
+                  "object A box 0 0 0 0 100 20 100 10 1 absent texture=x.png\n",
+                  "new.world", &w, &error));
+  DOUBLES_EQUAL(159.5, w.camera.cx_px, 0.0);
+  DOUBLES_EQUAL(100.0, w.camera.cy_px, 0.0);
+  STRCMP_EQUAL("x.png", w.objects[0].texture.c_str());
+}
+
+TEST(WorldFile, MalformedRenderedCameraFieldsNameTheirLine) {
+  check_error("camera image_width_px=640.5\n", "test.world:3:", "image_width_px must be an integer");
+  check_error("camera image_height_px=8\n", "test.world:3:", "outside");
+  check_error("camera gray_noise_sigma=-1\n", "test.world:3:", "outside");
+  check_error("object A panel 0 0 0 0 100 20 100 10 1 texture=\n", "test.world:3:", "texture= needs a file");
+  check_error("object A panel 0 0 0 0 100 20 100 10 1 texture=a.png texture=b.png\n",
+              "test.world:3:", "each at most once");
+  check_error(
+      "object A panel 0 0 0 0 100 20 100 10 1 texture=a.png\nobject B panel 0 0 0 0 100 20 100 10 2 "
+      "texture=a.png\n",
+      "test.world:4:", "share a picture must share a label");
+  check_error(
+      "object A panel 0 0 0 0 100 20 100 10 1 texture=a.png\nobject A panel 0 0 0 0 100 20 100 10 1 "
+      "texture=b.png\n",
+      "test.world:4:", "another appearance");
+  check_error("textures a\ntextures b\n", "test.world:4:", "second 'textures'");
+  check_error("textures\n", "test.world:3:", "needs 1 values");
 }
 
 TEST(WorldFile, CommentsBlankLinesAndCrLfAreAccepted) {

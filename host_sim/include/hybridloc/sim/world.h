@@ -47,6 +47,10 @@ struct ObjectSpec {
   int feature_count = 60;
   std::uint32_t appearance_seed = 1;  // same seed: same descriptors and same feature layout
   bool present = true;                // false: removed from the scene (experiment 2)
+  // Picture painted on the object by the rendered camera: a file name resolved against the
+  // textures directory (docs/world-format.md); empty: a procedural pattern from appearance_seed.
+  std::string texture;
+  int source_line = 0;  // line of its record in the world file (0: built in code); for messages
 };
 
 struct NodeSpec {
@@ -86,6 +90,13 @@ struct CameraSpec {
   double disparity_noise_px = 0.3;
   double pixel_noise_px = 0.3;  // image-plane noise of the keypoint
   double clutter_per_m = 4.0;   // clutter features per metre of wall (fixed in the world)
+  // The rendered camera (renderer.h): image size, principal point (pixel centres at integer
+  // coordinates, origin top-left) and Gaussian gray-level noise added to every pixel.
+  int image_width_px = 640;
+  int image_height_px = 480;
+  double cx_px = 319.5;  // default: the image centre, (width - 1) / 2
+  double cy_px = 239.5;
+  double gray_noise_sigma = 2.0;  // gray levels (0-255 scale)
 };
 
 struct World {
@@ -99,6 +110,10 @@ struct World {
   std::vector<LaserSpec> lasers;  // the built-in robot has two: front and back
   CameraSpec camera;
   std::uint32_t clutter_seed = 7;
+  // Where object textures are looked up (`textures` record); empty: the default directory.
+  // Relative to the world file's directory.
+  std::string textures_dir;
+  std::string source_name;  // the file it was read from (parse_world's source_name); for messages
 };
 
 // The built-in world "home", modelled on the paper: 10 m x 5 m, 5 nodes,
