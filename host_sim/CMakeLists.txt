@@ -10,7 +10,8 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 target_link_libraries(hybridloc_host_sim PRIVATE PkgConfig::STB)
 # Where the rendered camera finds the objects' pictures unless a world or the command line says.
 set(HYBRIDLOC_TEXTURES_DIR "${PROJECT_SOURCE_DIR}/../shared/data/textures" CACHE PATH "Default textures directory")
-target_compile_definitions(hybridloc_host_sim PRIVATE HYBRIDLOC_TEXTURES_DIR="${HYBRIDLOC_TEXTURES_DIR}")
+target_compile_definitions(hybridloc_host_sim PRIVATE HYBRIDLOC_TEXTURES_DIR="${HYBRIDLOC_TEXTURES_DIR}"
+  HYBRIDLOC_PCA_EIGENSPACE_PATH="${HYBRIDLOC_PCA_EIGENSPACE_PATH}")
 if(TARGET hybridloc_hal)
   # The simulated devices speak the hal's wire protocols from the device side.
   target_link_libraries(hybridloc_host_sim PUBLIC hybridloc_hal)

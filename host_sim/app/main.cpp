@@ -1,5 +1,6 @@
 // hybridloc-sim: the host simulation's command line.
-//   hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] [--fine paper|default] --out DIR
+//   hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] [--fine paper|default]
+//                             [--camera rendered|features] [--textures DIR] [--eigenspace FILE] --out DIR
 #include <cstdlib>
 #include <iostream>
 #include <string>
@@ -11,7 +12,8 @@ namespace {
 int usage(const char* why) {
   if (why != nullptr) std::cerr << "hybridloc-sim: " << why << "\n";
   std::cerr << "usage: hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] "
-               "[--fine paper|default] --out DIR\n";
+               "[--fine paper|default] [--camera rendered|features] [--textures DIR] [--eigenspace FILE] "
+               "--out DIR\n";
   return 2;
 }
 
@@ -57,6 +59,19 @@ int main(int argc, char** argv) {
         opt.variant = hybridloc::algo::FineVariant::kDefault;
       else
         return usage("--fine needs paper or default");
+    } else if (a == "--camera") {
+      if (!value(&v)) return usage("--camera needs rendered or features");
+      if (v == "rendered") {
+        opt.camera = hybridloc::sim::CameraMode::kRendered;
+      } else if (v == "features") {
+        opt.camera = hybridloc::sim::CameraMode::kFeatures;
+      } else {
+        return usage("--camera needs rendered or features");
+      }
+    } else if (a == "--textures") {
+      if (!value(&opt.textures_dir)) return usage("--textures needs a directory");
+    } else if (a == "--eigenspace") {
+      if (!value(&opt.eigenspace_path)) return usage("--eigenspace needs a file");
     } else if (a == "--out") {
       if (!value(&opt.out_dir)) return usage("--out needs a directory");
     } else {

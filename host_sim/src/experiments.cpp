@@ -1,3 +1,5 @@
+// The paper's three experiments (experiments.h): map building, the three experiments with either
+// camera, and the report. Called by hybridloc-sim and tests.
 #include "hybridloc/sim/experiments.h"
 
 #include <algorithm>
@@ -5,11 +7,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <memory>
 #include <sstream>
 
 #include "hybridloc/algo/rng.h"
 #include "hybridloc/sim/map_builder.h"
+#include "hybridloc/sim/rendered_camera.h"
+#include "hybridloc/sim/renderer.h"
 #include "hybridloc/sim/report.h"
 #include "hybridloc/sim/simulator.h"
 #include "hybridloc/sim/world.h"
@@ -17,6 +22,10 @@
 namespace hybridloc::sim {
 
 using algo::Pose2;
+
+const char* camera_mode_name(CameraMode m) {
+  return m == CameraMode::kRendered ? "rendered" : "features";
+}
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -55,6 +64,17 @@ struct Bench {
   std::unique_ptr<algo::Localizer> localizer = std::make_unique<algo::Localizer>();
   std::unique_ptr<algo::Observation> obs = std::make_unique<algo::Observation>();
   std::vector<algo::ParticleSnapshot> snapshots;
+  // The rendered camera (null with the feature-level camera).
+  TextureSet textures;
+  std::unique_ptr<Renderer> renderer;
+  std::unique_ptr<RenderedCamera> rendered;
+
+  // One observation (scene features and scan) of `sim`'s scene at p.
+  Status observe(const Simulator& sim, const Pose2& p, algo::Rng& rng,
+                 std::vector<FeatureTruth>* truth = nullptr) {
+    if (rendered != nullptr) return observe_rendered(sim, *rendered, p, rng, obs.get(), truth);
+    return sim.observe(p, rng, obs.get(), truth);
+  }
 };
 
 algo::LocalizerConfig config_for(algo::FineVariant v, std::uint64_t seed) {
@@ -131,11 +151,22 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     *error = "cannot create output directory " + opt.out_dir + ": " + ec.message();
     return false;
   }
+  const auto run_start = std::chrono::steady_clock::now();
   Simulator sim(world);
   Bench b;
   b.snapshots.resize(80);
   MapBuildOptions mo;
   mo.seed = opt.seed;
+  if (opt.camera == CameraMode::kRendered) {
+    if (!load_textures(world, opt.textures_dir, &b.textures, error)) return false;
+    b.renderer = std::make_unique<Renderer>(world, b.textures);
+    b.rendered = std::make_unique<RenderedCamera>(*b.renderer);
+    if (!b.rendered->init(opt.eigenspace_path.empty() ? default_eigenspace_path() : opt.eigenspace_path,
+                          error)) {
+      return false;
+    }
+    mo.rendered = b.rendered.get();
+  }
   MapBuildReport map_report;
   const Status ms = build_map(sim, mo, b.map.get(), &map_report);
   if (ms != Status::kOk) {
@@ -160,10 +191,12 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
   // Experiment 1: a random location; prefer one where several nodes are candidates (Table 1 has four).
   algo::Rng pick(opt.seed * 7919u + 1u);
   int best_candidates = -1;
-  for (int i = 0; i < 60 && best_candidates < 4; ++i) {
+  // (Rendered observations cost about a second each: fewer tries.)
+  const int exp1_tries = b.rendered != nullptr ? 20 : 60;
+  for (int i = 0; i < exp1_tries && best_candidates < 4; ++i) {
     const Pose2 p = random_free_pose(sim, pick);
     algo::Rng r(opt.seed * 104729u + static_cast<std::uint64_t>(i));
-    (void)sim.observe(p, r, b.obs.get());
+    (void)b.observe(sim, p, r);
     algo::RecognitionResult rr;
     const algo::LocalizerConfig cfg = config_for(primary, opt.seed);
     if (b.localizer->recognize(*b.map, *b.obs, cfg, &rr) != Status::kOk) continue;
@@ -177,7 +210,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
   {
     algo::Rng r(rep.exp1_obs_seed);
     std::vector<FeatureTruth> truth;
-    (void)sim.observe(rep.exp1_pose, r, b.obs.get(), &truth);
+    (void)b.observe(sim, rep.exp1_pose, r, &truth);
     rep.exp1_scan.assign(b.obs->scan_mm.begin(), b.obs->scan_mm.end());
     const algo::LocalizerConfig cfg = config_for(primary, opt.seed);
     (void)b.localizer->recognize(*b.map, *b.obs, cfg, &rep.exp1_recognition);
@@ -209,13 +242,21 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     }
     dyn.set_people(people);
     rep.exp2_people = people;
+    // The rendered camera sees the edited scene through a renderer of its own, rebuilt after edits.
+    std::unique_ptr<Renderer> dyn_renderer;
+    auto dyn_render = [&] {
+      if (b.rendered == nullptr) return;
+      dyn_renderer = std::make_unique<Renderer>(dyn.world(), b.textures);
+      b.rendered->set_renderer(*dyn_renderer);
+    };
+    dyn_render();
     const algo::LocalizerConfig cfg = config_for(primary, opt.seed);
     std::uint64_t obs_seed = opt.seed * 32452843u + 5u;
     // Keep the recognized object that belongs to the true node and to the most nodes.
     int keep = -1;
     for (int round = 0; round < 64; ++round) {
       algo::Rng r(obs_seed + static_cast<std::uint64_t>(round));
-      (void)dyn.observe(rep.exp1_pose, r, b.obs.get());
+      (void)b.observe(dyn, rep.exp1_pose, r);
       algo::RecognitionResult rr;
       const Status st = b.localizer->recognize(*b.map, *b.obs, cfg, &rr);
       std::vector<int> recognized;  // world object indices
@@ -251,19 +292,23 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
         rep.exp2_single_object = true;
         break;
       }
+      bool edited = false;
       for (int k : recognized) {
         if (k != keep) {
           dyn.set_object_present(static_cast<std::size_t>(k), false);
           rep.exp2_removed.push_back(world.objects[static_cast<std::size_t>(k)].label);
+          edited = true;
         }
       }
+      if (edited) dyn_render();
     }
     rep.exp2_kept = keep >= 0 ? world.objects[static_cast<std::size_t>(keep)].label : "";
     algo::Rng r(rep.exp2_obs_seed);
-    (void)dyn.observe(rep.exp1_pose, r, b.obs.get());
+    (void)b.observe(dyn, rep.exp1_pose, r);
     rep.exp2_scan.assign(b.obs->scan_mm.begin(), b.obs->scan_mm.end());
     rep.exp2[0] = localize_once(b, dyn, rep.exp1_pose, primary, opt.seed, &rep.exp2_result[0], false);
     rep.exp2[1] = localize_once(b, dyn, rep.exp1_pose, other, opt.seed, &rep.exp2_result[1], false);
+    if (b.rendered != nullptr) b.rendered->set_renderer(*b.renderer);
   }
   log << "experiment 2: kept object " << rep.exp2_kept << ", removed " << rep.exp2_removed.size()
       << ", estimated node " << rep.exp2[0].estimated_node << " (true " << rep.exp2[0].true_node << ")\n";
@@ -273,12 +318,26 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
   for (int i = 0; i < opt.positions; ++i) {
     const Pose2 p = random_free_pose(sim, pos_rng);
     algo::Rng r(opt.seed * 86028121u + static_cast<std::uint64_t>(i));
-    (void)sim.observe(p, r, b.obs.get());
+    (void)b.observe(sim, p, r);
     rep.exp3[0].push_back(
         localize_once(b, sim, p, primary, opt.seed + static_cast<std::uint64_t>(i), nullptr, false));
     rep.exp3[1].push_back(
         localize_once(b, sim, p, other, opt.seed + static_cast<std::uint64_t>(i), nullptr, false));
+    if (b.rendered != nullptr && (i + 1) % 25 == 0)
+      log << "experiment 3: " << i + 1 << " positions\n" << std::flush;
   }
+  if (b.rendered != nullptr) {
+    const RenderedCameraTiming& t = b.rendered->timing();
+    const double dirs = std::max(1, t.images / 2);
+    std::ostringstream note;
+    note << world.camera.image_width_px << " x " << world.camera.image_height_px << " px stereo pairs, "
+         << t.images << " images rendered; CPU per image: render " << std::fixed << std::setprecision(1)
+         << t.render_ms / std::max(1, t.images) << " ms; per direction: SIFT " << t.sift_ms / dirs
+         << " ms, stereo " << t.stereo_ms / dirs << " ms; " << t.features / dirs << " features a direction";
+    rep.camera_note = note.str();
+    log << "rendered camera: " << rep.camera_note << "\n";
+  }
+  rep.run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
   if (!write_report(rep, error)) return false;
   log << "wrote " << opt.out_dir << "/report.md, results.json and figures\n";
   log << summary_line(rep) << "\n";

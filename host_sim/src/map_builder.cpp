@@ -2,12 +2,14 @@
 // objects seen with enough features become the node's landmarks.
 #include "hybridloc/sim/map_builder.h"
 
+#include <algorithm>
 #include <map>
 #include <set>
 #include <utility>
 #include <vector>
 
 #include "geometry2d.h"
+#include "hybridloc/sim/rendered_camera.h"
 
 namespace hybridloc::sim {
 namespace {
@@ -37,7 +39,12 @@ Status build_map(const Simulator& sim, const MapBuildOptions& options, algo::Map
     algo::Rng rng(node_seed(options.seed, n));
     const std::vector<algo::Point2> scan = sim.scan(node.pose, rng);
     std::vector<FeatureTruth> truth;
-    const std::vector<algo::Feature> features = sim.observe_features(node.pose, rng, &truth);
+    std::vector<algo::Feature> features;
+    if (options.rendered != nullptr) {
+      HL_TRY(options.rendered->observe_features(node.pose, rng.next_u64(), &features, &truth));
+    } else {
+      features = sim.observe_features(node.pose, rng, &truth);
+    }
 
     std::uint16_t node_index = 0;
     HL_TRY(map->add_node(node.name.c_str(), Span<const algo::Point2>(scan.data(), scan.size()), &node_index));
@@ -55,11 +62,25 @@ Status build_map(const Simulator& sim, const MapBuildOptions& options, algo::Map
     // mapper keeps one model view of each part of an object.
     std::map<int, std::vector<algo::Feature>> by_object;
     std::set<std::pair<int, int>> taken;  // (object, feature on the object)
+    std::map<int, std::vector<float>> strength;
     for (std::size_t i = 0; i < features.size(); ++i) {
       const FeatureTruth& t = truth[i];
       if (t.object < 0) continue;  // clutter is part of no model
-      if (!taken.insert({t.object, t.feature}).second) continue;
+      if (t.feature >= 0 && !taken.insert({t.object, t.feature}).second) continue;
       by_object[t.object].push_back(features[i]);
+      strength[t.object].push_back(t.strength);
+    }
+    // A model holds at most kMaxFeaturesPerObject: the strongest keypoints (rendered camera).
+    for (auto& [object, feats] : by_object) {
+      if (feats.size() <= algo::kMaxFeaturesPerObject) continue;
+      const std::vector<float>& st = strength[object];
+      std::vector<std::size_t> order(feats.size());
+      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::size_t a, std::size_t b) { return st[a] > st[b]; });
+      std::vector<algo::Feature> kept;
+      for (std::size_t k = 0; k < algo::kMaxFeaturesPerObject; ++k) kept.push_back(feats[order[k]]);
+      feats = kept;
     }
 
     MapBuildReport::NodeEntry entry;

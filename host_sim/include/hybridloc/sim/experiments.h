@@ -15,8 +15,18 @@
 
 namespace hybridloc::sim {
 
+// Where scene features and map models come from.
+enum class CameraMode : std::uint8_t {
+  kFeatures,  // the feature-level camera (camera_sim.cpp): features drawn from the world's lists
+  kRendered,  // the camera from pixels (rendered_camera.h): rendered images, SIFT, stereo depth
+};
+const char* camera_mode_name(CameraMode m);
+
 struct ExperimentOptions {
   std::string world_path;  // empty: the built-in home
+  CameraMode camera = CameraMode::kFeatures;
+  std::string textures_dir;     // rendered camera: empty = the world's `textures` record or the default
+  std::string eigenspace_path;  // rendered camera: empty = the repository's data/pca_sift/eigenspace.bin
   std::uint64_t seed = 1;
   int positions = 150;
   algo::FineVariant variant = algo::FineVariant::kDefault;  // the variant results.json leads with

@@ -1,8 +1,10 @@
 // Builds the hybrid map the way a mapper would: the robot stands at each node
 // point and records a scan and the 8 camera directions with the same noisy
-// sensors; the mapper labels the objects (here from the simulation's truth, as
-// a human picks model views in the paper). An object seen from a node with more
-// than 10 features becomes one of that node's landmarks.
+// sensors (feature-level or rendered camera); the mapper labels the objects
+// (here from the simulation's truth or the object-id image, as a human picks
+// model views in the paper). An object seen from a node with more than 10
+// features becomes one of that node's landmarks. Called by the experiments and
+// tests.
 #pragma once
 
 #include <cstdint>
@@ -25,9 +27,15 @@ struct MapBuildReport {
   std::vector<NodeEntry> nodes;
 };
 
+class RenderedCamera;
+
 struct MapBuildOptions {
   std::uint64_t seed = 1;
   int landmark_min_features = 11;
+  // Null: the feature-level camera. Otherwise the camera from pixels (rendered_camera.h): model
+  // features come from the rendered images at the node point, labelled by the object-id image at
+  // each keypoint; an object's strongest algo::kMaxFeaturesPerObject are kept.
+  RenderedCamera* rendered = nullptr;
 };
 
 // Clears *map, fills and finalizes it. Edges: consecutive nodes and every pair

@@ -39,6 +39,8 @@ struct ReportData {
   algo::LocalizationResult exp2_result[2];
 
   std::vector<Trial> exp3[2];
+  std::string camera_note;  // how the camera ran (rendered: images, time per stage)
+  double run_s = 0.0;       // wall time of the whole run up to the report
 };
 
 bool write_report(const ReportData& r, std::string* error);

@@ -19,8 +19,9 @@ namespace hybridloc::sim {
 // World::objects, or -1 for clutter.
 struct FeatureTruth {
   int object = -1;
-  int feature = -1;   // index of the feature on its object
-  int direction = 0;  // pan direction that saw it
+  int feature = -1;       // index of the feature on its object
+  int direction = 0;      // pan direction that saw it
+  float strength = 0.0f;  // rendered camera: the keypoint's SIFT response (0 at feature level)
 };
 
 class Simulator {
