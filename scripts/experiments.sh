@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: builds the host simulation (preset `release`) and runs the paper's experiments in the
-# built-in simulated home; the report lands in out/experiments/report.md.
+# built-in simulated home with the rendered camera (pictures from ../shared/data/textures; add
+# `--camera features` for the fast feature-level camera); the report lands in out/experiments/report.md.
 # Usage: scripts/experiments.sh [hybridloc-sim experiments OPTIONS...]
 #   e.g. scripts/experiments.sh --seed 7 --positions 50 --fine paper
 # Installs what the build needs first (scripts/deps.sh build).

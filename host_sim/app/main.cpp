@@ -1,6 +1,8 @@
 // hybridloc-sim: the host simulation's command line.
 //   hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] [--fine paper|default]
 //                             [--camera rendered|features] [--textures DIR] [--eigenspace FILE] --out DIR
+// --camera: rendered (default) renders the stereo images and extracts PCA-SIFT features with stereo
+// depth; features is the idealized feature-level camera (fast).
 #include <cstdlib>
 #include <iostream>
 #include <string>

@@ -484,12 +484,12 @@ bool write_report(const ReportData& r, std::string* error) {
         "errors](fig12_errors.svg)\n";
 
   if (!save(dir + "/report.md", md.str(), error)) return false;
-  const std::string json =
-      "{\"variant\": \"" + vp + "\", \"experiment1\": " + json_single(r.exp1[0]) +
-      ", \"experiment2\": " + json_single(r.exp2[0]) + ", \"experiment3\": " + json_exp3(r.exp3[0]) +
-      ", \"seed\": " + std::to_string(r.options.seed) + ", \"camera\": \"" +
-      camera_mode_name(r.options.camera) + "\", \"run_s\": " + fmt(r.run_s, 1) + ", \"world\": \"" + w.name +
-      "\", \"other_variant\": " + json_variant(r, 1) + "}\n";
+  const std::string json = "{\"variant\": \"" + vp + "\", \"experiment1\": " + json_single(r.exp1[0]) +
+                           ", \"experiment2\": " + json_single(r.exp2[0]) +
+                           ", \"experiment3\": " + json_exp3(r.exp3[0]) +
+                           ", \"seed\": " + std::to_string(r.options.seed) + ", \"camera\": \"" +
+                           camera_mode_name(r.options.camera) + "\", \"world\": \"" + w.name +
+                           "\", \"other_variant\": " + json_variant(r, 1) + "}\n";
   if (!save(dir + "/results.json", json, error)) return false;
   return world_figure(r, dir + "/world.svg", error) && fig8(r, map, dir + "/fig8_scan_objects.svg", error) &&
          fig9(r, dir + "/fig9_samples.svg", error) &&

@@ -34,6 +34,7 @@ bool run_main_job(const std::string& dir, std::uint64_t seed) {
   sim::ExperimentOptions opt;
   opt.seed = seed;
   opt.positions = 4;
+  opt.camera = sim::CameraMode::kFeatures;  // seconds instead of a minute; rendered: RenderedCamera tests
   opt.out_dir = dir;
   std::ostringstream log;
   std::string error;

@@ -23,8 +23,8 @@ enum class CameraMode : std::uint8_t {
 const char* camera_mode_name(CameraMode m);
 
 struct ExperimentOptions {
-  std::string world_path;  // empty: the built-in home
-  CameraMode camera = CameraMode::kFeatures;
+  std::string world_path;                     // empty: the built-in home
+  CameraMode camera = CameraMode::kRendered;  // the main job's; kFeatures is the fast, idealized camera
   std::string textures_dir;     // rendered camera: empty = the world's `textures` record or the default
   std::string eigenspace_path;  // rendered camera: empty = the repository's data/pca_sift/eigenspace.bin
   std::uint64_t seed = 1;
