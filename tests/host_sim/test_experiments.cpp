@@ -78,3 +78,16 @@ TEST(Experiments, AMissingWorldFileIsAClearError) {
   CHECK_FALSE(sim::run_experiments(opt, log, &error));
   CHECK_TRUE(error.find("/nonexistent/world.txt") != std::string::npos);
 }
+
+TEST(Experiments, AMissingTexturesFolderIsAClearErrorOfTheRenderedCamera) {
+  sim::ExperimentOptions opt;
+  opt.camera = sim::CameraMode::kRendered;
+  opt.textures_dir = "/nonexistent/textures";
+  opt.out_dir = (std::filesystem::temp_directory_path() / "hybridloc_exp_no_textures").string();
+  std::ostringstream log;
+  std::string error;
+  CHECK_FALSE(sim::run_experiments(opt, log, &error));
+  STRCMP_CONTAINS("world 'home': object A: texture 'butterfly.jpg': /nonexistent/textures/butterfly.jpg",
+                  error.c_str());
+  std::filesystem::remove_all(opt.out_dir);
+}
