@@ -33,13 +33,13 @@ inline constexpr std::size_t kPcaFileBytes =
 // Why load() refused a file (the Status says the class of error, this says which check).
 enum class PcaLoadError : std::uint8_t {
   kNone = 0,
-  kTruncated,          // fewer bytes than the header or the dimensions announce (kParseError)
-  kTrailingBytes,      // more bytes than announced (kParseError)
-  kBadMagic,           // not an eigenspace file (kParseError)
-  kUnsupportedVersion, // version != kPcaFileVersion (kOutOfRange)
-  kDimensionMismatch,  // patch side / dims differ from sift_config.h (kOutOfRange)
-  kChecksumMismatch,   // CRC-32 differs (kCrcError)
-  kNonFinite,          // NaN or infinity in the numbers (kNonFiniteInput)
+  kTruncated,           // fewer bytes than the header or the dimensions announce (kParseError)
+  kTrailingBytes,       // more bytes than announced (kParseError)
+  kBadMagic,            // not an eigenspace file (kParseError)
+  kUnsupportedVersion,  // version != kPcaFileVersion (kOutOfRange)
+  kDimensionMismatch,   // patch side / dims differ from sift_config.h (kOutOfRange)
+  kChecksumMismatch,    // CRC-32 differs (kCrcError)
+  kNonFinite,           // NaN or infinity in the numbers (kNonFiniteInput)
 };
 const char* pca_load_error_message(PcaLoadError e);
 
@@ -57,7 +57,8 @@ class PcaEigenspace {
 
   // out = unit(E (g - mean)): the descriptor of one gradient vector of kPcaGradientDim floats (the
   // caller normalises g to unit length first, as training did). kInvalidArgument when not loaded;
-  // a zero projection gives the zero descriptor and kDegenerateGeometry.
+  // a projection shorter than 1e-5 (the mean itself) gives the zero descriptor and
+  // kDegenerateGeometry.
   Status project(const float* gradient, Descriptor* out) const;
 
   const float* mean() const { return mean_; }
