@@ -120,10 +120,10 @@ TEST(RenderedCamera, RenderedMapLocalizesRenderedScenesAtTheRightNode) {
     LONGS_EQUAL(true_node, result->node);
     const algo::Pose2 est =
         algo::compose(r.world.nodes[static_cast<std::size_t>(result->node)].pose, result->pose);
-    // Measured over 150 places (hybridloc-sim experiments --camera rendered): median 3-4 mm and
-    // 0.06 deg, 95 % within 20 mm and 0.25 deg.
-    DOUBLES_EQUAL(truth.x_mm, est.x_mm, 40.0);
-    DOUBLES_EQUAL(truth.y_mm, est.y_mm, 40.0);
+    // Measured at these four places: at most 6.7 mm and 0.22 deg off (world frame); over 150
+    // places (hybridloc-sim experiments) median 2.8 / 3.3 mm, 0.06 deg, 95 % within 14 mm, 0.24 deg.
+    DOUBLES_EQUAL(truth.x_mm, est.x_mm, 20.0);
+    DOUBLES_EQUAL(truth.y_mm, est.y_mm, 20.0);
     DOUBLES_EQUAL(0.0, algo::rad_to_deg(algo::wrap_angle_rad(est.theta_rad - truth.theta_rad)), 0.5);
   }
 }
