@@ -56,7 +56,10 @@ struct Outcome {
   std::string error, log, json, report;
 };
 
-Outcome run_world(const std::string& world_text, const char* tag) {
+// The feature-level camera: these cases are about what the experiment driver reports (with the rendered
+// camera a world without objects fails the same way, as "nothing observed": 52 s, checked by hand).
+Outcome run_world(const std::string& world_text, const char* tag,
+                  sim::CameraMode camera = sim::CameraMode::kFeatures) {
   const std::string base = (std::filesystem::temp_directory_path() /
                             (std::string("hybridloc_nothing_") + tag + "_" + std::to_string(::getpid())))
                                .string();
@@ -67,6 +70,7 @@ Outcome run_world(const std::string& world_text, const char* tag) {
     f << world_text;
   }
   sim::ExperimentOptions opt;
+  opt.camera = camera;
   opt.world_path = base + "/w.world";
   opt.positions = 3;
   opt.out_dir = base + "/out";
