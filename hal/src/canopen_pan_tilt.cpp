@@ -108,6 +108,15 @@ void CanopenPanTilt::axis_failed(std::size_t i, Phase phase, Status error, const
   va_end(args);
 }
 
+void CanopenPanTilt::sdo_started(std::size_t i, Status started) {
+  // The client was idle (cancelled or done) when a transfer is started: a refusal is our bug or a bad
+  // configuration, and the axis says so instead of waiting for an answer that never comes.
+  if (started != Status::kOk) {
+    axis_failed(i, Phase::kFault, started, "node %u: SDO transfer refused (%s)", axes_[i].config.node,
+                status_message(started));
+  }
+}
+
 void CanopenPanTilt::set_phase(std::size_t i, Phase phase) {
   axes_[i].phase = phase;
   axes_[i].phase_since_us = now_us_;
@@ -426,7 +435,7 @@ void CanopenPanTilt::on_sdo_result(std::size_t i) {
                       cia402::drive_state_name(a.bringup.state()), status_message(a.bringup.status()));
         } else if (cmd.action == cia402::BringUpAction::kSendControlword) {
           a.op = Op::kWriteControlword;
-          a.sdo.start_download(SdoAddress{cia402::kObjControlword, 0}, cmd.controlword, 2);
+          sdo_started(i, a.sdo.start_download(SdoAddress{cia402::kObjControlword, 0}, cmd.controlword, 2));
         } else {
           a.next_poll_us = now_us_ + 10000;  // the drive moves by itself: look again soon
         }
@@ -471,34 +480,34 @@ void CanopenPanTilt::start_next_transfer(std::size_t i) {
       a.op = Op::kConfig;
       const SdoAddress addr{w.index, 0};
       if (w.read_back) {
-        a.sdo.start_upload(addr);
+        sdo_started(i, a.sdo.start_upload(addr));
       } else {
-        a.sdo.start_download(addr, config_value(config_, w.index), w.size_bytes);
+        sdo_started(i, a.sdo.start_download(addr, config_value(config_, w.index), w.size_bytes));
       }
       return;
     }
     case Phase::kEnable:
       if (now_us_ < a.next_poll_us) return;
       a.op = Op::kReadStatus;
-      a.sdo.start_upload(SdoAddress{cia402::kObjStatusword, 0});
+      sdo_started(i, a.sdo.start_upload(SdoAddress{cia402::kObjStatusword, 0}));
       return;
     case Phase::kMoving: {
       const cia402::PpCommand cmd = a.pp.command();
       switch (cmd.action) {
         case cia402::PpAction::kWriteTarget:
           a.op = Op::kPpWrite;
-          a.sdo.start_download(SdoAddress{cia402::kObjTargetPosition, 0},
-                               static_cast<std::uint32_t>(cmd.target_position), 4);
+          sdo_started(i, a.sdo.start_download(SdoAddress{cia402::kObjTargetPosition, 0},
+                                              static_cast<std::uint32_t>(cmd.target_position), 4));
           return;
         case cia402::PpAction::kWriteControlword:
           a.op = Op::kPpWrite;
-          a.sdo.start_download(SdoAddress{cia402::kObjControlword, 0}, cmd.controlword, 2);
+          sdo_started(i, a.sdo.start_download(SdoAddress{cia402::kObjControlword, 0}, cmd.controlword, 2));
           return;
         case cia402::PpAction::kWaitStatusword:
           a.read_position_next = !a.read_position_next;
           a.op = a.read_position_next ? Op::kReadPosition : Op::kReadStatus;
-          a.sdo.start_upload(
-              SdoAddress{a.read_position_next ? cia402::kObjPositionActual : cia402::kObjStatusword, 0});
+          sdo_started(i, a.sdo.start_upload(SdoAddress{
+                             a.read_position_next ? cia402::kObjPositionActual : cia402::kObjStatusword, 0}));
           return;
         case cia402::PpAction::kDone:
           ++status_.counters.moves_done;
@@ -506,7 +515,7 @@ void CanopenPanTilt::start_next_transfer(std::size_t i) {
           set_phase(i, Phase::kReady);
           a.read_position_next = false;
           a.op = Op::kReadPosition;  // the final position
-          a.sdo.start_upload(SdoAddress{cia402::kObjPositionActual, 0});
+          sdo_started(i, a.sdo.start_upload(SdoAddress{cia402::kObjPositionActual, 0}));
           return;
         case cia402::PpAction::kFailed: {
           const cia402::PpFailure why = a.pp.failure();
@@ -519,7 +528,7 @@ void CanopenPanTilt::start_next_transfer(std::size_t i) {
                       canopen::emcy_code_name(detail_[i].last_emcy_code));
           // Leave the set-point bit low.
           a.op = Op::kWriteControlword;
-          a.sdo.start_download(SdoAddress{cia402::kObjControlword, 0}, fault ? 0u : cw, 2);
+          sdo_started(i, a.sdo.start_download(SdoAddress{cia402::kObjControlword, 0}, fault ? 0u : cw, 2));
           return;
         }
         case cia402::PpAction::kIdle:
@@ -530,7 +539,7 @@ void CanopenPanTilt::start_next_transfer(std::size_t i) {
     }
     case Phase::kDisabling:
       a.op = Op::kWriteControlword;
-      a.sdo.start_download(SdoAddress{cia402::kObjControlword, 0}, cia402::kCwShutdown, 2);
+      sdo_started(i, a.sdo.start_download(SdoAddress{cia402::kObjControlword, 0}, cia402::kCwShutdown, 2));
       return;
     case Phase::kReady:
     case Phase::kDisabled:
@@ -539,8 +548,8 @@ void CanopenPanTilt::start_next_transfer(std::size_t i) {
       a.read_position_next = !a.read_position_next;
       if (!a.read_position_next) a.next_poll_us = now_us_ + config_.status_poll_ms * 1000ull;
       a.op = a.read_position_next ? Op::kReadStatus : Op::kReadPosition;
-      a.sdo.start_upload(
-          SdoAddress{a.read_position_next ? cia402::kObjStatusword : cia402::kObjPositionActual, 0});
+      sdo_started(i, a.sdo.start_upload(SdoAddress{
+                         a.read_position_next ? cia402::kObjStatusword : cia402::kObjPositionActual, 0}));
       return;
     case Phase::kOff:
     case Phase::kNoResponse:

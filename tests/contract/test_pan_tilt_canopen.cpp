@@ -46,7 +46,7 @@ struct Rig {
   SimCia402Drive& pan() { return *sim->drive(5); }
   SimCia402Drive& tilt() { return *sim->drive(6); }
   void round() {
-    pt->service(0);
+    (void)pt->service(0);  // bus failures show in pt->status(), which the tests check
     sim->step(clock.now_us());
     clock.advance_us(1000);
   }

@@ -121,7 +121,7 @@ int run_commands(Session& s, const std::vector<Command>& commands, std::FILE* ou
   // Communication only (configuration, NMT start, SDO reads): never Enable Operation.
   auto ensure_connected = [&]() -> int {
     if (connected || enabled) return kPtuOk;
-    pt.connect();
+    if (pt.connect() != Status::kOk) return report_failure(err, pt.status());
     if (!wait_idle(s)) {
       std::fprintf(err, "hybridloc-ptu: bring-up did not finish in %u ms\n", kCommandTimeoutMs);
       return kPtuNoAnswer;
@@ -132,7 +132,7 @@ int run_commands(Session& s, const std::vector<Command>& commands, std::FILE* ou
   };
   auto ensure_enabled = [&]() -> int {
     if (enabled) return kPtuOk;
-    pt.enable();
+    if (pt.enable() != Status::kOk) return report_failure(err, pt.status());
     if (!wait_idle(s)) {
       std::fprintf(err, "hybridloc-ptu: bring-up did not finish in %u ms\n", kCommandTimeoutMs);
       return kPtuNoAnswer;
@@ -154,7 +154,7 @@ int run_commands(Session& s, const std::vector<Command>& commands, std::FILE* ou
     if (c.name == "enable") {
       std::fprintf(out, "enabled\n");
     } else if (c.name == "disable") {
-      pt.disable();  // controlword Shutdown only
+      if (pt.disable() != Status::kOk) return report_failure(err, pt.status());  // controlword Shutdown only
       wait_idle(s);
       enabled = false;
       if (pt.status().state != hal::PanTiltState::kDisabled) return report_failure(err, pt.status());
@@ -305,7 +305,11 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
       close_trace();
       return kPtuNoInterface;
     }
-    bus.adopt(fds[0]);
+    if (bus.adopt(fds[0]) != Status::kOk) {
+      std::fprintf(err, "hybridloc-ptu: cannot adopt the simulated bus: %s\n", bus.last_message());
+      close_trace();
+      return kPtuNoInterface;
+    }
     auto sim_bus = std::make_unique<sim::SimCanBus>(fds[1]);
     sim::SimCia402Config pan;
     pan.node = 5;
@@ -328,7 +332,7 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
       };
     }
     session.round = [&]() {
-      pt->service(0);
+      (void)pt->service(0);  // a bus failure shows in pt->status(), which every command checks
       if (reboot_armed && clock.now_us() >= reboot_at_us) {
         reboot_armed = false;
         sim_bus->drive(6)->reboot(clock.now_us());
@@ -350,7 +354,7 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
     TracingCanBus traced(bus, clock, wall_us() - clock.now_us(), iface.c_str(), trace);
     auto pt = std::make_unique<hal::CanopenPanTilt>(traced, clock);
     session.pt = pt.get();
-    session.round = [&]() { pt->service(5); };
+    session.round = [&]() { (void)pt->service(5); };  // failures show in pt->status()
     session.now_ms = [&]() { return clock.now_us() / 1000; };
     rc = run_commands(session, commands, out, err);
   }

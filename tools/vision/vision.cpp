@@ -350,8 +350,12 @@ int cmd_stereo(const std::vector<std::string>& args, const Io& io) {
   }
   std::vector<algo::StereoMatch> res(points.size());
   GrayImageRef left(pl.gray.data(), pl.gray.size()), right(pr.gray.data(), pr.gray.size());
-  left.set_size(static_cast<std::uint32_t>(pl.width_px), static_cast<std::uint32_t>(pl.height_px));
-  right.set_size(static_cast<std::uint32_t>(pr.width_px), static_cast<std::uint32_t>(pr.height_px));
+  if (left.set_size(static_cast<std::uint32_t>(pl.width_px), static_cast<std::uint32_t>(pl.height_px)) !=
+          Status::kOk ||
+      right.set_size(static_cast<std::uint32_t>(pr.width_px), static_cast<std::uint32_t>(pr.height_px)) !=
+          Status::kOk) {
+    return failure(io, "the stereo pictures do not fit their buffers");
+  }
   auto sd = std::make_unique<algo::StereoDepth>(sc);
   const auto t0 = std::chrono::steady_clock::now();
   // One call takes at most kStereoMaxKeypoints: more positions go in several calls (counters add up).

@@ -218,7 +218,7 @@ void SocketCanBus::note_error_frame(const CanFrame& frame) {
   if (info->bus_off) {
     if (state_ != CanBusState::kBusOff) ++counters_.bus_off_events;
     state_ = CanBusState::kBusOff;
-    fail(Status::kDeviceUnavailable, "CAN controller is bus-off", 0);
+    (void)fail(Status::kDeviceUnavailable, "CAN controller is bus-off", 0);
   } else if (info->restarted) {
     leave_bus_off();
   } else if (info->passive && state_ == CanBusState::kActive) {
@@ -300,7 +300,7 @@ Status SocketCanBus::do_receive(CanFrame& out, std::uint32_t timeout_ms) {
       continue;
     }
     if (n == 0) {
-      lose_device("the CAN socket was closed by its peer", 0);
+      (void)lose_device("the CAN socket was closed by its peer", 0);
       return Status::kIoError;
     }
     if (n > 0) {
@@ -316,7 +316,7 @@ Status SocketCanBus::do_receive(CanFrame& out, std::uint32_t timeout_ms) {
       const int r = sys_->poll_one(fd_, POLLIN, left, &revents);
       if (r == 0) return Status::kTimeout;
       if (r > 0 && (revents & POLLIN) == 0 && (revents & (POLLHUP | POLLERR | POLLNVAL)) != 0) {
-        lose_device("the CAN socket hung up", 0);
+        (void)lose_device("the CAN socket hung up", 0);
         return Status::kIoError;
       }
       continue;
@@ -346,8 +346,8 @@ Status SocketCanBus::do_recover() {
     // Reopening the socket does not restart the controller: the kernel does (restart-ms) or an
     // operator does (ip link set IFACE type can restart). Stay bus-off until it says so.
     state_ = CanBusState::kBusOff;
-    fail(Status::kDeviceUnavailable,
-         "bus-off: waiting for the controller restart (ip link ... restart-ms 100)", 0);
+    (void)fail(Status::kDeviceUnavailable,
+               "bus-off: waiting for the controller restart (ip link ... restart-ms 100)", 0);
     return Status::kOk;
   }
   ++counters_.recoveries;  // the interface came back after it was gone

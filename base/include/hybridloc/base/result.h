@@ -8,7 +8,7 @@
 namespace hybridloc {
 
 template <typename T>
-class Result {
+class [[nodiscard]] Result {
  public:
   Result(const T& value) : value_(value), status_(Status::kOk) {}        // NOLINT: implicit by design
   Result(T&& value) : value_(std::move(value)), status_(Status::kOk) {}  // NOLINT

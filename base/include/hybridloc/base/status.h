@@ -6,27 +6,27 @@
 
 namespace hybridloc {
 
-enum class Status : std::uint8_t {
-  kOk = 0,
-  kInvalidArgument,     // a caller passed a value outside the documented range
-  kEmptyInput,          // a scan, a feature set or a map part had no elements
-  kNonFiniteInput,      // NaN or infinity in an input
-  kCapacityExceeded,    // a fixed-capacity buffer would overflow
-  kNoNodes,             // the map has no nodes
-  kMapNotFinalized,     // the map was used before Map::finalize()
-  kTooFewPoints,        // fewer points than the computation needs
-  kDegenerateGeometry,  // points collinear or coincident
-  kNoCandidates,        // recognition found no candidate node
-  kNotConverged,        // an iterative method ran out of iterations
-  kBufferTooSmall,      // a caller-provided buffer cannot hold the output
-  kOutOfRange,          // an index or a value outside its limits
-  kTimeout,             // a device did not answer in time
-  kCrcError,            // a checksum did not match
-  kProtocolError,       // bytes that do not form a valid message
-  kDeviceFault,         // a device reported a fault
-  kDeviceUnavailable,   // a device is unplugged or cannot be opened
-  kIoError,             // an operating-system call failed
-  kParseError,          // a text or binary file is malformed
+enum class [[nodiscard]] Status : std::uint8_t{
+    kOk = 0,
+    kInvalidArgument,     // a caller passed a value outside the documented range
+    kEmptyInput,          // a scan, a feature set or a map part had no elements
+    kNonFiniteInput,      // NaN or infinity in an input
+    kCapacityExceeded,    // a fixed-capacity buffer would overflow
+    kNoNodes,             // the map has no nodes
+    kMapNotFinalized,     // the map was used before Map::finalize()
+    kTooFewPoints,        // fewer points than the computation needs
+    kDegenerateGeometry,  // points collinear or coincident
+    kNoCandidates,        // recognition found no candidate node
+    kNotConverged,        // an iterative method ran out of iterations
+    kBufferTooSmall,      // a caller-provided buffer cannot hold the output
+    kOutOfRange,          // an index or a value outside its limits
+    kTimeout,             // a device did not answer in time
+    kCrcError,            // a checksum did not match
+    kProtocolError,       // bytes that do not form a valid message
+    kDeviceFault,         // a device reported a fault
+    kDeviceUnavailable,   // a device is unplugged or cannot be opened
+    kIoError,             // an operating-system call failed
+    kParseError,          // a text or binary file is malformed
 };
 
 // A short English sentence for logs and tool output. Never returns null.

@@ -134,6 +134,7 @@ class CanopenPanTilt final : public PanTilt {
   void axis_failed(std::size_t i, Phase phase, Status error, const char* fmt, ...)
       __attribute__((format(printf, 5, 6)));
   void send(const CanFrame& frame);
+  void sdo_started(std::size_t i, Status started);
   void pump(std::size_t i);
   void update_state();
   void check_bus();
