@@ -1,6 +1,7 @@
 // hybridloc-sim: the host simulation's command line.
 //   hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] [--fine paper|default]
 //                             [--camera rendered|features] [--textures DIR] [--eigenspace FILE] --out DIR
+//   hybridloc-sim render ... --left OUT.png [--right OUT.png]   (render_command.h)
 // --camera: rendered (default) renders the stereo images and extracts PCA-SIFT features with stereo
 // depth; features is the idealized feature-level camera (fast).
 #include <cstdlib>
@@ -8,6 +9,7 @@
 #include <string>
 
 #include "hybridloc/sim/experiments.h"
+#include "render_command.h"
 
 namespace {
 
@@ -15,7 +17,9 @@ int usage(const char* why) {
   if (why != nullptr) std::cerr << "hybridloc-sim: " << why << "\n";
   std::cerr << "usage: hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] "
                "[--fine paper|default] [--camera rendered|features] [--textures DIR] [--eigenspace FILE] "
-               "--out DIR\n";
+               "--out DIR\n"
+               "       hybridloc-sim render [--world FILE] [--textures DIR] --x-mm X --y-mm Y --theta-deg T "
+               "[--direction K] [--seed N] --left OUT.png [--right OUT.png]\n";
   return 2;
 }
 
@@ -34,6 +38,7 @@ int main(int argc, char** argv) {
     usage(nullptr);
     return 0;
   }
+  if (cmd == "render") return hybridloc::sim::run_render(argc - 2, argv + 2);
   if (cmd != "experiments") return usage(("unknown command '" + cmd + "'").c_str());
   hybridloc::sim::ExperimentOptions opt;
   for (int i = 2; i < argc; ++i) {
