@@ -17,7 +17,7 @@ trap 'rm -rf "$work"' EXIT
 printf '%s\n' '{"cmd":"sim_place","x_mm":6500,"y_mm":1500,"theta_deg":30}' '{"cmd":"localize"}' \
   '{"cmd":"health"}' '{"cmd":"stop"}' >"$work/requests"
 start=$(date +%s)
-"$@" "$fw" --board sim --map "$work/home.map" --sim-world home --stdio <"$work/requests" >"$work/answers" \
+timeout 300 "$@" "$fw" --board sim --map "$work/home.map" --sim-world home --stdio <"$work/requests" >"$work/answers" \
   2>"$work/stderr" || { cat "$work/stderr" >&2; echo "fw-check: hybridloc-fw failed" >&2; exit 1; }
 echo "fw-check: $(head -n1 "$work/stderr")"
 localize=$(sed -n 2p "$work/answers")
