@@ -16,6 +16,8 @@
 #include "hybridloc/sim/simulator.h"
 #include "hybridloc/sim/world.h"
 
+#include "support/run_tool.h"
+
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>
 
@@ -23,26 +25,16 @@ using namespace hybridloc;
 
 namespace {
 
-struct Run {
-  int exit_code = -1;
-  std::string output;
-};
+using Run = hybridloc::test::ToolRun;
 
 Run run_map(const std::string& args) {
-  Run r;
 #ifdef HYBRIDLOC_MAP_BINARY
-  const std::string cmd = std::string(HYBRIDLOC_MAP_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[512];
-  while (fgets(buf, sizeof buf, p) != nullptr) r.output += buf;
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return hybridloc::test::run_tool(HYBRIDLOC_MAP_BINARY, args);
 #else
   (void)args;
   FAIL("HYBRIDLOC_MAP_BINARY is not defined: the end-to-end test cannot find hybridloc-map");
+  return Run();
 #endif
-  return r;
 }
 
 bool has(const Run& r, const std::string& text) {

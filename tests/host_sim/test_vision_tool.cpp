@@ -19,6 +19,8 @@
 #include "homography.h"
 #include "hybridloc/sim/picture_file.h"
 
+#include "support/run_tool.h"
+
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>
 
@@ -28,26 +30,16 @@ using hybridloc::vision::Point2d;
 
 namespace {
 
-struct Run {
-  int exit_code = -1;
-  std::string output;
-};
+using Run = hybridloc::test::ToolRun;
 
 Run run_vision(const std::string& args) {
-  Run r;
 #ifdef HYBRIDLOC_VISION_BINARY
-  const std::string cmd = std::string(HYBRIDLOC_VISION_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[512];
-  while (fgets(buf, sizeof buf, p) != nullptr) r.output += buf;
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return hybridloc::test::run_tool(HYBRIDLOC_VISION_BINARY, args);
 #else
   (void)args;
   FAIL("HYBRIDLOC_VISION_BINARY is not defined: the end-to-end test cannot find hybridloc-vision");
+  return Run();
 #endif
-  return r;
 }
 
 bool has(const Run& r, const char* text) {
