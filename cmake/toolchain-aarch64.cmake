@@ -39,4 +39,7 @@ set(ENV{PKG_CONFIG_LIBDIR} ${HYBRIDLOC_CROSS_MULTIARCH_LIBDIR}/pkgconfig:/usr/sh
 set(ENV{PKG_CONFIG_PATH} "")
 set(ENV{PKG_CONFIG_SYSROOT_DIR} "")
 
-set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64;-L;${HYBRIDLOC_CROSS_RUNTIME})
+# The loader comes from the cross runtime (-L); LD_LIBRARY_PATH makes libc.so.6 come from there too.
+# Without it the loader finds the arm64 multiarch libc (pulled in by libcpputest-dev:arm64), a different
+# glibc build than the cross loader: the first pthread_create then spins forever under qemu.
+set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64;-L;${HYBRIDLOC_CROSS_RUNTIME};-E;LD_LIBRARY_PATH=${HYBRIDLOC_CROSS_RUNTIME}/lib)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Cross-builds base, algo, hal, firmware (and host_sim's library for the sim board) with their test
 # binaries for aarch64 (preset `aarch64`, cmake/toolchain-aarch64.cmake), runs every test binary under
-# qemu-user through ctest, then checks that the aarch64 hybridloc-fw boots and serves (fw-robot-smoke.sh).
+# qemu-user through ctest, then checks that the aarch64 hybridloc-fw boots and serves with the robot board (fw-robot-smoke.sh)
+# and localizes with the sim board (fw-check.sh).
 # Usage: scripts/aarch64-test.sh [CTEST ARGS...]
 # Installs the cross toolchain, qemu-user and the arm64 CppUTest first (scripts/deps.sh build aarch64).
 set -euo pipefail
@@ -31,15 +32,23 @@ for bin in "${binaries[@]}"; do
   fi
 done
 
-echo "aarch64: running ${#binaries[@]} test binaries on aarch64 under qemu-aarch64 -L /usr/aarch64-linux-gnu"
+echo "aarch64: running ${#binaries[@]} test binaries on aarch64 under qemu-aarch64 (scripts/qemu-aarch64.sh)"
 step test ctest --preset aarch64 --output-on-failure --parallel "$HYBRIDLOC_JOBS" "$@"
 
-# The firmware program itself, cross-built, boots under qemu and serves: the robot board (whose devices are
-# not there: it must say so and keep serving) answers health and a localize. The sim board's simulated
-# devices (threads on ptys) hang under qemu-user at thread start; until that is understood the sim-board
-# localize runs on the host build only (tests/contract/test_firmware_e2e.cpp, scripts/fw-check.sh).
+# The firmware program itself, cross-built, boots under qemu and serves:
+# - the robot board (whose devices are not there: it must say so and keep serving) answers health and a
+#   localize (fw-robot-smoke.sh);
+# - the sim board, with the simulated drives on the socketpair and the simulated lasers on ptys, answers a
+#   localize within 50 mm and 2 deg of the placed pose with no heap after boot (fw-check.sh). The map image
+#   comes from the host's hybridloc-map (the format is the same on every CPU).
 fw="$dir/firmware/hybridloc-fw"
 machine=$(aarch64-linux-gnu-readelf -h "$fw" | sed -n 's/^ *Machine: *//p')
 echo "aarch64: hybridloc-fw: ELF machine '$machine'"
 [[ $machine == AArch64 ]] || { echo "aarch64-test.sh: $fw is not an aarch64 binary" >&2; exit 1; }
-step firmware scripts/fw-robot-smoke.sh "$fw" qemu-aarch64 -L /usr/aarch64-linux-gnu
+step firmware-robot scripts/fw-robot-smoke.sh "$fw" scripts/qemu-aarch64.sh
+host_dir=$(build_dir test)
+if [[ ! -x $host_dir/tools/map/hybridloc-map ]]; then
+  step host-map-tool-configure cmake --preset test
+  step host-map-tool cmake --build --preset test --target hybridloc-map --parallel "$HYBRIDLOC_JOBS"
+fi
+step firmware-sim scripts/fw-check.sh "$fw" "$host_dir/tools/map/hybridloc-map" scripts/qemu-aarch64.sh

@@ -4,7 +4,7 @@
 # answer is `localized` within 50 mm and 2 deg of the truth with no heap after boot.
 # Usage: scripts/fw-check.sh FW_BINARY MAP_TOOL [EMULATOR ARGS...]
 #   e.g. scripts/fw-check.sh build/aarch64/firmware/hybridloc-fw build/test/tools/map/hybridloc-map \
-#          qemu-aarch64 -L /usr/aarch64-linux-gnu
+#          scripts/qemu-aarch64.sh
 # The map image is written by the host's hybridloc-map: the format is the same on every CPU.
 set -euo pipefail
 fw=$1

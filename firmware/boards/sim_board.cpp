@@ -159,6 +159,9 @@ class SimBoard final : public Board {
       hal::Lms2xxConfig lc;
       lc.path = links_[u].c_str();
       lc.reply_timeout_ms = 300;
+      // 38400 baud, not the robot's 500000: qemu-user (which runs the aarch64 binary in CI) cannot
+      // translate B500000 in its termios calls, and a pty does not care about the speed.
+      lc.target_baud = 38400;
       ports_[u].emplace();
       scanners_[u].emplace(*ports_[u], laser_clock_, lc);
     }
