@@ -27,6 +27,8 @@ endif()
 add_executable(hybridloc-fw app/main.cpp app/storage.cpp app/line_channel.cpp app/allocation_counter.cpp)
 target_link_libraries(hybridloc-fw PRIVATE hybridloc_firmware hybridloc_hal_linux hybridloc_warnings
                       hybridloc_firmware_flags)
+# The eigenspace's default path: the source tree's (a robot install passes --eigenspace).
+target_compile_definitions(hybridloc-fw PRIVATE HYBRIDLOC_PCA_EIGENSPACE_PATH="${HYBRIDLOC_PCA_EIGENSPACE_PATH}")
 foreach(board robot sim)
   if(TARGET hybridloc_board_${board})
     target_link_libraries(hybridloc-fw PRIVATE hybridloc_board_${board})

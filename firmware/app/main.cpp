@@ -1,7 +1,9 @@
 // hybridloc-fw: the localization service of the robot (docs/firmware.md).
 //
 //   hybridloc-fw --board robot|sim --map FILE [--config FILE] [--sim-world FILE|home]
-//                (--stdio | --socket PATH)
+//                [--sim-camera rendered|features] [--eigenspace FILE] (--stdio | --socket PATH)
+// --eigenspace: the PCA-SIFT eigenspace the map's descriptors were made with (default: the source
+// tree's data/pca_sift/eigenspace.bin; on the robot, where the package installs it).
 //
 // Boots (map image, devices), then answers JSON lines, one request one answer, on stdin/stdout or on
 // a Unix stream socket (one client at a time), until {"cmd":"stop"} or the end of input. Start-up
@@ -31,6 +33,8 @@ struct Args {
   const char* map = nullptr;
   const char* config = nullptr;
   const char* sim_world = nullptr;
+  const char* sim_camera = nullptr;
+  const char* eigenspace = HYBRIDLOC_PCA_EIGENSPACE_PATH;
   const char* socket_path = nullptr;
   bool use_stdio = false;
 };
@@ -39,6 +43,7 @@ int usage(const char* why) {
   std::fprintf(stderr,
                "hybridloc-fw: %s\n"
                "usage: hybridloc-fw --board NAME --map FILE [--config FILE] [--sim-world FILE|home]\n"
+               "                    [--sim-camera rendered|features] [--eigenspace FILE]\n"
                "                    (--stdio | --socket PATH)\n"
                "boards linked into this program:\n",
                why);
@@ -68,6 +73,10 @@ bool parse_args(int argc, char** argv, Args* a, const char** why) {
       a->config = v;
     } else if (std::strcmp(k, "--sim-world") == 0) {
       a->sim_world = v;
+    } else if (std::strcmp(k, "--sim-camera") == 0) {
+      a->sim_camera = v;
+    } else if (std::strcmp(k, "--eigenspace") == 0) {
+      a->eigenspace = v;
     } else if (std::strcmp(k, "--socket") == 0) {
       a->socket_path = v;
     } else {
@@ -86,23 +95,29 @@ bool parse_args(int argc, char** argv, Args* a, const char** why) {
   return true;
 }
 
-// Reads the map file into static storage; on failure `error` says why (the service stays up).
-std::size_t read_map(const char* path, std::uint8_t* buf, std::size_t capacity, char* error,
-                     std::size_t error_cap) {
+#ifndef HYBRIDLOC_PCA_EIGENSPACE_PATH
+#define HYBRIDLOC_PCA_EIGENSPACE_PATH "/usr/share/hybridloc/eigenspace.bin"
+#endif
+
+// Reads a whole file (the map, the eigenspace, the calibration) into static storage; on failure
+// `error` says why (the service stays up and reports it).
+std::size_t read_file(const char* what, const char* path, void* dst, std::size_t capacity, char* error,
+                      std::size_t error_cap) {
+  auto* buf = static_cast<std::uint8_t*>(dst);
   error[0] = '\0';
   const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
-    std::snprintf(error, error_cap, "map file %s: %s", path, std::strerror(errno));
+    std::snprintf(error, error_cap, "%s %s: %s", what, path, std::strerror(errno));
     return 0;
   }
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    std::snprintf(error, error_cap, "map file %s: not a regular file", path);
+    std::snprintf(error, error_cap, "%s %s: not a regular file", what, path);
     ::close(fd);
     return 0;
   }
   if (static_cast<std::uint64_t>(st.st_size) > capacity) {
-    std::snprintf(error, error_cap, "map file %s: %lld bytes, more than the %zu this firmware holds", path,
+    std::snprintf(error, error_cap, "%s %s: %lld bytes, more than the %zu this firmware holds", what, path,
                   static_cast<long long>(st.st_size), capacity);
     ::close(fd);
     return 0;
@@ -112,7 +127,7 @@ std::size_t read_map(const char* path, std::uint8_t* buf, std::size_t capacity, 
     const ssize_t r = ::read(fd, buf + n, capacity - n);
     if (r < 0 && errno == EINTR) continue;
     if (r < 0) {
-      std::snprintf(error, error_cap, "map file %s: %s", path, std::strerror(errno));
+      std::snprintf(error, error_cap, "%s %s: %s", what, path, std::strerror(errno));
       ::close(fd);
       return 0;
     }
@@ -151,6 +166,7 @@ int run(int argc, char** argv) {
   BoardOptions options;
   options.config_path = a.config;
   options.sim_world = a.sim_world;
+  options.sim_camera = a.sim_camera;
   const char* board_error = "";
   Board* board = entry->make(options, &board_error);
   if (board == nullptr) {
@@ -159,15 +175,33 @@ int run(int argc, char** argv) {
   }
   FirmwareStorage& s = storage();
   char map_error[kMapReasonCapacity];
-  const std::size_t map_bytes = read_map(a.map, s.map_image, sizeof s.map_image, map_error, sizeof map_error);
+  const std::size_t map_bytes =
+      read_file("map file", a.map, s.map_image, sizeof s.map_image, map_error, sizeof map_error);
+  // The camera path's files, when the board's camera delivers images.
+  static char eigenspace_error[kCameraReasonCapacity], calibration_error[kCameraReasonCapacity];
+  CameraFiles camera;
+  if (board->camera() != nullptr && board->feature_camera() == nullptr) {
+    const std::size_t n = read_file("PCA-SIFT eigenspace", a.eigenspace, s.eigenspace, sizeof s.eigenspace,
+                                    eigenspace_error, sizeof eigenspace_error);
+    camera.eigenspace = Span<const std::uint8_t>(s.eigenspace, n);
+    camera.eigenspace_error = eigenspace_error;
+    const char* calib = board->geometry().calibration_path;
+    if (calib != nullptr && calib[0] != '\0') {
+      const std::size_t c = read_file("stereo calibration", calib, s.calibration, sizeof s.calibration,
+                                      calibration_error, sizeof calibration_error);
+      camera.calibration = Span<const char>(s.calibration, c);
+      camera.calibration_error = calibration_error;
+    }
+  }
   ServiceConfig config;
-  s.service.boot(*board, config, a.map, Span<const std::uint8_t>(s.map_image, map_bytes), map_error);
+  s.service.boot(*board, config, a.map, Span<const std::uint8_t>(s.map_image, map_bytes), map_error, camera);
   std::fprintf(
       stderr,
-      "hybridloc-fw: board %s, map %s (%s); static storage %zu bytes (service %zu, map image buffer %zu, "
-      "line %zu, answer %zu)\n",
+      "hybridloc-fw: board %s, map %s (%s); static storage %zu bytes (service %zu of which camera path %zu, "
+      "map image buffer %zu, eigenspace file %zu, calibration file %zu, line %zu, answer %zu)\n",
       a.board, a.map, s.service.map_loaded() ? "loaded" : "NOT loaded", sizeof(FirmwareStorage),
-      sizeof s.service, sizeof s.map_image, sizeof s.line, sizeof s.answer);
+      sizeof s.service, sizeof(CameraPipeline), sizeof s.map_image, sizeof s.eigenspace, sizeof s.calibration,
+      sizeof s.line, sizeof s.answer);
   ::signal(SIGPIPE, SIG_IGN);
   allocation_counter_arm();
   s.service.set_allocation_probe(&allocations_after_boot);

@@ -8,6 +8,7 @@
 
 #include "hybridloc/firmware/json_request.h"
 #include "hybridloc/firmware/service.h"
+#include "hybridloc/hal/stereo_calibration.h"
 
 namespace hybridloc::firmware {
 
@@ -16,9 +17,14 @@ inline constexpr std::size_t kMaxMapImageBytes = std::size_t{8} * 1024 * 1024;
 // A request line, its newline and the bytes of the next one that came in the same read.
 inline constexpr std::size_t kLineBufferBytes = 2 * (kRequestMaxBytes + 2);
 
+// The PCA-SIFT eigenspace file (450,624 bytes for 36 x 3042 floats, a mean and a header).
+inline constexpr std::size_t kMaxEigenspaceBytes = 512 * 1024;
+
 struct FirmwareStorage {
   LocalizationService service;
   std::uint8_t map_image[kMaxMapImageBytes];
+  std::uint8_t eigenspace[kMaxEigenspaceBytes];
+  char calibration[hal::kCalibMaxFileBytes];
   char line[kLineBufferBytes];
   char answer[kAnswerMaxBytes];
 };

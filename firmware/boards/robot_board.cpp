@@ -67,6 +67,8 @@ class RobotBoard final : public Board {
                                                  deg_to_rad(config_.laser_back_mount.theta_deg)};
     geometry_.directions = config_.directions;
     geometry_.tilt_rad = deg_to_rad(config_.tilt_deg);
+    geometry_.camera.mount.height_mm = config_.camera_height_mm;
+    geometry_.calibration_path = config_.calibration;  // raw images: rectified with this file
     return Status::kOk;
   }
 

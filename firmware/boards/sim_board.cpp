@@ -2,9 +2,13 @@
 // protocols, in one process. Pan/tilt: SocketCanBus + CanopenPanTilt over an AF_UNIX socketpair to two
 // simulated CiA 402 drives (nodes 5 and 6) on a stepped clock (pump() advances it 1 ms a step). Lasers:
 // Lms2xxScanner over TermiosSerialPort on two simulated LMS2xx units on pseudo-terminals, ranges ray
-// cast from the world at the robot's true pose. Camera: host_sim's feature-level camera (the features
-// a view direction sees, PCA descriptors with stereo 3D positions). The robot's true pose is set by
-// place_robot() (the `sim_place` command); world = map frame for the built-in home.
+// cast from the world at the robot's true pose. Camera (--sim-camera): `rendered` (the default) renders
+// the stereo pair the camera sees at the robot's pose and the pan drive's position and delivers it as
+// a simulated UVC device (SimV4l2Device) to the real V4l2StereoCamera driver, so the service runs its
+// image path (capture, PCA-SIFT, stereo depth); `features` is host_sim's feature-level camera (the
+// features a view direction sees, made-up descriptors). The map must come from the same camera:
+// `hybridloc-map build --camera rendered|features`. The robot's true pose is set by place_robot()
+// (the `sim_place` command); world = map frame for the built-in home.
 // Fault injection (the `sim_fault` command): see inject_fault().
 //
 // The simulated devices are host code and use the heap; they run on their own threads (lasers) or
@@ -16,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -30,9 +35,14 @@
 #include "hybridloc/hal/lms2xx_scanner.h"
 #include "hybridloc/hal/socketcan_bus.h"
 #include "hybridloc/hal/termios_serial_port.h"
+#include "hybridloc/hal/v4l2_stereo_camera.h"
+#include "hybridloc/sim/rendered_frame_source.h"
+#include "hybridloc/sim/renderer.h"
 #include "hybridloc/sim/sim_cia402_drive.h"
 #include "hybridloc/sim/sim_lms2xx.h"
+#include "hybridloc/sim/sim_stereo_camera.h"
 #include "hybridloc/sim/simulator.h"
+#include "hybridloc/sim/textures.h"
 #include "hybridloc/sim/world.h"
 
 namespace hybridloc::firmware {
@@ -79,6 +89,33 @@ class SimFeatureCamera final : public FeatureCamera {
   std::vector<sim::FeatureTruth> truth_;
 };
 
+// The rendered camera's pictures: the view at the robot's true pose and the direction nearest to where
+// the simulated pan drive really points; every frame gets new gray noise.
+class PanFollowingSource final : public sim::SimFrameSource {
+ public:
+  PanFollowingSource(const sim::Renderer& renderer, std::function<algo::Pose2()> pose,
+                     std::function<double()> pan_rad, int directions)
+      : source_(renderer),
+        pose_(std::move(pose)),
+        pan_rad_(std::move(pan_rad)),
+        directions_(directions < 1 ? 1 : directions) {}
+
+  Status fill(std::uint32_t index, hal::GrayImageRef& left, hal::GrayImageRef& right) override {
+    AllocationCounterPause pause;  // the simulated world, not the firmware
+    const double step = 2.0 * kPi / directions_;
+    long k = std::lround(pan_rad_() / step) % directions_;
+    if (k < 0) k += directions_;
+    source_.set_view(pose_(), static_cast<int>(k), 20261215u + index);
+    return source_.fill(index, left, right);
+  }
+
+ private:
+  sim::RenderedFrameSource source_;
+  std::function<algo::Pose2()> pose_;
+  std::function<double()> pan_rad_;
+  int directions_;
+};
+
 class SimBoard final : public Board {
  public:
   Status init(const BoardOptions& options, const char** error) {
@@ -104,6 +141,22 @@ class SimBoard final : public Board {
     }
     geometry_.directions = static_cast<std::uint8_t>(world_.camera.directions);
     camera_.bind(&*sim_, &pose_, geometry_.directions);
+    const char* c = options.sim_camera;
+    if (c == nullptr || std::strcmp(c, "rendered") == 0) {
+      rendered_ = true;
+    } else if (std::strcmp(c, "features") != 0) {
+      set_message("--sim-camera needs rendered or features");
+      *error = message_;
+      return Status::kInvalidArgument;
+    }
+    const sim::CameraSpec& cam = world_.camera;
+    geometry_.camera.mount.height_mm = cam.height_mm;
+    geometry_.camera.rectified.focal_px = cam.focal_px;
+    geometry_.camera.rectified.cx_px = cam.cx_px;
+    geometry_.camera.rectified.cy_px = cam.cy_px;
+    geometry_.camera.rectified.baseline_mm = cam.baseline_mm;
+    geometry_.camera.max_range_mm = static_cast<float>(cam.max_range_mm);
+    if (rendered_) return init_rendered_camera(error);
     return Status::kOk;
   }
 
@@ -130,6 +183,7 @@ class SimBoard final : public Board {
     drives_->power_on(clock_.now_us());
     hal::CanopenPanTiltConfig ptc;
     ptc.axes[0].limits = hal::AxisLimits{-kPi, kPi};  // the sim mount turns all the way round
+    ptc.axes[0].counts_per_rad = kCountsPerRad;
     pan_tilt_.emplace(bus_, clock_, ptc);
     // Lasers: two simulated units on ptys, links in a private folder.
     char tmpl[] = "/tmp/hybridloc-fw-XXXXXX";
@@ -183,8 +237,8 @@ class SimBoard final : public Board {
   hal::LaserScanner* laser(std::size_t unit) override {
     return unit < kUnits && scanners_[unit] ? &*scanners_[unit] : nullptr;
   }
-  hal::StereoCamera* camera() override { return nullptr; }
-  FeatureCamera* feature_camera() override { return &camera_; }
+  hal::StereoCamera* camera() override { return rendered_ ? &*v4l2_camera_ : nullptr; }
+  FeatureCamera* feature_camera() override { return rendered_ ? nullptr : &camera_; }
   const BoardGeometry& geometry() const override { return geometry_; }
   std::uint64_t now_us() const override { return clock_.now_us(); }
 
@@ -228,8 +282,10 @@ class SimBoard final : public Board {
       return units_[1]->replug();
     } else if (std::strcmp(fault, "unplug_camera") == 0) {
       camera_.set_unplugged(true);
+      if (device_) device_->unplug();
     } else if (std::strcmp(fault, "replug_camera") == 0) {
       camera_.set_unplugged(false);
+      if (device_) device_->replug();
     } else {
       return Status::kInvalidArgument;
     }
@@ -237,6 +293,42 @@ class SimBoard final : public Board {
   }
 
  private:
+  Status init_rendered_camera(const char** error) {
+    std::string why;
+    if (!sim::load_textures(world_, "", &textures_, &why)) {
+      set_message(why.c_str());
+      *error = message_;
+      return Status::kDeviceUnavailable;
+    }
+    const sim::CameraSpec& cam = world_.camera;
+    renderer_.emplace(world_, textures_);
+    source_.emplace(
+        *renderer_,
+        [this]() {
+          std::lock_guard<std::mutex> lock(pose_mutex_);
+          return pose_;
+        },
+        [this]() {
+          const sim::SimCia402Drive* d = drives_ ? drives_->drive(kPanNode) : nullptr;
+          return d != nullptr ? d->position() / kCountsPerRad : 0.0;
+        },
+        cam.directions);
+    sim::SimV4l2Config dc;
+    dc.path = kCameraPath;
+    dc.width_px = static_cast<std::uint32_t>(2 * cam.image_width_px);
+    dc.height_px = static_cast<std::uint32_t>(cam.image_height_px);
+    device_.emplace(dc, *source_);
+    hal::V4l2CameraConfig vc;
+    vc.device_path = kCameraPath;
+    vc.width_px = dc.width_px;
+    vc.height_px = dc.height_px;
+    v4l2_camera_.emplace(*device_, laser_clock_, vc);
+    return Status::kOk;
+  }
+
+  static constexpr const char* kCameraPath = "/dev/video-sim";
+  static constexpr double kCountsPerRad = 10000.0;  // the pan axis' scale (CanopenAxisConfig default)
+
   sim::World world_;
   std::optional<sim::Simulator> sim_;
   mutable std::mutex pose_mutex_;
@@ -262,6 +354,12 @@ class SimBoard final : public Board {
   std::optional<hal::Lms2xxScanner> scanners_[kUnits];
 
   SimFeatureCamera camera_;
+  bool rendered_ = false;
+  sim::TextureSet textures_;
+  std::optional<sim::Renderer> renderer_;
+  std::optional<PanFollowingSource> source_;
+  std::optional<sim::SimV4l2Device> device_;
+  std::optional<hal::V4l2StereoCamera> v4l2_camera_;
 };
 
 Board* make_sim_board(const BoardOptions& options, const char** error) {

@@ -36,7 +36,8 @@ double rad_to_deg(double rad) {
 }  // namespace
 
 void LocalizationService::boot(Board& board, const ServiceConfig& config, const char* map_name,
-                               Span<const std::uint8_t> map_image, const char* map_error) {
+                               Span<const std::uint8_t> map_image, const char* map_error,
+                               const CameraFiles& camera) {
   board_ = &board;
   config_ = config;
   merger_ = hal::ScanMerger(board.geometry().lasers);
@@ -56,8 +57,28 @@ void LocalizationService::boot(Board& board, const ServiceConfig& config, const 
     hal::LaserScanner* l = board.laser(u);
     if (l != nullptr) laser_ok_[u] = l->start() == Status::kOk;
   }
-  if (hal::StereoCamera* cam = board.camera()) (void)cam->start();
+  if (hal::StereoCamera* cam = board.camera()) {
+    (void)cam->start();
+    if (board.feature_camera() == nullptr) {
+      CameraSetup setup = board.geometry().camera;
+      setup.directions = board.geometry().directions;
+      if (camera.eigenspace_error != nullptr && camera.eigenspace_error[0] != '\0') {
+        copy_text(camera_reason_, sizeof camera_reason_, camera.eigenspace_error);
+      } else if (setup.rectified.focal_px <= 0.0 && camera.calibration_error != nullptr &&
+                 camera.calibration_error[0] != '\0') {
+        copy_text(camera_reason_, sizeof camera_reason_, camera.calibration_error);
+      } else if (camera_.init(camera.eigenspace, camera.calibration, setup) != Status::kOk) {
+        copy_text(camera_reason_, sizeof camera_reason_, camera_.reason());
+      }
+    }
+  }
   start_pan_tilt();
+}
+
+Status LocalizationService::view_features(FeatureCamera* fc, double pan_rad, double tilt_rad) {
+  view_features_.clear();
+  if (fc != nullptr) return fc->features(pan_rad, tilt_rad, view_features_);
+  return camera_.view(*board_->camera(), pan_rad, tilt_rad, config_.capture_timeout_ms, view_features_);
 }
 
 void LocalizationService::start_pan_tilt() {
@@ -261,8 +282,12 @@ void LocalizationService::collect_features(JsonWriter& out) {
   (void)out;
   FeatureCamera* fc = board_->feature_camera();
   hal::PanTilt* pt = board_->pan_tilt();
-  if (fc == nullptr) {
-    note_degraded("camera down: no camera features");
+  if (fc == nullptr && board_->camera() == nullptr) {
+    note_degraded("camera absent: no camera features");
+    return;
+  }
+  if (fc == nullptr && !camera_.ready()) {
+    note_degraded(camera_reason_[0] != '\0' ? camera_reason_ : "camera path not ready");
     return;
   }
   if (pt != nullptr && pt->status().state != hal::PanTiltState::kReady) start_pan_tilt();  // recovery
@@ -297,8 +322,7 @@ void LocalizationService::collect_features(JsonWriter& out) {
     }
     const double pan_rad = pt != nullptr ? pt->status().axes[0].position_rad : 0.0;
     const double tilt_rad = pt != nullptr ? pt->status().axes[1].position_rad : 0.0;
-    view_features_.clear();
-    const Status s = fc->features(pan_rad, tilt_rad, view_features_);
+    const Status s = view_features(fc, pan_rad, tilt_rad);
     if (s != Status::kOk && s != Status::kCapacityExceeded) {
       ++counters_.views_failed;
       note_degraded("camera down: no camera features");
@@ -342,6 +366,14 @@ void LocalizationService::localize(JsonWriter& out) {
                               Span<algo::ParticleSnapshot>(final_samples_), &result_);
       ran_localizer = true;
       if (s != Status::kOk) reason = status_message(s);
+      // Recognition gave no place the samples agree on (too few objects, or look-alikes): a second
+      // opinion from the laser alone over every node. Its answer stands only when it is clear-cut.
+      if (s == Status::kOk && !result_.converged) {
+        note_degraded("recognition inconclusive: laser-only global localization over all nodes");
+        s = localizer_.localize_laser_only(map_, observation_, config_.localizer,
+                                           Span<algo::ParticleSnapshot>(final_samples_), &result_);
+        if (s != Status::kOk) reason = status_message(s);
+      }
     }
   }
   const char* answer_status = "not_localized";
@@ -503,6 +535,17 @@ void LocalizationService::health(JsonWriter& out) {
     out.field_int("frames", c.frames);
     out.field_int("timeouts", c.timeouts);
     out.field_int("unplugs", c.unplugs);
+    if (board_->feature_camera() == nullptr) {
+      const CameraPipelineCounters& p = camera_.counters();
+      out.field("pipeline", camera_.ready() ? "ready" : "not ready");
+      out.field("pipeline_reason", camera_.ready() ? "" : camera_reason_);
+      out.field("rectified_by", camera_.rectifies() ? "calibration" : "camera");
+      out.field_int("frames_used", p.frames);
+      out.field_int("capture_errors", p.capture_errors);
+      out.field_int("refused_frames", p.refused_frames);
+      out.field_int("last_view_keypoints", p.keypoints);
+      out.field_int("last_view_features", p.features);
+    }
   } else {
     out.field("state", board_->feature_camera() != nullptr ? "feature-level" : "absent");
   }

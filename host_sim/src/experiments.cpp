@@ -399,8 +399,8 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     std::ostringstream note;
     note << world.camera.image_width_px << " x " << world.camera.image_height_px << " px stereo pairs, "
          << t.images << " images rendered; CPU per image: render " << std::fixed << std::setprecision(1)
-         << t.render_ms / std::max(1, t.images) << " ms; per direction: SIFT " << t.sift_ms / dirs
-         << " ms, stereo " << t.stereo_ms / dirs << " ms; " << t.features / dirs << " features a direction";
+         << t.render_ms / std::max(1, t.images) << " ms; per direction: SIFT and stereo "
+         << t.features_ms / dirs << " ms; " << t.features / dirs << " features a direction";
     rep.camera_note = note.str();
     log << "rendered camera: " << rep.camera_note << "\n";
   }

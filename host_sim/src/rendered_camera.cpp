@@ -8,7 +8,6 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
-#include <numeric>
 
 #ifndef HYBRIDLOC_PCA_EIGENSPACE_PATH
 #define HYBRIDLOC_PCA_EIGENSPACE_PATH "data/pca_sift/eigenspace.bin"
@@ -71,6 +70,9 @@ bool RenderedCamera::init(const std::string& eigenspace_path, std::string* error
   }
   buffers_ = std::make_unique<algo::CameraSiftBuffers>();
   sift_ = std::make_unique<algo::SiftExtractor>(*buffers_, eigenspace_.get());
+  view_ = std::make_unique<algo::ViewFeatureExtractor>(*sift_, *stereo_);
+  view_features_ = std::make_unique<StaticVector<algo::Feature, algo::kCameraMaxKeypoints>>();
+  view_keypoints_ = std::make_unique<StaticVector<std::uint16_t, algo::kCameraMaxKeypoints>>();
   ready_ = true;
   return true;
 }
@@ -93,10 +95,10 @@ Status RenderedCamera::observe_features(const algo::Pose2& robot_in_world, std::
   mount.height_mm = cam.height_mm;
   RenderOptions options;
   options.seed = noise_seed;
-  std::vector<algo::ImagePoint> points;
-  std::vector<std::size_t> which;
-  std::vector<algo::StereoMatch> matches;
-  std::vector<std::size_t> order;
+  algo::ViewFeatureConfig view;
+  view.sift = config_.sift;
+  view.sector_half_width_px = sector_px;
+  view.max_features = static_cast<std::size_t>(std::max(0, config_.max_features_per_direction));
   for (int k = 0; k < directions; ++k) {
     double t0 = thread_cpu_ms();
     renderer_->render_eye(robot_in_world, k, Eye::kLeft, options, &left_);
@@ -109,50 +111,25 @@ Status RenderedCamera::observe_features(const algo::Pose2& robot_in_world, std::
                         static_cast<std::uint32_t>(left_.height_px));
     (void)right.set_size(static_cast<std::uint32_t>(right_.width_px),
                          static_cast<std::uint32_t>(right_.height_px));
-    HL_TRY(sift_->extract(left, config_.sift));
-    const Span<const algo::Keypoint> keypoints = sift_->keypoints();
-    const Span<const algo::Descriptor> descriptors = sift_->pca36();
-    double t2 = thread_cpu_ms();
-    timing_.sift_ms += t2 - t1;
-    timing_.keypoints += static_cast<int>(keypoints.size());
-    points.clear();
-    which.clear();
-    for (std::size_t i = 0; i < keypoints.size(); ++i) {
-      if (std::fabs(keypoints[i].x_px - cam.cx_px) > sector_px) continue;
-      points.push_back(algo::ImagePoint{keypoints[i].x_px, keypoints[i].y_px});
-      which.push_back(i);
-    }
-    timing_.in_sector += static_cast<int>(points.size());
-    matches.assign(points.size(), algo::StereoMatch());
     algo::CaptureAngles angles;
     angles.pan_rad = 2.0 * algo::kPi * k / directions;
-    HL_TRY(stereo_->compute(left, right, Span<const algo::ImagePoint>(points.data(), points.size()), calib,
-                            mount, angles, Span<algo::StereoMatch>(matches.data(), matches.size())));
-    timing_.stereo_ms += thread_cpu_ms() - t2;
-    // The strongest matched keypoints of this direction.
-    order.clear();
-    for (std::size_t j = 0; j < matches.size(); ++j) {
-      if (matches[j].valid) order.push_back(j);
-    }
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      return keypoints[which[a]].response > keypoints[which[b]].response;
-    });
-    if (order.size() > static_cast<std::size_t>(std::max(0, config_.max_features_per_direction))) {
-      order.resize(static_cast<std::size_t>(std::max(0, config_.max_features_per_direction)));
-    }
-    for (std::size_t j : order) {
-      const algo::Keypoint& kp = keypoints[which[j]];
-      algo::Feature f;
-      f.descriptor = descriptors[which[j]];
-      f.position_mm = matches[j].robot_mm;
-      out->push_back(f);
+    view_features_->clear();
+    view_keypoints_->clear();
+    HL_TRY(view_->extract(left, right, calib, mount, angles, view, *view_features_, &*view_keypoints_));
+    timing_.features_ms += thread_cpu_ms() - t1;
+    timing_.keypoints += static_cast<int>(view_->counts().keypoints);
+    timing_.in_sector += static_cast<int>(view_->counts().in_sector);
+    const Span<const algo::Keypoint> keypoints = sift_->keypoints();
+    for (std::size_t j = 0; j < view_features_->size(); ++j) {
+      out->push_back((*view_features_)[j]);
       if (truth != nullptr) {
+        const algo::Keypoint& kp = keypoints[(*view_keypoints_)[j]];
         const int x = std::clamp(static_cast<int>(std::lround(kp.x_px)), 0, left_.width_px - 1);
         const int y = std::clamp(static_cast<int>(std::lround(kp.y_px)), 0, left_.height_px - 1);
         truth->push_back(FeatureTruth{left_.object_at(x, y), -1, k, kp.response});
       }
     }
-    timing_.features += static_cast<int>(order.size());
+    timing_.features += static_cast<int>(view_features_->size());
   }
   return Status::kOk;
 }

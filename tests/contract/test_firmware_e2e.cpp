@@ -1,6 +1,9 @@
 // End to end: the built hybridloc-fw binary with the sim board and a map image of the built-in home,
 // driven through its command interface (JSON lines on stdin/stdout) as an integrator would: poses
-// placed with sim_place and localized, health, faults injected with sim_fault, a corrupt map.
+// placed with sim_place and localized, health, faults injected with sim_fault, a corrupt map. The sim
+// board's default camera is the rendered one: the service captures its frames through the V4L2
+// driver and takes PCA-SIFT features with stereo depth from the pixels, against a map built by the
+// same rendered camera; a few tests use the feature-level camera (`--sim-camera features`).
 #include <stdio.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -12,6 +15,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -21,7 +25,10 @@
 #include "hybridloc/algo/rng.h"
 #include "hybridloc/sim/experiments.h"
 #include "hybridloc/sim/map_builder.h"
+#include "hybridloc/sim/rendered_camera.h"
+#include "hybridloc/sim/renderer.h"
 #include "hybridloc/sim/simulator.h"
+#include "hybridloc/sim/textures.h"
 #include "hybridloc/sim/world.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
@@ -35,13 +42,28 @@ constexpr double kPi = 3.14159265358979323846;
 
 algo::Map g_map;
 
-// The home's map image, written once per test run into a temporary file.
-char g_map_path[64];  // a plain buffer: CppUTest's leak check sees no test-owned string
+enum class Camera { kRendered, kFeatures };
 
-std::string home_map_path() {
-  if (g_map_path[0] != '\0') return g_map_path;
-  const sim::Simulator simulator(sim::builtin_home());
+// The home's map images (one per camera), written once per test run into temporary files.
+char g_map_path[2][64];  // plain buffers: CppUTest's leak check sees no test-owned string
+
+std::string home_map_path(Camera camera = Camera::kRendered) {
+  char* path = g_map_path[camera == Camera::kRendered ? 0 : 1];
+  if (path[0] != '\0') return path;
+  const sim::World world = sim::builtin_home();
+  const sim::Simulator simulator(world);
   sim::MapBuildOptions options;
+  sim::TextureSet textures;
+  std::string error;
+  std::unique_ptr<sim::Renderer> renderer;
+  std::unique_ptr<sim::RenderedCamera> rendered;
+  if (camera == Camera::kRendered) {
+    CHECK_TEXT(sim::load_textures(world, "", &textures, &error), error.c_str());
+    renderer = std::make_unique<sim::Renderer>(world, textures);
+    rendered = std::make_unique<sim::RenderedCamera>(*renderer);
+    CHECK_TEXT(rendered->init(sim::default_eigenspace_path(), &error), error.c_str());
+    options.rendered = rendered.get();
+  }
   CHECK(sim::build_map(simulator, options, &g_map) == Status::kOk);
   std::vector<std::uint8_t> bytes(algo::map_image_bytes(g_map));
   std::size_t written = 0;
@@ -52,8 +74,8 @@ std::string home_map_path() {
   CHECK(fd >= 0);
   CHECK(write(fd, bytes.data(), written) == static_cast<ssize_t>(written));
   close(fd);
-  std::snprintf(g_map_path, sizeof g_map_path, "%s", tmpl);
-  return g_map_path;
+  std::snprintf(path, sizeof g_map_path[0], "%s", tmpl);
+  return path;
 }
 
 struct Run {
@@ -63,7 +85,8 @@ struct Run {
 };
 
 // Runs hybridloc-fw with the sim board on `map`, the requests on stdin.
-Run run_fw(const std::string& map, const std::vector<std::string>& requests) {
+Run run_fw(const std::string& map, const std::vector<std::string>& requests,
+           Camera camera = Camera::kRendered) {
   Run r;
 #ifdef HYBRIDLOC_FW_BINARY
   char in_tmpl[] = "/tmp/hybridloc-fw-req-XXXXXX";
@@ -75,8 +98,9 @@ Run run_fw(const std::string& map, const std::vector<std::string>& requests) {
   for (const std::string& q : requests) text += q + "\n";
   CHECK(write(in_fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()));
   close(in_fd);
-  const std::string cmd = std::string(HYBRIDLOC_FW_BINARY) + " --board sim --map " + map +
-                          " --sim-world home --stdio < " + in_tmpl + " 2> " + err_tmpl;
+  const std::string cmd =
+      std::string(HYBRIDLOC_FW_BINARY) + " --board sim --map " + map + " --sim-world home --sim-camera " +
+      (camera == Camera::kRendered ? "rendered" : "features") + " --stdio < " + in_tmpl + " 2> " + err_tmpl;
   FILE* p = popen(cmd.c_str(), "r");
   if (p != nullptr) {
     char buf[16384];
@@ -97,6 +121,7 @@ Run run_fw(const std::string& map, const std::vector<std::string>& requests) {
 #else
   (void)map;
   (void)requests;
+  (void)camera;
   FAIL("HYBRIDLOC_FW_BINARY is not defined: the end-to-end test cannot find hybridloc-fw");
 #endif
   return r;
@@ -129,8 +154,20 @@ const char* kStop = "{\"cmd\":\"stop\"}";
 
 TEST_GROUP(FirmwareEndToEnd){};
 
-TEST(FirmwareEndToEnd, TwentyPlacesOfTheHomeAreLocalizedInTheMapFrameWithoutHeapAfterBoot) {
-  const std::string map = home_map_path();
+namespace {
+
+struct PlaceErrors {
+  double median_mm = 0.0;  // over the places answered `localized`
+  double max_mm = 0.0;
+  double worst_deg = 0.0;
+  int ambiguous = 0;
+};
+
+// 20 random free places of the home, each placed and localized. Every `localized` answer must be
+// within 50 mm and 2 deg of the truth in the map frame; at most `max_ambiguous` places may answer
+// `ambiguous` instead; nothing else; no heap after boot.
+PlaceErrors twenty_places(Camera camera, int max_ambiguous) {
+  const std::string map = home_map_path(camera);
   const sim::Simulator simulator(sim::builtin_home());
   algo::Rng rng(20261215);
   std::vector<algo::Pose2> truth;
@@ -145,35 +182,78 @@ TEST(FirmwareEndToEnd, TwentyPlacesOfTheHomeAreLocalizedInTheMapFrameWithoutHeap
   }
   requests.push_back(kHealth);
   requests.push_back(kStop);
-  const Run r = run_fw(map, requests);
+  const Run r = run_fw(map, requests, camera);
   LONGS_EQUAL_TEXT(0, r.exit_code, r.errors.c_str());
   LONGS_EQUAL_TEXT(requests.size(), r.answers.size(), r.errors.c_str());
   std::vector<double> errors_mm;
   double worst_deg = 0.0;
+  std::string misses;  // every place that is not right, so one run shows them all
+  int ambiguous = 0;
   for (int i = 0; i < 20; ++i) {
     const std::string& a = r.answers[static_cast<std::size_t>(2 * i + 1)];
-    CHECK_TEXT(has(a, "\"status\":\"localized\""), a.c_str());
-    const double dx = number(a, "map_x_mm") - truth[static_cast<std::size_t>(i)].x_mm;
-    const double dy = number(a, "map_y_mm") - truth[static_cast<std::size_t>(i)].y_mm;
-    double dt = number(a, "map_theta_deg") - truth[static_cast<std::size_t>(i)].theta_rad * 180.0 / kPi;
-    dt = std::remainder(dt, 360.0);
-    CHECK_TEXT(std::fabs(dx) <= 50.0 && std::fabs(dy) <= 50.0, a.c_str());
-    CHECK_TEXT(std::fabs(dt) <= 2.0, a.c_str());
+    const algo::Pose2& t = truth[static_cast<std::size_t>(i)];
+    const double dx = number(a, "map_x_mm") - t.x_mm;
+    const double dy = number(a, "map_y_mm") - t.y_mm;
+    const double dt = std::remainder(number(a, "map_theta_deg") - t.theta_rad * 180.0 / kPi, 360.0);
+    const bool localized = has(a, "\"status\":\"localized\"");
+    const bool right = localized && std::fabs(dx) <= 50.0 && std::fabs(dy) <= 50.0 && std::fabs(dt) <= 2.0 &&
+                       has(a, "\"views\":8") && has(a, "\"degraded\":[]");
+    if (!localized && has(a, "\"status\":\"ambiguous\"")) {
+      ++ambiguous;
+    } else if (!right) {
+      char head[160];
+      std::snprintf(head, sizeof head, "\nplace %d at (%.0f, %.0f, %.1f deg): ", i, t.x_mm, t.y_mm,
+                    t.theta_rad * 180.0 / kPi);
+      misses += head + a.substr(0, 400);
+    }
+    if (!right) continue;
     errors_mm.push_back(std::hypot(dx, dy));
     worst_deg = std::fmax(worst_deg, std::fabs(dt));
-    CHECK_TEXT(has(a, "\"views\":8"), a.c_str());
-    CHECK_TEXT(has(a, "\"degraded\":[]"), a.c_str());
   }
+  CHECK_TEXT(misses.empty(), misses.c_str());
+  CHECK_TEXT(ambiguous <= max_ambiguous, (std::to_string(ambiguous) + " places answered ambiguous").c_str());
   std::sort(errors_mm.begin(), errors_mm.end());
-  // Measured over these 20 places: median 6.2 mm, max 18.7 mm, worst 0.74 deg.
-  CHECK_TEXT(errors_mm[10] < 10.0, std::to_string(errors_mm[10]).c_str());
-  CHECK_TEXT(errors_mm.back() < 30.0, std::to_string(errors_mm.back()).c_str());
-  CHECK_TEXT(worst_deg < 1.2, std::to_string(worst_deg).c_str());
   const std::string& health = r.answers[40];
   CHECK_TEXT(has(health, "\"allocations_after_boot\":0}"), health.c_str());
-  CHECK_TEXT(has(health, "\"localized\":20"), health.c_str());
+  CHECK_TEXT(has(health, ("\"localized\":" + std::to_string(20 - ambiguous)).c_str()), health.c_str());
   CHECK_TEXT(has(health, "\"loaded\":true"), health.c_str());
   CHECK(has(r.answers.back(), "\"status\":\"stopping\""));
+  PlaceErrors e;
+  e.median_mm = errors_mm[errors_mm.size() / 2];
+  e.max_mm = errors_mm.back();
+  e.worst_deg = worst_deg;
+  e.ambiguous = ambiguous;
+  return e;
+}
+
+std::string describe(const PlaceErrors& e) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "median %.1f mm, max %.1f mm, worst %.2f deg, %d ambiguous", e.median_mm,
+                e.max_mm, e.worst_deg, e.ambiguous);
+  return buf;
+}
+
+}  // namespace
+
+TEST(FirmwareEndToEnd, TwentyPlacesOfTheHomeAreLocalizedFromCameraImagesWithoutHeapAfterBoot) {
+  // The image path: frames through the V4L2 driver, PCA-SIFT and stereo depth in the service.
+  // One of these 20 places (9143, 1973), next to the kitchen wall, shows the camera little it knows from
+  // the node points: recognition is inconclusive and so is the laser alone; it answers `ambiguous`.
+  const PlaceErrors e = twenty_places(Camera::kRendered, 1);
+  std::printf("\nfirmware e2e, rendered camera, 20 places: %s\n", describe(e).c_str());
+  // Measured over the 19 localized: median 6.5 mm, max 9.4 mm, worst 0.30 deg.
+  CHECK_TEXT(e.median_mm < 10.0, describe(e).c_str());
+  CHECK_TEXT(e.max_mm < 15.0, describe(e).c_str());
+  CHECK_TEXT(e.worst_deg < 0.5, describe(e).c_str());
+}
+
+TEST(FirmwareEndToEnd, TwentyPlacesOfTheHomeAreLocalizedWithTheFeatureLevelCamera) {
+  const PlaceErrors e = twenty_places(Camera::kFeatures, 0);
+  std::printf("\nfirmware e2e, feature-level camera, 20 places: %s\n", describe(e).c_str());
+  // Measured over these 20 places: median 6.2 mm, max 18.7 mm, worst 0.74 deg.
+  CHECK_TEXT(e.median_mm < 10.0, describe(e).c_str());
+  CHECK_TEXT(e.max_mm < 30.0, describe(e).c_str());
+  CHECK_TEXT(e.worst_deg < 1.2, describe(e).c_str());
 }
 
 TEST(FirmwareEndToEnd, MalformedAndUnknownRequestsGetAnErrorAndTheServiceGoesOn) {

@@ -1,10 +1,17 @@
-// `hybridloc-map build`: records a map in the simulator (host_sim's build_map: a scan and
-// the feature-level camera at every node point of a world) and writes its image.
+// `hybridloc-map build`: records a map in the simulator (host_sim's build_map: a scan and the camera
+// at every node point of a world) and writes its image. --camera rendered (the default) renders the
+// camera's images and takes PCA-SIFT features from them, as the firmware does with its camera;
+// --camera features uses the feature-level camera (made-up descriptors).
 // Called by map_tool.cpp.
 #include <cstdlib>
 
+#include <memory>
+
 #include "hybridloc/sim/map_builder.h"
+#include "hybridloc/sim/rendered_camera.h"
+#include "hybridloc/sim/renderer.h"
 #include "hybridloc/sim/simulator.h"
+#include "hybridloc/sim/textures.h"
 #include "hybridloc/sim/world.h"
 #include "map_tool.h"
 
@@ -14,7 +21,7 @@ algo::Map g_built;  // megabytes: static storage
 }  // namespace
 
 int build_command(const std::vector<std::string>& args, std::FILE* out, std::FILE* err) {
-  std::string world_path, builtin, out_path;
+  std::string world_path, builtin, out_path, camera = "rendered", textures_dir, eigenspace;
   sim::MapBuildOptions options;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const bool has_value = i + 1 < args.size();
@@ -24,6 +31,16 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
       builtin = args[++i];
     } else if (args[i] == "--out" && has_value) {
       out_path = args[++i];
+    } else if (args[i] == "--camera" && has_value) {
+      camera = args[++i];
+      if (camera != "rendered" && camera != "features") {
+        std::fprintf(err, "hybridloc-map build: --camera needs rendered or features\n");
+        return kMapUsage;
+      }
+    } else if (args[i] == "--textures" && has_value) {
+      textures_dir = args[++i];
+    } else if (args[i] == "--eigenspace" && has_value) {
+      eigenspace = args[++i];
     } else if (args[i] == "--seed" && has_value) {
       char* end = nullptr;
       const unsigned long long seed = std::strtoull(args[++i].c_str(), &end, 10);
@@ -57,6 +74,23 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
     }
   }
   const sim::Simulator simulator(world);
+  sim::TextureSet textures;
+  std::unique_ptr<sim::Renderer> renderer;
+  std::unique_ptr<sim::RenderedCamera> rendered;
+  if (camera == "rendered") {
+    std::string error;
+    if (!sim::load_textures(world, textures_dir, &textures, &error)) {
+      std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
+      return kMapFileError;
+    }
+    renderer = std::make_unique<sim::Renderer>(world, textures);
+    rendered = std::make_unique<sim::RenderedCamera>(*renderer);
+    if (!rendered->init(eigenspace.empty() ? sim::default_eigenspace_path() : eigenspace, &error)) {
+      std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
+      return kMapFileError;
+    }
+    options.rendered = rendered.get();
+  }
   sim::MapBuildReport report;
   const Status s = sim::build_map(simulator, options, &g_built, &report);
   if (s != Status::kOk) {
@@ -76,9 +110,10 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
     std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
     return kMapFileError;
   }
-  std::fprintf(out, "wrote %s: world '%s', %zu nodes, %zu objects, %zu features, %zu edges, %zu bytes\n",
-               out_path.c_str(), world.name.c_str(), g_built.node_count(), g_built.object_count(),
-               g_built.features().size(), g_built.edges().size(), written);
+  std::fprintf(
+      out, "wrote %s: world '%s', %s camera, %zu nodes, %zu objects, %zu features, %zu edges, %zu bytes\n",
+      out_path.c_str(), world.name.c_str(), camera.c_str(), g_built.node_count(), g_built.object_count(),
+      g_built.features().size(), g_built.edges().size(), written);
   return kMapOk;
 }
 

@@ -11,7 +11,9 @@ void usage(std::FILE* f) {
   std::fprintf(f,
                "usage: hybridloc-map COMMAND ...\n"
                "  build (--world FILE | --builtin home) --out FILE [--seed N]\n"
-               "                         record a map in the simulator and write its image\n"
+               "        [--camera rendered|features] [--textures DIR] [--eigenspace FILE]\n"
+               "                         record a map in the simulator and write its image (default:\n"
+               "                         the rendered camera's PCA-SIFT features, as the firmware sees)\n"
                "  check FILE             validate an image (exit 0 when the robot can load it)\n"
                "  info FILE [--json]     nodes with poses, objects, features, sections, bytes\n"
                "  draw FILE --svg OUT    an SVG of the scans, regions, nodes, arcs and objects\n"

@@ -10,6 +10,7 @@
 #include "hybridloc/algo/features.h"
 #include "hybridloc/base/static_vector.h"
 #include "hybridloc/base/status.h"
+#include "hybridloc/firmware/camera_pipeline.h"
 #include "hybridloc/hal/laser_scanner.h"
 #include "hybridloc/hal/pan_tilt.h"
 #include "hybridloc/hal/scan_merger.h"
@@ -24,6 +25,12 @@ struct BoardGeometry {
   hal::ScanMergerConfig lasers;  // the two lasers' mounts in the robot frame {R}
   std::uint8_t directions = 8;   // camera pan directions over 360 deg, direction 0 = robot +x
   double tilt_rad = 0.0;         // tilt of every view
+  // The camera's mount and, for a camera that delivers rectified images, their geometry
+  // (camera.directions is set from `directions` by the service).
+  CameraSetup camera;
+  // The stereo calibration file of a camera that delivers raw images ("" when it needs none); the
+  // program reads it at boot (docs/calibration.md).
+  const char* calibration_path = "";
 };
 
 // A camera that delivers features rather than images: the features one view direction sees, in

@@ -15,6 +15,7 @@ inline constexpr std::size_t kMaxBoards = 8;
 struct BoardOptions {
   const char* config_path = nullptr;  // --config: the robot's device and mounting file
   const char* sim_world = nullptr;    // --sim-world: a world file, or "home"
+  const char* sim_camera = nullptr;   // --sim-camera: rendered (default) or features
 };
 
 // Makes (once) and returns the board, in the board file's static storage; nullptr with *error set

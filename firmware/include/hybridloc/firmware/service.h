@@ -18,6 +18,7 @@
 #include "hybridloc/base/static_vector.h"
 #include "hybridloc/base/status.h"
 #include "hybridloc/firmware/board.h"
+#include "hybridloc/firmware/camera_pipeline.h"
 #include "hybridloc/firmware/json_request.h"
 #include "hybridloc/firmware/json_writer.h"
 #include "hybridloc/hal/scan_merger.h"
@@ -41,6 +42,7 @@ struct ServiceConfig {
   std::uint32_t settle_ms = 100;                 // after the mount reports the target reached
   std::uint32_t laser_timeout_ms = 1000;         // one scan
   std::uint32_t enable_timeout_ms = 10000;       // pan/tilt bring-up at boot
+  std::uint32_t capture_timeout_ms = 2000;       // one stereo frame
   double pan_min_rad = -3.14159265358979323846;  // directions are wrapped into [min, max)
 };
 
@@ -61,6 +63,14 @@ struct ServiceCounters {
   std::uint32_t features_dropped = 0;  // scene features beyond kMaxSceneFeatures
 };
 
+// The camera path's files as the program read them (an error text says why one could not be read).
+struct CameraFiles {
+  Span<const std::uint8_t> eigenspace;
+  const char* eigenspace_error = "";
+  Span<const char> calibration;
+  const char* calibration_error = "";
+};
+
 class LocalizationService {
  public:
   // `allocations` (may be null) returns the number of heap allocations since boot ended; the
@@ -69,8 +79,10 @@ class LocalizationService {
 
   // Loads the map image (`map_error` non-empty: the file could not be read, say why) and starts
   // the board. Never fails as a whole: a missing map or device is reported in every answer.
+  // `camera` is used when the board's camera delivers images (no FeatureCamera).
   void boot(Board& board, const ServiceConfig& config, const char* map_name,
-            Span<const std::uint8_t> map_image, const char* map_error);
+            Span<const std::uint8_t> map_image, const char* map_error,
+            const CameraFiles& camera = CameraFiles());
 
   // Answers one request line into `out` (one JSON object, no newline).
   void handle(Span<const char> line, JsonWriter& out);
@@ -92,6 +104,8 @@ class LocalizationService {
   void start_pan_tilt();
   // The sweep: every direction the mount reaches (or the one it points at when it is down).
   void collect_features(JsonWriter& out);
+  // One view's features into view_features_: the feature camera's, or the image pipeline's.
+  Status view_features(FeatureCamera* fc, double pan_rad, double tilt_rad);
   Status move_and_settle(double pan_rad, double tilt_rad);
   void collect_scan();
   Status fresh_scan(hal::LaserScanner& laser, hal::LaserScan* scan);
@@ -117,6 +131,8 @@ class LocalizationService {
   hal::LaserScan scans_[2];
   hal::MergedScan merged_;
   StaticVector<algo::Feature, algo::kMaxSceneFeatures> view_features_;
+  CameraPipeline camera_;                           // the image path (about 15 MB)
+  char camera_reason_[kCameraReasonCapacity] = {};  // why the image path is not ready
 
   JsonRequest request_;
   ServiceCounters counters_;

@@ -1,11 +1,9 @@
-// The camera from pixels: for each pan direction, render the stereo pair (renderer.h), extract
-// PCA-SIFT keypoints in the left image (algo/sift.h), find their disparities in the right image
-// and their 3D points in the robot frame (algo/stereo_depth.h): scene features as the robot's own
-// pipeline makes them. Each feature is labelled with the object the object-id image shows at its
-// keypoint (the mapper's labelling). A keypoint is kept only inside its direction's sector (within
-// half the pan step of the image's central column), so neighbouring directions never report one
-// surface point twice. Used by the map builder and the experiments with `--camera rendered`, and
-// by tests. Host code (the algorithms underneath are the firmware's).
+// The camera from pixels: for each pan direction, render the stereo pair (renderer.h) and take its
+// scene features with the firmware's own view pipeline (algo/view_features.h: PCA-SIFT keypoints of
+// the left image inside the direction's sector, their stereo 3D points in the robot frame, the
+// strongest first). Each feature is labelled with the object the object-id image shows at its
+// keypoint (the mapper's labelling). Used by the map builder and the experiments with
+// `--camera rendered`, and by tests. Host code (the algorithms underneath are the firmware's).
 #pragma once
 
 #include <cstdint>
@@ -17,6 +15,7 @@
 #include "hybridloc/algo/geometry.h"
 #include "hybridloc/algo/sift.h"
 #include "hybridloc/algo/stereo_depth.h"
+#include "hybridloc/algo/view_features.h"
 #include "hybridloc/sim/renderer.h"
 #include "hybridloc/sim/simulator.h"
 
@@ -32,12 +31,11 @@ struct RenderedCameraConfig {
 // Time spent, summed over calls (CPU time of this thread, ms).
 struct RenderedCameraTiming {
   double render_ms = 0.0;
-  double sift_ms = 0.0;
-  double stereo_ms = 0.0;
-  int images = 0;     // rendered eyes
-  int keypoints = 0;  // SIFT keypoints in left images
-  int in_sector = 0;  // of those, inside their direction's sector
-  int features = 0;   // with a stereo match, kept
+  double features_ms = 0.0;  // SIFT and stereo
+  int images = 0;            // rendered eyes
+  int keypoints = 0;         // SIFT keypoints in left images
+  int in_sector = 0;         // of those, inside their direction's sector
+  int features = 0;          // with a stereo match, kept
 };
 
 // The repository's PCA-SIFT eigenspace (data/pca_sift/eigenspace.bin in the source tree).
@@ -70,6 +68,9 @@ class RenderedCamera {
   std::unique_ptr<algo::CameraSiftBuffers> buffers_;
   std::unique_ptr<algo::SiftExtractor> sift_;
   std::unique_ptr<algo::StereoDepth> stereo_;
+  std::unique_ptr<algo::ViewFeatureExtractor> view_;
+  std::unique_ptr<StaticVector<algo::Feature, algo::kCameraMaxKeypoints>> view_features_;
+  std::unique_ptr<StaticVector<std::uint16_t, algo::kCameraMaxKeypoints>> view_keypoints_;
   RenderedView left_, right_;
   RenderedCameraTiming timing_;
   bool ready_ = false;
