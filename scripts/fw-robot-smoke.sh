@@ -8,8 +8,8 @@ fw=$1
 shift
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-printf 'can_interface = hlcan9\nlaser_front = %s/no-laser-front\nlaser_back = %s/no-laser-back\ncamera = %s/no-camera\n' \
-  "$work" "$work" "$work" >"$work/robot.conf"
+printf 'can_interface = hlcan9\nlaser_front = %s/no-laser-front\nlaser_back = %s/no-laser-back\ncamera = %s/no-camera\ncalibration = %s/no-calib.yml\n' \
+  "$work" "$work" "$work" "$work" >"$work/robot.conf"
 printf '%s\n' '{"cmd":"health"}' '{"cmd":"localize"}' '{"cmd":"health"}' '{"cmd":"stop"}' >"$work/requests"
 rc=0
 timeout 120 "$@" "$fw" --board robot --config "$work/robot.conf" --map "$work/no.map" --stdio <"$work/requests" \
@@ -24,6 +24,8 @@ check() { [[ $2 == *"$3"* ]] || { echo "fw-robot-smoke: FAILED: $1 lacks $3: $2"
 check health "$health" '"board":"robot"'
 check health "$health" '"laser_front":{"state":"down"'
 check health "$health" '"loaded":false'
+check health "$health" '"pipeline":"not ready","pipeline_reason":"stereo calibration'
+check health "$health" 'no-calib.yml: No such file or directory'
 check localize "$localize" '"status":"not_localized"'
 check localize "$localize" 'no.map'
 check health "$health2" '"allocations_after_boot":0}'

@@ -177,10 +177,11 @@ int run(int argc, char** argv) {
   char map_error[kMapReasonCapacity];
   const std::size_t map_bytes =
       read_file("map file", a.map, s.map_image, sizeof s.map_image, map_error, sizeof map_error);
-  // The camera path's files, when the board's camera delivers images.
+  // The camera path's files, unless the board's camera delivers features (its devices are made in
+  // start(), so whether it has a camera at all is not known yet).
   static char eigenspace_error[kCameraReasonCapacity], calibration_error[kCameraReasonCapacity];
   CameraFiles camera;
-  if (board->camera() != nullptr && board->feature_camera() == nullptr) {
+  if (board->feature_camera() == nullptr) {
     const std::size_t n = read_file("PCA-SIFT eigenspace", a.eigenspace, s.eigenspace, sizeof s.eigenspace,
                                     eigenspace_error, sizeof eigenspace_error);
     camera.eigenspace = Span<const std::uint8_t>(s.eigenspace, n);
