@@ -58,7 +58,19 @@ std::string home_map() {
   if (!built) {
     const Run r = run_map("build --builtin home --out " + path);
     CHECK_TEXT(r.exit_code == 0, r.output.c_str());
-    CHECK_TEXT(has(r, "wrote " + path + ": world 'home', 5 nodes"), r.output.c_str());
+    CHECK_TEXT(has(r, "wrote " + path + ": world 'home', rendered camera, 5 nodes"), r.output.c_str());
+    built = true;
+  }
+  return path;
+}
+
+// The same home recorded with the feature-level camera (what the in-process builder makes by default).
+std::string features_map() {
+  static bool built = false;
+  const std::string path = dir() + "/features.map";
+  if (!built) {
+    const Run r = run_map("build --builtin home --camera features --out " + path);
+    CHECK_TEXT(r.exit_code == 0, r.output.c_str());
     built = true;
   }
   return path;
@@ -179,10 +191,10 @@ TEST(MapToolEndToEnd, UsageAndFileErrorsHaveTheirExitCodes) {
 TEST(MapToolEndToEnd, InfoJsonListsTheNodesWithTheirPosesAndTheCounts) {
   const sim::Simulator home(sim::builtin_home());
   CHECK(sim::build_map(home, sim::MapBuildOptions{}, &g_map) == Status::kOk);
-  const Run r = run_map("info " + home_map() + " --json");
+  const Run r = run_map("info " + features_map() + " --json");
   CHECK_EQUAL(0, r.exit_code);
   CHECK_TEXT(has(r, "\"format_version\": 1"), r.output.c_str());
-  CHECK_TEXT(has(r, "\"bytes\": " + std::to_string(read_all(home_map()).size())), r.output.c_str());
+  CHECK_TEXT(has(r, "\"bytes\": " + std::to_string(read_all(features_map()).size())), r.output.c_str());
   CHECK_TEXT(has(r, "\"node_count\": 5"), r.output.c_str());
   CHECK_TEXT(has(r, "\"object_count\": " + std::to_string(g_map.object_count())), r.output.c_str());
   CHECK_TEXT(has(r, "\"feature_count\": " + std::to_string(g_map.features().size())), r.output.c_str());
@@ -238,6 +250,20 @@ TEST(MapToolEndToEnd, ExportGridShowsTheHomesWallsWhereTheyAre) {
   LONGS_EQUAL(254, g.at(1.5, 1.5));  // the hall's node point
   LONGS_EQUAL(205, g.at(1.0, -0.3));
   LONGS_EQUAL(205, g.at(-0.3, 2.0));
+}
+
+TEST(MapToolEndToEnd, TheFeatureLevelCameraGivesItsOwnMapAndAnUnknownCameraIsAUsageError) {
+  const std::string path = dir() + "/features2.map";
+  const Run r = run_map("build --builtin home --camera features --out " + path);
+  CHECK_EQUAL(0, r.exit_code);
+  // The feature-level camera's home (docs/map-image.md): 25 objects, 1178 features, 213 880 bytes.
+  CHECK_TEXT(has(r, "features camera, 5 nodes, 25 objects, 1178 features, 6 edges, 213880 bytes"),
+             r.output.c_str());
+  CHECK(read_all(path) != read_all(home_map()));
+  CHECK_EQUAL(0, run_map("check " + path).exit_code);
+  const Run bad = run_map("build --builtin home --camera laser --out " + dir() + "/bad.map");
+  CHECK_EQUAL(1, bad.exit_code);
+  CHECK_TEXT(has(bad, "--camera needs rendered or features"), bad.output.c_str());
 }
 
 TEST(MapToolEndToEnd, BuildFromAWorldFileGivesTheSameImageAsTheBuiltin) {
