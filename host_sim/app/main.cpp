@@ -2,6 +2,7 @@
 //   hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] [--fine paper|default]
 //                             [--camera rendered|features] [--textures DIR] [--eigenspace FILE] --out DIR
 //   hybridloc-sim render ... --left OUT.png [--right OUT.png]   (render_command.h)
+//   hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE   (generate_command.h)
 // --camera: rendered (default) renders the stereo images and extracts PCA-SIFT features with stereo
 // depth; features is the idealized feature-level camera (fast).
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "hybridloc/sim/experiments.h"
+#include "generate_command.h"
 #include "render_command.h"
 
 namespace {
@@ -19,7 +21,8 @@ int usage(const char* why) {
                "[--fine paper|default] [--camera rendered|features] [--textures DIR] [--eigenspace FILE] "
                "--out DIR\n"
                "       hybridloc-sim render [--world FILE] [--textures DIR] --x-mm X --y-mm Y --theta-deg T "
-               "[--direction K] [--seed N] --left OUT.png [--right OUT.png]\n";
+               "[--direction K] [--seed N] --left OUT.png [--right OUT.png]\n"
+               "       hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE\n";
   return 2;
 }
 
@@ -39,6 +42,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "render") return hybridloc::sim::run_render(argc - 2, argv + 2);
+  if (cmd == "generate") return hybridloc::sim::run_generate(argc - 2, argv + 2);
   if (cmd != "experiments") return usage(("unknown command '" + cmd + "'").c_str());
   hybridloc::sim::ExperimentOptions opt;
   for (int i = 2; i < argc; ++i) {
