@@ -22,3 +22,13 @@ if(HOST_SIM_APP_SOURCES AND HYBRIDLOC_BUILD_HOST)
   add_executable(hybridloc-sim ${HOST_SIM_APP_SOURCES})
   target_link_libraries(hybridloc-sim PRIVATE hybridloc_host_sim hybridloc_warnings)
 endif()
+
+# The end-to-end test of `hybridloc-sim generate` (tests/host_sim/test_generate_command_e2e.cpp) runs the
+# built binary; the test target is defined later, so attach the path at the end of configure.
+function(hybridloc_sim_attach_e2e)
+  if(TARGET hybridloc_sim_tests AND TARGET hybridloc-sim)
+    target_compile_definitions(hybridloc_sim_tests PRIVATE HYBRIDLOC_SIM_BINARY="$<TARGET_FILE:hybridloc-sim>")
+    add_dependencies(hybridloc_sim_tests hybridloc-sim)
+  endif()
+endfunction()
+cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL hybridloc_sim_attach_e2e)
