@@ -49,11 +49,11 @@ bool at_door(double end_mm, const std::vector<Interval>& doors) {
   return false;
 }
 
-Obstacle wall(const std::string& name, double x0, double y0, double x1, double y1) {
+Obstacle wall(const std::string& name, double x0_mm, double y0_mm, double x1_mm, double y1_mm) {
   Obstacle o;
   o.name = name;
   o.height_mm = kWallHeightMm;
-  o.shape.vertices_mm = {Vec2{x0, y0}, Vec2{x1, y0}, Vec2{x1, y1}, Vec2{x0, y1}};
+  o.shape.vertices_mm = {Vec2{x0_mm, y0_mm}, Vec2{x1_mm, y0_mm}, Vec2{x1_mm, y1_mm}, Vec2{x0_mm, y1_mm}};
   return o;
 }
 
@@ -69,26 +69,27 @@ std::vector<Obstacle> build_walls(const std::vector<RoomPlan>& rooms) {
     vertical[c.x0_mm].push_back(Interval{c.y0_mm, c.y1_mm});
     vertical[c.x1_mm].push_back(Interval{c.y0_mm, c.y1_mm});
     if (r.has_door) {
-      double x0 = 0, x1 = 0, y = 0;
-      door_in_world(r, &x0, &x1, &y);
-      h_doors[y].push_back(Interval{x0, x1});
+      double x0_mm = 0, x1_mm = 0, y_mm = 0;
+      door_in_world(r, &x0_mm, &x1_mm, &y_mm);
+      h_doors[y_mm].push_back(Interval{x0_mm, x1_mm});
     }
   }
   std::vector<Obstacle> walls;
   int k = 0;
-  for (const auto& [y, parts] : horizontal) {
-    const std::vector<Interval>& doors = h_doors[y];
+  for (const auto& [y_mm, parts] : horizontal) {
+    const std::vector<Interval>& doors = h_doors[y_mm];
     for (const Interval& s : cut(parts, doors)) {
-      const double a = at_door(s.a_mm, doors) ? s.a_mm : s.a_mm - kHalfWallMm;
-      const double b = at_door(s.b_mm, doors) ? s.b_mm : s.b_mm + kHalfWallMm;
-      walls.push_back(wall("wall_h" + std::to_string(k++), a, y - kHalfWallMm, b, y + kHalfWallMm));
+      const double a_mm = at_door(s.a_mm, doors) ? s.a_mm : s.a_mm - kHalfWallMm;
+      const double b_mm = at_door(s.b_mm, doors) ? s.b_mm : s.b_mm + kHalfWallMm;
+      walls.push_back(
+          wall("wall_h" + std::to_string(k++), a_mm, y_mm - kHalfWallMm, b_mm, y_mm + kHalfWallMm));
     }
   }
   k = 0;
-  for (const auto& [x, parts] : vertical) {
+  for (const auto& [x_mm, parts] : vertical) {
     for (const Interval& s : cut(parts, {})) {
-      walls.push_back(wall("wall_v" + std::to_string(k++), x - kHalfWallMm, s.a_mm + kHalfWallMm,
-                           x + kHalfWallMm, s.b_mm - kHalfWallMm));
+      walls.push_back(wall("wall_v" + std::to_string(k++), x_mm - kHalfWallMm, s.a_mm + kHalfWallMm,
+                           x_mm + kHalfWallMm, s.b_mm - kHalfWallMm));
     }
   }
   return walls;

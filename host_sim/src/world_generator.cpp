@@ -25,42 +25,42 @@ constexpr double kPersonClearanceMm = 700.0;  // a person leaves room to walk pa
 constexpr double kPersonRadiusMm = 200.0;
 
 // Distance from (u, v) to the nearest wall or furniture of a room (room frame).
-double clearance_mm(const RoomContents& c, double w_mm, double d_mm, double u, double v) {
-  double best = std::min(std::min(u, w_mm - u), std::min(v, d_mm - v));
+double clearance_mm(const RoomContents& c, double w_mm, double d_mm, double u_mm, double v_mm) {
+  double best = std::min(std::min(u_mm, w_mm - u_mm), std::min(v_mm, d_mm - v_mm));
   for (const LocalBox& b : c.furniture) {
-    const double du = std::max({b.u0_mm - u, 0.0, u - b.u1_mm});
-    const double dv = std::max({b.v0_mm - v, 0.0, v - b.v1_mm});
-    best = std::min(best, std::hypot(du, dv));
+    const double du_mm = std::max({b.u0_mm - u_mm, 0.0, u_mm - b.u1_mm});
+    const double dv_mm = std::max({b.v0_mm - v_mm, 0.0, v_mm - b.v1_mm});
+    best = std::min(best, std::hypot(du_mm, dv_mm));
   }
   return best;
 }
 
 // The free point nearest the room's centre (50 mm grid); the room's own frame, so look-alike rooms
 // get the same node pose relative to the room.
-bool node_point(const RoomContents& c, double w_mm, double d_mm, double* u_out, double* v_out) {
-  double best = std::numeric_limits<double>::infinity();
-  for (double u = 50.0; u < w_mm; u += 50.0) {
-    for (double v = 50.0; v < d_mm; v += 50.0) {
-      const double to_centre = std::hypot(u - w_mm / 2, v - d_mm / 2);
-      if (to_centre < best && clearance_mm(c, w_mm, d_mm, u, v) >= kNodeClearanceMm) {
-        best = to_centre;
-        *u_out = u;
-        *v_out = v;
+bool node_point(const RoomContents& c, double w_mm, double d_mm, double* u_out_mm, double* v_out_mm) {
+  double best_mm = std::numeric_limits<double>::infinity();  // to the centre
+  for (double u_mm = 50.0; u_mm < w_mm; u_mm += 50.0) {
+    for (double v_mm = 50.0; v_mm < d_mm; v_mm += 50.0) {
+      const double to_centre_mm = std::hypot(u_mm - w_mm / 2, v_mm - d_mm / 2);
+      if (to_centre_mm < best_mm && clearance_mm(c, w_mm, d_mm, u_mm, v_mm) >= kNodeClearanceMm) {
+        best_mm = to_centre_mm;
+        *u_out_mm = u_mm;
+        *v_out_mm = v_mm;
       }
     }
   }
-  return std::isfinite(best);
+  return std::isfinite(best_mm);
 }
 
 Obstacle furniture_obstacle(const RoomPlan& r, const LocalBox& b) {
   const Vec2 p = gen::to_world(r, b.u0_mm, b.v0_mm);
   const Vec2 q = gen::to_world(r, b.u1_mm, b.v1_mm);
-  const double x0 = std::min(p.x_mm, q.x_mm), x1 = std::max(p.x_mm, q.x_mm);
-  const double y0 = std::min(p.y_mm, q.y_mm), y1 = std::max(p.y_mm, q.y_mm);
+  const double x0_mm = std::min(p.x_mm, q.x_mm), x1_mm = std::max(p.x_mm, q.x_mm);
+  const double y0_mm = std::min(p.y_mm, q.y_mm), y1_mm = std::max(p.y_mm, q.y_mm);
   Obstacle o;
   o.name = r.name + "_" + b.name;
   o.height_mm = b.height_mm;
-  o.shape.vertices_mm = {Vec2{x0, y0}, Vec2{x1, y0}, Vec2{x1, y1}, Vec2{x0, y1}};
+  o.shape.vertices_mm = {Vec2{x0_mm, y0_mm}, Vec2{x1_mm, y0_mm}, Vec2{x1_mm, y1_mm}, Vec2{x0_mm, y1_mm}};
   return o;
 }
 
@@ -75,26 +75,26 @@ void place_people(const GeneratorOptions& opt, const std::vector<RoomPlan>& room
                   const std::vector<RoomContents>& contents, const std::vector<Vec2>& node_uv, algo::Rng& rng,
                   World* w) {
   std::size_t big = 0;
-  double big_area = -1.0;
+  double big_area_mm2 = -1.0;
   for (std::size_t i = 0; i < rooms.size(); ++i) {
-    const double a = gen::interior_width_mm(rooms[i]) * gen::interior_depth_mm(rooms[i]);
-    if (rooms[i].kind != gen::RoomKind::kCorridor && a > big_area) {
+    const double a_mm2 = gen::interior_width_mm(rooms[i]) * gen::interior_depth_mm(rooms[i]);
+    if (rooms[i].kind != gen::RoomKind::kCorridor && a_mm2 > big_area_mm2) {
       big = i;
-      big_area = a;
+      big_area_mm2 = a_mm2;
     }
   }
   const RoomPlan& r = rooms[big];
-  const double wd = gen::interior_width_mm(r), dp = gen::interior_depth_mm(r);
+  const double w_mm = gen::interior_width_mm(r), d_mm = gen::interior_depth_mm(r);
   std::vector<Vec2> placed;  // room frame
   for (int attempt = 0; attempt < 2000 && static_cast<int>(placed.size()) < opt.people; ++attempt) {
-    const double u = gen::snap50(rng.uniform(0.0, wd)),
-                 v = gen::snap50(rng.uniform(gen::kDoorZoneDepthMm, dp));
-    bool ok = clearance_mm(contents[big], wd, dp, u, v) >= kPersonClearanceMm &&
-              std::hypot(u - node_uv[big].x_mm, v - node_uv[big].y_mm) >= 1000.0;
-    for (const Vec2& q : placed) ok = ok && std::hypot(u - q.x_mm, v - q.y_mm) >= 900.0;
+    const double u_mm = gen::snap50(rng.uniform(0.0, w_mm));
+    const double v_mm = gen::snap50(rng.uniform(gen::kDoorZoneDepthMm, d_mm));
+    bool ok = clearance_mm(contents[big], w_mm, d_mm, u_mm, v_mm) >= kPersonClearanceMm &&
+              std::hypot(u_mm - node_uv[big].x_mm, v_mm - node_uv[big].y_mm) >= 1000.0;
+    for (const Vec2& q : placed) ok = ok && std::hypot(u_mm - q.x_mm, v_mm - q.y_mm) >= 900.0;
     if (!ok) continue;
-    placed.push_back(Vec2{u, v});
-    const Vec2 p = gen::to_world(r, u, v);
+    placed.push_back(Vec2{u_mm, v_mm});
+    const Vec2 p = gen::to_world(r, u_mm, v_mm);
     w->people.push_back(PersonSpec{p.x_mm, p.y_mm, kPersonRadiusMm, 1750.0});
   }
 }
@@ -137,16 +137,16 @@ bool generate_world(const GeneratorOptions& opt, World* out, std::string* error)
     const RoomContents& c = contents.back();
     for (const LocalBox& b : c.furniture) w.obstacles.push_back(furniture_obstacle(r, b));
     for (const gen::LocalObject& o : c.objects) w.objects.push_back(catalog.place(r, o));
-    const double wd = gen::interior_width_mm(r), dp = gen::interior_depth_mm(r);
-    double u = wd / 2, v = dp / 2;
-    if (!node_point(c, wd, dp, &u, &v)) {
+    const double w_mm = gen::interior_width_mm(r), d_mm = gen::interior_depth_mm(r);
+    double u_mm = w_mm / 2, v_mm = d_mm / 2;
+    if (!node_point(c, w_mm, d_mm, &u_mm, &v_mm)) {
       *error = "room '" + r.name + "' has no free place for its node";
       return false;
     }
-    node_uv.push_back(Vec2{u, v});
+    node_uv.push_back(Vec2{u_mm, v_mm});
     NodeSpec n;
     n.name = r.name;
-    const Vec2 p = gen::to_world(r, u, v);
+    const Vec2 p = gen::to_world(r, u_mm, v_mm);
     const double theta_deg = r.kind == gen::RoomKind::kCorridor ? 0.0 : gen::yaw_to_world_deg(r, 90.0);
     n.pose = algo::Pose2{p.x_mm, p.y_mm, algo::deg_to_rad(theta_deg)};
     n.region.vertices_mm = {Vec2{r.cell.x0_mm, r.cell.y0_mm}, Vec2{r.cell.x1_mm, r.cell.y0_mm},
