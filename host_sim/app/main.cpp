@@ -3,6 +3,7 @@
 //                             [--camera rendered|features] [--textures DIR] [--eigenspace FILE] --out DIR
 //   hybridloc-sim render ... --left OUT.png [--right OUT.png]   (render_command.h)
 //   hybridloc-sim poses [--world FILE] --count N --seed S          (poses_command.h)
+//   hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE   (generate_command.h)
 // --camera: rendered (default) renders the stereo images and extracts PCA-SIFT features with stereo
 // depth; features is the idealized feature-level camera (fast).
 #include <cstdlib>
@@ -11,6 +12,7 @@
 
 #include "hybridloc/sim/experiments.h"
 #include "poses_command.h"
+#include "generate_command.h"
 #include "render_command.h"
 
 namespace {
@@ -22,7 +24,8 @@ int usage(const char* why) {
                "--out DIR\n"
                "       hybridloc-sim render [--world FILE] [--textures DIR] --x-mm X --y-mm Y --theta-deg T "
                "[--direction K] [--seed N] --left OUT.png [--right OUT.png]\n"
-               "       hybridloc-sim poses [--world FILE] --count N --seed S\n";
+               "       hybridloc-sim poses [--world FILE] --count N --seed S\n"
+               "       hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE\n";
   return 2;
 }
 
@@ -43,6 +46,7 @@ int main(int argc, char** argv) {
   }
   if (cmd == "render") return hybridloc::sim::run_render(argc - 2, argv + 2);
   if (cmd == "poses") return hybridloc::sim::run_poses(argc - 2, argv + 2);
+  if (cmd == "generate") return hybridloc::sim::run_generate(argc - 2, argv + 2);
   if (cmd != "experiments") return usage(("unknown command '" + cmd + "'").c_str());
   hybridloc::sim::ExperimentOptions opt;
   for (int i = 2; i < argc; ++i) {
