@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "hybridloc/algo/geometry.h"
+#include "hybridloc/algo/place_answer.h"
 
 namespace hybridloc::firmware {
 namespace {
@@ -376,21 +377,13 @@ void LocalizationService::localize(JsonWriter& out) {
       }
     }
   }
-  const char* answer_status = "not_localized";
-  if (s == Status::kOk) {
-    if (!result_.converged) {
-      answer_status = "ambiguous";
-      reason = "the samples did not converge into one place";
-    } else if (result_.laser_only && result_.runner_up_ratio > kLaserOnlyMaxRunnerUpRatio) {
-      answer_status = "ambiguous";
-      reason = "laser only: another place's layout fits the scan almost as well";
-    } else {
-      answer_status = "localized";
-    }
-  }
-  if (std::strcmp(answer_status, "localized") == 0) {
+  // Not localized: `reason` already says why (no map, no scan, the localizer's refusal).
+  algo::PlaceAnswer answer = algo::PlaceAnswer::kNotLocalized;
+  if (s == Status::kOk) answer = algo::classify_answer(s, result_, &reason);
+  const char* answer_status = algo::place_answer_name(answer);
+  if (answer == algo::PlaceAnswer::kLocalized) {
     ++counters_.localized;
-  } else if (std::strcmp(answer_status, "ambiguous") == 0) {
+  } else if (answer == algo::PlaceAnswer::kAmbiguous) {
     ++counters_.ambiguous;
   } else {
     ++counters_.not_localized;

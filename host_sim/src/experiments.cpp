@@ -134,6 +134,7 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
   t.localize_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   t.recognized = static_cast<int>(result.recognized.size());
   for (const auto& c : result.candidates) t.candidates += c.candidate ? 1 : 0;
+  t.answer = algo::classify_answer(t.status, result);
   if (t.status == Status::kOk) {
     t.estimated_node = result.node;
     t.filter_node = result.filter_node;
@@ -141,8 +142,9 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
     t.converged = result.converged;
     t.iterations = result.iterations;
     t.confidence = result.confidence;
+    t.estimate_world = algo::compose(w.nodes[result.node].pose, result.pose);
     if (t.true_node >= 0) {
-      const Pose2 est_world = algo::compose(w.nodes[result.node].pose, result.pose);
+      const Pose2 est_world = t.estimate_world;
       const Pose2 est_in_true =
           algo::compose(algo::inverse(w.nodes[static_cast<std::size_t>(t.true_node)].pose), est_world);
       t.error.x_mm = est_in_true.x_mm - t.truth_in_node.x_mm;
@@ -156,6 +158,15 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
 }
 
 }  // namespace
+
+bool Trial::wrong_place() const {
+  if (answer != algo::PlaceAnswer::kLocalized) return false;
+  const double d_mm =
+      std::hypot(estimate_world.x_mm - truth_world.x_mm, estimate_world.y_mm - truth_world.y_mm);
+  const double d_deg =
+      std::fabs(algo::rad_to_deg(algo::wrap_angle_rad(estimate_world.theta_rad - truth_world.theta_rad)));
+  return d_mm > kWrongPlaceMm || d_deg > kWrongPlaceDeg;
+}
 
 bool random_free_pose(const Simulator& sim, algo::Rng& rng, Pose2* out, std::string* error,
                       double clearance_mm) {

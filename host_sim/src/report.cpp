@@ -46,6 +46,20 @@ double correct_rate(const std::vector<Trial>& t) {
   return t.empty() ? 0.0 : static_cast<double>(ok) / static_cast<double>(t.size());
 }
 
+// The share of trials answered `a`.
+double answer_rate(const std::vector<Trial>& t, algo::PlaceAnswer a) {
+  int n = 0;
+  for (const Trial& x : t) n += x.answer == a ? 1 : 0;
+  return t.empty() ? 0.0 : static_cast<double>(n) / static_cast<double>(t.size());
+}
+
+// The share of all trials answered `localized` more than 500 mm or 10 deg from the truth.
+double wrong_place_rate(const std::vector<Trial>& t) {
+  int n = 0;
+  for (const Trial& x : t) n += x.wrong_place() ? 1 : 0;
+  return t.empty() ? 0.0 : static_cast<double>(n) / static_cast<double>(t.size());
+}
+
 // The node the samples converged into, before the region hand-over.
 double filter_correct_rate(const std::vector<Trial>& t) {
   int ok = 0;
@@ -181,10 +195,15 @@ std::string json_exp3(const std::vector<Trial>& t) {
   const std::vector<double> ms = times(t);
   // Statistics over no pose at all are null, not zeros that look perfect.
   auto stat = [&](const PoseError& e) { return s.count > 0 ? json_error(e) : std::string("null"); };
+  auto rate = [&](double r) { return t.empty() ? std::string("null") : fmt(r, 4); };
   return "{\"positions\": " + std::to_string(t.size()) + ", \"poses\": " + std::to_string(s.count) +
          ", \"correct_node_rate\": " + (t.empty() ? std::string("null") : fmt(correct_rate(t), 4)) +
-         ", \"failures\": " + json_failures(t) + ", \"median_error\": " + stat(s.median) +
-         ", \"mean_error\": " + stat(s.mean) + ", \"p95_error\": " + stat(s.p95) +
+         ", \"localized_rate\": " + rate(answer_rate(t, algo::PlaceAnswer::kLocalized)) +
+         ", \"ambiguous_rate\": " + rate(answer_rate(t, algo::PlaceAnswer::kAmbiguous)) +
+         ", \"not_localized_rate\": " + rate(answer_rate(t, algo::PlaceAnswer::kNotLocalized)) +
+         ", \"wrong_place_rate\": " + rate(wrong_place_rate(t)) + ", \"failures\": " + json_failures(t) +
+         ", \"median_error\": " + stat(s.median) + ", \"mean_error\": " + stat(s.mean) +
+         ", \"p95_error\": " + stat(s.p95) +
          ", \"localize_ms\": {\"median\": " + fmt(percentile(ms, 0.5), 3) +
          ", \"p95\": " + fmt(percentile(ms, 0.95), 3) + "}}";
 }
@@ -507,6 +526,16 @@ bool write_report(const ReportData& r, std::string* error) {
        << " | " << fmt(percentile(ms, 0.5), 1) << " / " << fmt(percentile(ms, 0.95), 1) << " |\n";
   }
   md << "| the paper (real robot) | - | - | 150 | 30.72 / 32.48, 3.71 | 39.1 / 40.21, 4.05 | - | - |\n";
+  md << "\nWhat the firmware would answer (algo/place_answer.h; wrong place: `localized` more than "
+     << kWrongPlaceMm << " mm or " << kWrongPlaceDeg << " deg from the truth in the world):\n\n"
+     << "| variant | localized | ambiguous | not localized | wrong place |\n|---|---|---|---|---|\n";
+  for (int v = 0; v < 2; ++v) {
+    md << "| " << (v == 0 ? vp : vo) << " | "
+       << fmt(100.0 * answer_rate(r.exp3[v], algo::PlaceAnswer::kLocalized), 1) << " % | "
+       << fmt(100.0 * answer_rate(r.exp3[v], algo::PlaceAnswer::kAmbiguous), 1) << " % | "
+       << fmt(100.0 * answer_rate(r.exp3[v], algo::PlaceAnswer::kNotLocalized), 1) << " % | "
+       << fmt(100.0 * wrong_place_rate(r.exp3[v]), 1) << " % |\n";
+  }
   md << "\nError statistics cover the positions with a pose (\"poses\"); the others are failures, listed "
         "below. "
         "The default variant hands a pose over to the node whose area holds it (docs/decisions.md); the "

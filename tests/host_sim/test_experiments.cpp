@@ -62,11 +62,27 @@ TEST(Experiments, WritesTheReportTheJsonAndTheFiguresDeterministically) {
   for (const char* key :
        {"\"variant\"", "\"experiment1\"", "\"experiment2\"", "\"experiment3\"", "\"true_node\"",
         "\"estimated_node\"", "\"theta_deg\"", "\"correct_node_rate\"", "\"median_error\"", "\"mean_error\"",
-        "\"p95_error\"", "\"localize_ms\"", "\"positions\": 4"}) {
+        "\"p95_error\"", "\"localize_ms\"", "\"positions\": 4", "\"localized_rate\"", "\"ambiguous_rate\"",
+        "\"not_localized_rate\"", "\"wrong_place_rate\""}) {
     CHECK_TRUE(ja.find(key) != std::string::npos);
   }
   STRCMP_EQUAL(without_timings(ja).c_str(), without_timings(jb).c_str());
   std::filesystem::remove_all(base);
+}
+
+TEST(Experiments, AWrongPlaceIsALocalizedAnswerFarFromTheTruthInTheWorld) {
+  sim::Trial t;
+  t.truth_world = algo::Pose2{5000.0, 2000.0, 0.0};
+  t.answer = algo::PlaceAnswer::kLocalized;
+  t.estimate_world = algo::Pose2{5450.0, 2000.0, 0.17};  // 450 mm, 9.7 deg: right place
+  CHECK_FALSE(t.wrong_place());
+  t.estimate_world = algo::Pose2{5000.0, 2510.0, 0.0};  // 510 mm
+  CHECK_TRUE(t.wrong_place());
+  t.estimate_world = algo::Pose2{5000.0, 2000.0, 0.18};  // 10.3 deg
+  CHECK_TRUE(t.wrong_place());
+  t.answer = algo::PlaceAnswer::kAmbiguous;  // far, but it said it was not sure
+  t.estimate_world = algo::Pose2{1000.0, 1000.0, 2.0};
+  CHECK_FALSE(t.wrong_place());
 }
 
 TEST(Experiments, AMissingWorldFileIsAClearError) {

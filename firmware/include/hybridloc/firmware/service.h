@@ -29,9 +29,6 @@ inline constexpr std::size_t kAnswerMaxBytes = 8192;    // one answer line
 inline constexpr std::size_t kMaxViewDirections = 16;   // camera directions of one sweep
 inline constexpr std::size_t kMapNameCapacity = 64;     // bytes incl. the zero
 inline constexpr std::size_t kMapReasonCapacity = 160;  // why the map is not loaded, incl. the zero
-// Laser only: "localized" only when the runner-up node's best layout overlap is under this share of
-// the chosen node's (look-alike layouts answer "ambiguous").
-inline constexpr float kLaserOnlyMaxRunnerUpRatio = 0.9f;
 inline constexpr std::size_t kMaxSkewRereads = 4;       // re-reads of the older unit when stamps differ
 inline constexpr std::size_t kMaxStaleScans = 64;       // buffered scans dropped before a fresh one
 inline constexpr double kReachedToleranceRad = 0.0087;  // 0.5 deg: read-back vs target after a move

@@ -10,6 +10,7 @@
 #include "hybridloc/algo/fine_pose.h"
 #include "hybridloc/algo/geometry.h"
 #include "hybridloc/algo/localizer.h"
+#include "hybridloc/algo/place_answer.h"
 #include "hybridloc/algo/rng.h"
 #include "hybridloc/base/status.h"
 
@@ -57,9 +58,16 @@ struct Trial {
   int recognized = 0;
   int candidates = 0;
   bool observation_overflow = false;  // the scene did not fit the localizer's Observation: not localized
+  algo::PlaceAnswer answer = algo::PlaceAnswer::kNotLocalized;  // what the firmware would answer
+  algo::Pose2 estimate_world;                                   // the estimate put in the world
   bool correct() const { return status == Status::kOk && estimated_node == true_node; }
+  // Answered `localized`, but more than kWrongPlaceMm or kWrongPlaceDeg from the truth in the world.
+  bool wrong_place() const;
   bool has_pose() const { return status == Status::kOk && true_node >= 0; }
 };
+
+inline constexpr double kWrongPlaceMm = 500.0;
+inline constexpr double kWrongPlaceDeg = 10.0;
 
 // Why a trial is not a success, in words ("wrong node", "no candidate node (...)", ...); empty
 // when it is one.

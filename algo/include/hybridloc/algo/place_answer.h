@@ -1,0 +1,27 @@
+// What a localization answers, from the localizer's result: `localized` (one place, the samples
+// converged into it), `ambiguous` (the samples did not converge into one place, or, with the laser
+// alone, another place's layout fits the scan almost as well) or `not_localized` (the localizer
+// could not run: no map, no scan, invalid input). The firmware answers with it and the experiments
+// report its rates, for both fine-pose variants.
+#pragma once
+
+#include <cstdint>
+
+#include "hybridloc/algo/localizer.h"
+#include "hybridloc/base/status.h"
+
+namespace hybridloc::algo {
+
+enum class PlaceAnswer : std::uint8_t { kLocalized, kAmbiguous, kNotLocalized };
+
+// Laser only: `localized` only when the runner-up node's best layout overlap is under this share of
+// the chosen node's.
+inline constexpr float kLaserOnlyMaxRunnerUpRatio = 0.9f;
+
+// `status`: what localize() or localize_laser_only() returned. *reason (optional) gets a short
+// sentence for ambiguous answers and status_message(status) for not_localized; "" when localized.
+PlaceAnswer classify_answer(Status status, const LocalizationResult& result, const char** reason = nullptr);
+
+const char* place_answer_name(PlaceAnswer a);  // "localized", "ambiguous", "not_localized"
+
+}  // namespace hybridloc::algo

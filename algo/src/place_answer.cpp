@@ -1,0 +1,35 @@
+// classify_answer (place_answer.h).
+#include "hybridloc/algo/place_answer.h"
+
+namespace hybridloc::algo {
+
+PlaceAnswer classify_answer(Status status, const LocalizationResult& result, const char** reason) {
+  const char* why = "";
+  PlaceAnswer a = PlaceAnswer::kLocalized;
+  if (status != Status::kOk) {
+    a = PlaceAnswer::kNotLocalized;
+    why = status_message(status);
+  } else if (!result.converged) {
+    a = PlaceAnswer::kAmbiguous;
+    why = "the samples did not converge into one place";
+  } else if (result.laser_only && result.runner_up_ratio > kLaserOnlyMaxRunnerUpRatio) {
+    a = PlaceAnswer::kAmbiguous;
+    why = "laser only: another place's layout fits the scan almost as well";
+  }
+  if (reason != nullptr) *reason = why;
+  return a;
+}
+
+const char* place_answer_name(PlaceAnswer a) {
+  switch (a) {
+    case PlaceAnswer::kLocalized:
+      return "localized";
+    case PlaceAnswer::kAmbiguous:
+      return "ambiguous";
+    case PlaceAnswer::kNotLocalized:
+      return "not_localized";
+  }
+  return "not_localized";
+}
+
+}  // namespace hybridloc::algo

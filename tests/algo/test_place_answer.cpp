@@ -1,0 +1,58 @@
+// classify_answer: the three answers from a localizer result, with their reasons.
+#include <cstring>
+
+#include "hybridloc/algo/place_answer.h"
+
+// CppUTest last: its new/delete macros break standard headers included after it.
+#include <CppUTest/TestHarness.h>
+
+using namespace hybridloc;
+using namespace hybridloc::algo;
+
+namespace {
+LocalizationResult g_result;
+}
+
+TEST_GROUP(PlaceAnswer){void setup() override{g_result = LocalizationResult();
+}
+}
+;
+
+TEST(PlaceAnswer, ConvergedSamplesAreLocalized) {
+  g_result.converged = true;
+  const char* why = "unset";
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kLocalized);
+  STRCMP_EQUAL("", why);
+  STRCMP_EQUAL("localized", place_answer_name(PlaceAnswer::kLocalized));
+}
+
+TEST(PlaceAnswer, SamplesThatDidNotConvergeAreAmbiguous) {
+  g_result.converged = false;
+  const char* why = "";
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
+  STRCMP_EQUAL("the samples did not converge into one place", why);
+}
+
+TEST(PlaceAnswer, ALookAlikeLayoutMakesALaserOnlyAnswerAmbiguous) {
+  g_result.converged = true;
+  g_result.laser_only = true;
+  g_result.runner_up_ratio = kLaserOnlyMaxRunnerUpRatio + 0.01f;
+  const char* why = "";
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
+  CHECK(std::strstr(why, "another place's layout") != nullptr);
+  g_result.runner_up_ratio = kLaserOnlyMaxRunnerUpRatio - 0.01f;
+  CHECK(classify_answer(Status::kOk, g_result) == PlaceAnswer::kLocalized);
+  // After localize() (not laser only) the ratio is not looked at.
+  g_result.laser_only = false;
+  g_result.runner_up_ratio = 1.0f;
+  CHECK(classify_answer(Status::kOk, g_result) == PlaceAnswer::kLocalized);
+}
+
+TEST(PlaceAnswer, ARefusedLocalizationIsNotLocalizedWithTheStatusAsReason) {
+  g_result.converged = true;  // stale from an earlier call: the status decides
+  const char* why = "";
+  CHECK(classify_answer(Status::kNoCandidates, g_result, &why) == PlaceAnswer::kNotLocalized);
+  STRCMP_EQUAL(status_message(Status::kNoCandidates), why);
+  STRCMP_EQUAL("not_localized", place_answer_name(PlaceAnswer::kNotLocalized));
+  STRCMP_EQUAL("ambiguous", place_answer_name(PlaceAnswer::kAmbiguous));
+}
