@@ -534,11 +534,13 @@ Status FinePoseEstimator::estimate(const Map& map, Span<const FineSeed> seeds,
   bool done = false;
   double best_spread_mm = 1e30;
   std::uint16_t stall = 0;
+  double last_spread_mm = mean_spread_mm();
   while (iteration < config.max_iterations && !done) {
     if (!paper) update_spread();
     select_and_propose(config);
     ++iteration;
     const double spread_mm = mean_spread_mm();
+    last_spread_mm = spread_mm;
     if (!paper) {
       // Kernel radius follows the sample spread.
       kernel_mm = clamp_f(kKernelPerSpread * static_cast<float>(spread_mm), kKernelMinMm, kKernelMaxMm);
@@ -577,6 +579,7 @@ Status FinePoseEstimator::estimate(const Map& map, Span<const FineSeed> seeds,
   out->iterations = iteration;
   out->converged = done;
   out->node_weight_share = share;
+  out->spread_mm = static_cast<float>(last_spread_mm);
   out->inlier_fraction = inlier_fraction(v, scan_, scan_count_, pose, kConfidenceInlierMm);
   out->confidence = out->inlier_fraction * share;
   out->snapshots_written = written;

@@ -32,6 +32,9 @@ void reset(LocalizationResult* out) {
   out->iterations = 0;
   out->converged = false;
   out->confidence = 0.0f;
+  out->node_share = 0.0f;
+  out->inlier_fraction = 0.0f;
+  out->spread_mm = 0.0f;
   out->snapshots_written = 0;
   out->handed_over = false;
   out->filter_node = 0;
@@ -138,6 +141,9 @@ Status Localizer::fine(const Map& map, const Observation& obs, const LocalizerCo
   out->iterations = fine.iterations;
   out->converged = fine.converged;
   out->confidence = fine.confidence;
+  out->node_share = fine.node_weight_share;
+  out->inlier_fraction = fine.inlier_fraction;
+  out->spread_mm = fine.spread_mm;
   out->snapshots_written = fine.snapshots_written;
   return Status::kOk;
 }

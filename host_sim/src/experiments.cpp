@@ -142,6 +142,9 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
     t.converged = result.converged;
     t.iterations = result.iterations;
     t.confidence = result.confidence;
+    t.node_share = result.node_share;
+    t.inlier_fraction = result.inlier_fraction;
+    t.spread_mm = result.spread_mm;
     t.estimate_world = algo::compose(w.nodes[result.node].pose, result.pose);
     if (t.true_node >= 0) {
       const Pose2 est_world = t.estimate_world;

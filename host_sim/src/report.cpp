@@ -208,6 +208,32 @@ std::string json_exp3(const std::vector<Trial>& t) {
          ", \"p95\": " + fmt(percentile(ms, 0.95), 3) + "}}";
 }
 
+// Every experiment 3 trial of both variants, one line each: what the answer classification and its
+// calibration are measured on.
+std::string exp3_csv(const ReportData& r) {
+  std::ostringstream c;
+  c << "variant,truth_x_mm,truth_y_mm,truth_theta_deg,true_node,estimated_node,status,answer,converged,"
+       "node_share,inlier_fraction,spread_mm,confidence,world_error_mm,world_error_deg,wrong_place\n";
+  for (int v = 0; v < 2; ++v) {
+    const char* name = algo::fine_variant_name(v == 0 ? r.primary : r.other);
+    for (const Trial& t : r.exp3[v]) {
+      const double e_mm =
+          std::hypot(t.estimate_world.x_mm - t.truth_world.x_mm, t.estimate_world.y_mm - t.truth_world.y_mm);
+      const double e_deg = std::fabs(
+          algo::rad_to_deg(algo::wrap_angle_rad(t.estimate_world.theta_rad - t.truth_world.theta_rad)));
+      c << name << "," << fmt(t.truth_world.x_mm, 1) << "," << fmt(t.truth_world.y_mm, 1) << ","
+        << fmt(algo::rad_to_deg(t.truth_world.theta_rad), 2) << "," << t.true_node << "," << t.estimated_node
+        << "," << status_message(t.status) << "," << algo::place_answer_name(t.answer) << ","
+        << (t.converged ? 1 : 0) << "," << fmt(t.node_share, 4) << "," << fmt(t.inlier_fraction, 4) << ","
+        << fmt(t.spread_mm, 1) << "," << fmt(t.confidence, 4) << ","
+        << (t.status == Status::kOk ? fmt(e_mm, 1) : std::string()) << ","
+        << (t.status == Status::kOk ? fmt(e_deg, 2) : std::string()) << "," << (t.wrong_place() ? 1 : 0)
+        << "\n";
+    }
+  }
+  return c.str();
+}
+
 std::string json_variant(const ReportData& r, int i) {
   const algo::FineVariant v = i == 0 ? r.primary : r.other;
   return std::string("{\"variant\": \"") + algo::fine_variant_name(v) +
@@ -584,6 +610,7 @@ bool write_report(const ReportData& r, std::string* error) {
                            camera_mode_name(r.options.camera) + "\", \"world\": \"" + w.name +
                            "\", \"other_variant\": " + json_variant(r, 1) + "}\n";
   if (!save(dir + "/results.json", json, error)) return false;
+  if (!save(dir + "/exp3_trials.csv", exp3_csv(r), error)) return false;
   return world_figure(r, dir + "/world.svg", error) && fig8(r, map, dir + "/fig8_scan_objects.svg", error) &&
          fig9(r, dir + "/fig9_samples.svg", error) &&
          fig12(r, dir + "/fig12_estimates.svg", dir + "/fig12_errors.svg", error);

@@ -55,7 +55,7 @@ TEST(Experiments, WritesTheReportTheJsonAndTheFiguresDeterministically) {
   CHECK(run_main_job(base + "/a", 3));
   CHECK(run_main_job(base + "/b", 3));
   for (const char* f : {"report.md", "results.json", "world.svg", "fig8_scan_objects.svg", "fig9_samples.svg",
-                        "fig12_estimates.svg", "fig12_errors.svg"}) {
+                        "fig12_estimates.svg", "fig12_errors.svg", "exp3_trials.csv"}) {
     CHECK_TRUE(std::filesystem::file_size(base + "/a/" + f) > 100);
   }
   const std::string ja = slurp(base + "/a/results.json"), jb = slurp(base + "/b/results.json");

@@ -80,6 +80,7 @@ struct FinePoseResult {
   Pose2 filter_pose;               // the eq. 12 estimate of the filter, before any refinement
   float node_weight_share = 0.0f;  // weight held by the chosen node at the last iteration
   float inlier_fraction = 0.0f;    // robot points within kConfidenceInlierMm of the layout at `pose`
+  float spread_mm = 0.0f;          // the samples' eq. 11 spread at the last iteration
 };
 
 // Robot points within this distance of the node's layout count as inliers (confidence).

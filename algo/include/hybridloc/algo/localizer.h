@@ -50,6 +50,9 @@ struct LocalizationResult {
   std::uint16_t iterations = 0;
   bool converged = false;
   float confidence = 0.0f;
+  float node_share = 0.0f;       // weight the chosen node held at the last iteration
+  float inlier_fraction = 0.0f;  // scan points within 50 mm of the chosen node's layout at the pose
+  float spread_mm = 0.0f;        // the samples' spread (eq. 11) at the last iteration
   std::uint16_t snapshots_written = 0;
   bool handed_over = false;       // the pose was handed over from the filter's node
   std::uint16_t filter_node = 0;  // the node the samples converged into

@@ -54,6 +54,9 @@ struct Trial {
   bool converged = false;
   int iterations = 0;
   float confidence = 0.0f;
+  float node_share = 0.0f;  // the localizer's result (localizer.h)
+  float inlier_fraction = 0.0f;
+  float spread_mm = 0.0f;
   double localize_ms = 0.0;
   int recognized = 0;
   int candidates = 0;
