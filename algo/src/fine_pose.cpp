@@ -305,6 +305,15 @@ void FinePoseEstimator::weigh(const FinePoseConfig& config, float kernel_mm) {
                               inv_kernel2);
     }
     relative_weights(score_, count_, static_cast<float>(config.default_K), score_);
+    if (factors_active_) {
+      float sum = 0.0f;
+      for (std::uint32_t n = 0; n < count_; ++n) {
+        score_[n] *= node_factor_[p[n].node];
+        sum += score_[n];
+      }
+      const float inv = 1.0f / sum;  // every factor is positive
+      for (std::uint32_t n = 0; n < count_; ++n) score_[n] *= inv;
+    }
   }
   // Eq. 10: c_0 = 0, c_n = c_{n-1} + π_n.
   float c = 0.0f;
@@ -512,9 +521,22 @@ Pose2 FinePoseEstimator::refine(const NodeGridView& v, const Pose2& start, float
   return pose;
 }
 
+Status FinePoseEstimator::set_node_factors(Span<const float> factors) {
+  has_node_factors_ = false;
+  if (factors.size() > kMaxNodes) return Status::kInvalidArgument;
+  for (float f : factors) {
+    if (!(f > 0.0f) || !std::isfinite(f)) return Status::kInvalidArgument;
+  }
+  for (std::size_t k = 0; k < kMaxNodes; ++k) node_factor_[k] = k < factors.size() ? factors[k] : 1.0f;
+  has_node_factors_ = !factors.empty();
+  return Status::kOk;
+}
+
 Status FinePoseEstimator::estimate(const Map& map, Span<const FineSeed> seeds,
                                    Span<const Point2> robot_scan_mm, const FinePoseConfig& config,
                                    Span<ParticleSnapshot> snapshots, FinePoseResult* out) {
+  factors_active_ = has_node_factors_;  // set_node_factors() holds for this call only
+  has_node_factors_ = false;
   if (out == nullptr) return Status::kInvalidArgument;
   HL_TRY(validate(map, seeds, robot_scan_mm, config));
   *out = FinePoseResult();

@@ -1,6 +1,7 @@
 #include "hybridloc/algo/localizer.h"
 
 #include <cmath>
+#include <cstring>
 
 namespace hybridloc::algo {
 
@@ -22,6 +23,42 @@ Status validate(const Map& map, const Observation& obs) {
   }
   return Status::kOk;
 }
+
+bool is_seed_node(Span<const FineSeed> seeds, std::uint16_t node) {
+  for (const FineSeed& s : seeds) {
+    if (s.node == node) return true;
+  }
+  return false;
+}
+
+// Whether another candidate node than `self` has an object labelled `label` in common with the scene.
+bool shared_with_another_candidate(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds,
+                                   std::uint16_t self, const char* label) {
+  for (const NodeRecognition& other : rec.nodes) {
+    if (other.node == self || !is_seed_node(seeds, other.node)) continue;
+    for (std::uint16_t o : other.common_objects) {
+      if (std::strcmp(map.object(o).label.text, label) == 0) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+void object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds, float evidence,
+                    float* factors) {
+  for (std::size_t k = 0; k < kMaxNodes; ++k) factors[k] = 1.0f;
+  for (const NodeRecognition& nr : rec.nodes) {
+    if (!is_seed_node(seeds, nr.node)) continue;
+    int unique = 0;
+    for (std::uint16_t o : nr.common_objects) {
+      if (!shared_with_another_candidate(map, rec, seeds, nr.node, map.object(o).label.text)) ++unique;
+    }
+    factors[nr.node] = std::exp(evidence * static_cast<float>(unique));
+  }
+}
+
+namespace {
 
 void reset(LocalizationResult* out) {
   out->status = Status::kOk;
@@ -159,6 +196,11 @@ Status Localizer::localize(const Map& map, const Observation& obs, const Localiz
   if (out->status != Status::kOk) return out->status;
   out->status = coarse(map, obs, config, recognition_, out);
   if (out->status != Status::kOk) return out->status;
+  if (config.object_evidence > 0.0f && config.fine.variant == FineVariant::kDefault) {
+    float factors[kMaxNodes];
+    object_factors(map, recognition_, seeds_.span(), config.object_evidence, factors);
+    (void)fine_.set_node_factors(Span<const float>(factors, map.node_count()));
+  }
   out->status = fine(map, obs, config, snapshots, out);
   return out->status;
 }

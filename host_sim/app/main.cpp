@@ -20,7 +20,8 @@ namespace {
 int usage(const char* why) {
   if (why != nullptr) std::cerr << "hybridloc-sim: " << why << "\n";
   std::cerr << "usage: hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] "
-               "[--fine paper|default] [--camera rendered|features] [--textures DIR] [--eigenspace FILE] "
+               "[--fine paper|default] [--fine-ablate object_evidence] [--camera rendered|features] "
+               "[--textures DIR] [--eigenspace FILE] "
                "--out DIR\n"
                "       hybridloc-sim render [--world FILE] [--textures DIR] --x-mm X --y-mm Y --theta-deg T "
                "[--direction K] [--seed N] --left OUT.png [--right OUT.png]\n"
@@ -74,6 +75,9 @@ int main(int argc, char** argv) {
         opt.variant = hybridloc::algo::FineVariant::kDefault;
       else
         return usage("--fine needs paper or default");
+    } else if (a == "--fine-ablate") {
+      if (!value(&v) || v != "object_evidence") return usage("--fine-ablate needs object_evidence");
+      opt.ablate_object_evidence = true;
     } else if (a == "--camera") {
       if (!value(&v)) return usage("--camera needs rendered or features");
       if (v == "rendered") {

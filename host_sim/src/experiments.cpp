@@ -93,6 +93,7 @@ struct Bench {
   std::unique_ptr<algo::Localizer> localizer = std::make_unique<algo::Localizer>();
   std::unique_ptr<algo::Observation> obs = std::make_unique<algo::Observation>();
   std::vector<algo::ParticleSnapshot> snapshots;
+  bool object_evidence = true;  // off: --fine-ablate object_evidence
   // The rendered camera (null with the feature-level camera).
   TextureSet textures;
   std::unique_ptr<Renderer> renderer;
@@ -106,11 +107,12 @@ struct Bench {
   }
 };
 
-algo::LocalizerConfig config_for(algo::FineVariant v, std::uint64_t seed) {
+algo::LocalizerConfig config_for(algo::FineVariant v, std::uint64_t seed, bool object_evidence) {
   algo::LocalizerConfig c;
   c.fine.variant = v;
   c.fine.seed = seed;
   c.region_handoff = v == algo::FineVariant::kDefault;  // the paper variant stays as printed
+  if (!object_evidence) c.object_evidence = 0.0f;       // --fine-ablate object_evidence
   return c;
 }
 
@@ -127,7 +129,7 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
   static algo::LocalizationResult result;
   Span<algo::ParticleSnapshot> snaps;
   if (keep_snapshots) snaps = Span<algo::ParticleSnapshot>(b.snapshots.data(), b.snapshots.size());
-  const algo::LocalizerConfig cfg = config_for(variant, seed);
+  const algo::LocalizerConfig cfg = config_for(variant, seed, b.object_evidence);
   const auto t0 = std::chrono::steady_clock::now();
   t.status = b.localizer->localize(*b.map, *b.obs, cfg, snaps, &result);
   const auto t1 = std::chrono::steady_clock::now();
@@ -210,6 +212,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
   Simulator sim(world);
   Bench b;
   b.snapshots.resize(80);
+  b.object_evidence = !opt.ablate_object_evidence;
   MapBuildOptions mo;
   mo.seed = opt.seed;
   if (opt.camera == CameraMode::kRendered) {
@@ -261,7 +264,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     algo::Rng r(opt.seed * 104729u + static_cast<std::uint64_t>(i));
     (void)b.observe(sim, p, r);
     algo::RecognitionResult rr;
-    const algo::LocalizerConfig cfg = config_for(primary, opt.seed);
+    const algo::LocalizerConfig cfg = config_for(primary, opt.seed, b.object_evidence);
     if (b.localizer->recognize(*b.map, *b.obs, cfg, &rr) != Status::kOk) continue;
     const int c = static_cast<int>(rr.candidate_count());
     if (c > best_candidates) {
@@ -275,7 +278,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     std::vector<FeatureTruth> truth;
     (void)b.observe(sim, rep.exp1_pose, r, &truth);
     rep.exp1_scan.assign(b.obs->scan_mm.begin(), b.obs->scan_mm.end());
-    const algo::LocalizerConfig cfg = config_for(primary, opt.seed);
+    const algo::LocalizerConfig cfg = config_for(primary, opt.seed, b.object_evidence);
     (void)b.localizer->recognize(*b.map, *b.obs, cfg, &rep.exp1_recognition);
     rep.exp1_features.assign(b.obs->features.begin(), b.obs->features.end());
     rep.exp1[0] = localize_once(b, sim, rep.exp1_pose, primary, opt.seed, &rep.exp1_result[0], true);
@@ -319,7 +322,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
       b.rendered->set_renderer(*dyn_renderer);
     };
     dyn_render();
-    const algo::LocalizerConfig cfg = config_for(primary, opt.seed);
+    const algo::LocalizerConfig cfg = config_for(primary, opt.seed, b.object_evidence);
     std::uint64_t obs_seed = opt.seed * 32452843u + 5u;
     // Keep the recognized object that belongs to the true node and to the most nodes.
     int keep = -1;

@@ -423,6 +423,9 @@ bool write_report(const ReportData& r, std::string* error) {
   md << "Camera: **" << camera_mode_name(r.options.camera) << "**"
      << (r.camera_note.empty() ? std::string() : " (" + r.camera_note + ")") << ". Run time "
      << fmt(r.run_s, 1) << " s.\n\n";
+  if (r.options.ablate_object_evidence)
+    md << "Ablation: **object evidence off** (`--fine-ablate object_evidence`): the laser alone picks among "
+          "the candidate places.\n\n";
   md << "![world](world.svg)\n\n## Map\n\n| node | landmark objects (features) | scan points "
         "|\n|---|---|---|\n";
   for (const auto& n : r.map_report.nodes) {

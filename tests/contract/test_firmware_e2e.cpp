@@ -241,19 +241,19 @@ TEST(FirmwareEndToEnd, TwentyPlacesOfTheHomeAreLocalizedFromCameraImagesWithoutH
   // the node points: recognition is inconclusive and so is the laser alone; it answers `ambiguous`.
   const PlaceErrors e = twenty_places(Camera::kRendered, 1);
   std::printf("\nfirmware e2e, rendered camera, 20 places: %s\n", describe(e).c_str());
-  // Measured over the 19 localized: median 6.5 mm, max 9.4 mm, worst 0.30 deg.
+  // Measured over the 19 localized: median 6.2 mm, max 13.5 mm, worst 0.22 deg.
   CHECK_TEXT(e.median_mm < 10.0, describe(e).c_str());
-  CHECK_TEXT(e.max_mm < 15.0, describe(e).c_str());
+  CHECK_TEXT(e.max_mm < 20.0, describe(e).c_str());
   CHECK_TEXT(e.worst_deg < 0.5, describe(e).c_str());
 }
 
 TEST(FirmwareEndToEnd, TwentyPlacesOfTheHomeAreLocalizedWithTheFeatureLevelCamera) {
   const PlaceErrors e = twenty_places(Camera::kFeatures, 0);
   std::printf("\nfirmware e2e, feature-level camera, 20 places: %s\n", describe(e).c_str());
-  // Measured over these 20 places: median 6.2 mm, max 18.7 mm, worst 0.74 deg.
+  // Measured over these 20 places: median 6.4 mm, max 12.9 mm, worst 0.34 deg.
   CHECK_TEXT(e.median_mm < 10.0, describe(e).c_str());
-  CHECK_TEXT(e.max_mm < 30.0, describe(e).c_str());
-  CHECK_TEXT(e.worst_deg < 1.2, describe(e).c_str());
+  CHECK_TEXT(e.max_mm < 20.0, describe(e).c_str());
+  CHECK_TEXT(e.worst_deg < 0.6, describe(e).c_str());
 }
 
 TEST(FirmwareEndToEnd, MalformedAndUnknownRequestsGetAnErrorAndTheServiceGoesOn) {

@@ -99,6 +99,12 @@ class FinePoseEstimator {
   Status estimate(const Map& map, Span<const FineSeed> seeds, Span<const Point2> robot_scan_mm,
                   const FinePoseConfig& config, Span<ParticleSnapshot> snapshots, FinePoseResult* out);
 
+  // kDefault only: per map node, a factor on every sample's weight at every iteration of the next
+  // estimate() (the recognition evidence that tells look-alike layouts apart; localizer.h). Empty
+  // (the default) or all ones: the laser alone. Used once, then cleared. kInvalidArgument for more
+  // than kMaxNodes factors or one that is not finite and positive.
+  Status set_node_factors(Span<const float> factors);
+
   // Eq. 9 overlap N: occupied cells of `node`'s grid image that contain at least one
   // point of `robot_scan_mm` placed at `pose` ({R} in {N}); each cell counted once.
   Result<std::uint32_t> overlap_count(const Map& map, std::uint16_t node, Span<const Point2> robot_scan_mm,
@@ -129,6 +135,9 @@ class FinePoseEstimator {
   std::uint32_t overlap_[kMaxParticles];
   // Per node: proposal noise of the annealed kDefault proposal (x, y, θ).
   float spread_[kMaxNodes][3];
+  float node_factor_[kMaxNodes];
+  bool has_node_factors_ = false;
+  bool factors_active_ = false;
   Point2 scan_[kMaxScanPoints];        // robot scan, {R}, mm
   Point2 scan_cells_[kMaxScanPoints];  // the same in grid cells (kPaper overlap)
   std::uint32_t scan_count_ = 0;

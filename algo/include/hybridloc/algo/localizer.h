@@ -28,7 +28,16 @@ struct LocalizerConfig {
   // it over to that node and refine it there (docs/decisions.md). Off: the node is
   // where the samples converged, as in the paper.
   bool region_handoff = true;
+  // kDefault: objects decide between look-alike layouts. Every candidate node's samples get, at every
+  // iteration of the fine pose, a factor exp(object_evidence * u) on their weight, u being the number
+  // of the node's recognized objects that no other candidate node has in common with the scene (a
+  // twin, the same label in two places, is evidence for both: it counts for neither). 0 turns it off.
+  float object_evidence = 0.7f;
 };
+
+// The per-node factors above (kMaxNodes entries; 1 for nodes without unique objects).
+void object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds, float evidence,
+                    float* factors);
 
 struct CandidateReport {
   std::uint16_t node = 0;

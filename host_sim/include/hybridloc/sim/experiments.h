@@ -31,6 +31,7 @@ struct ExperimentOptions {
   std::uint64_t seed = 1;
   int positions = 150;
   algo::FineVariant variant = algo::FineVariant::kDefault;  // the variant results.json leads with
+  bool ablate_object_evidence = false;  // --fine-ablate object_evidence: the laser alone picks the place
   std::string out_dir;
 };
 

@@ -1,0 +1,97 @@
+// Objects decide where layouts are alike (LocalizerConfig::object_evidence): the per-node factors
+// count only objects no other candidate shares (a twin counts for neither place), and in the
+// synthetic world's look-alike rooms 0 and 2 the robot is placed in the room whose objects it sees.
+#include <cmath>
+#include <cstring>
+
+#include "hybridloc/algo/localizer.h"
+#include "support/synthetic_scene.h"
+
+// CppUTest last: its new/delete macros break standard headers included after it.
+#include <CppUTest/TestHarness.h>
+
+using namespace hybridloc;
+using namespace hybridloc::algo;
+
+namespace {
+Map g_map;
+Localizer g_localizer;
+Observation g_obs;
+LocalizationResult g_result;
+RecognitionResult g_rec;
+
+std::uint16_t object_labelled(const char* label, std::uint16_t node) {
+  for (std::size_t i = 0; i < g_map.object_count(); ++i) {
+    if (g_map.object(i).node == node && std::strcmp(g_map.object(i).label.text, label) == 0)
+      return static_cast<std::uint16_t>(i);
+  }
+  FAIL("no such object");
+  return 0;
+}
+
+void add_node(std::uint16_t node, std::initializer_list<std::uint16_t> objects) {
+  NodeRecognition nr;
+  nr.node = node;
+  for (std::uint16_t o : objects) CHECK(nr.common_objects.push_back(o) == Status::kOk);
+  CHECK(g_rec.nodes.push_back(nr) == Status::kOk);
+}
+}  // namespace
+
+TEST_GROUP(ObjectEvidence){void setup() override{CHECK(test::build_synthetic_map(&g_map, 11) == Status::kOk);
+g_rec = RecognitionResult();
+}
+}
+;
+
+TEST(ObjectEvidence, EachUniqueObjectMultipliesItsNodesWeightAndOthersStayAtOne) {
+  add_node(0, {object_labelled("B0", 0)});
+  add_node(2, {object_labelled("B2", 2), object_labelled("D2", 2)});
+  const FineSeed seeds[] = {{0, Pose2{}}, {2, Pose2{}}};
+  float f[kMaxNodes];
+  object_factors(g_map, g_rec, Span<const FineSeed>(seeds, 2), 0.7f, f);
+  DOUBLES_EQUAL(std::exp(0.7), f[0], 1e-5);
+  DOUBLES_EQUAL(std::exp(1.4), f[2], 1e-5);
+  DOUBLES_EQUAL(1.0, f[1], 0.0);
+}
+
+TEST(ObjectEvidence, ATwinIsEvidenceForNeitherPlace) {
+  // The same label recognized in both candidates (one object seen from two nodes, or two objects
+  // alike): it cannot tell them apart. D0 is node 0's own.
+  const std::uint16_t shared = object_labelled("B0", 0);
+  add_node(0, {shared, object_labelled("D0", 0)});
+  add_node(2, {shared});
+  const FineSeed seeds[] = {{0, Pose2{}}, {2, Pose2{}}};
+  float f[kMaxNodes];
+  object_factors(g_map, g_rec, Span<const FineSeed>(seeds, 2), 0.7f, f);
+  DOUBLES_EQUAL(std::exp(0.7), f[0], 1e-5);  // D0 only
+  DOUBLES_EQUAL(1.0, f[2], 0.0);
+}
+
+TEST(ObjectEvidence, ANodeThatIsNotACandidateNeitherGetsNorTakesEvidence) {
+  const std::uint16_t b1 = object_labelled("B1", 1);
+  add_node(0, {object_labelled("B0", 0)});
+  add_node(1, {b1});
+  const FineSeed seeds[] = {{0, Pose2{}}};
+  float f[kMaxNodes];
+  object_factors(g_map, g_rec, Span<const FineSeed>(seeds, 1), 0.7f, f);
+  DOUBLES_EQUAL(std::exp(0.7), f[0], 1e-5);
+  DOUBLES_EQUAL(1.0, f[1], 0.0);
+}
+
+TEST(ObjectEvidence, LookAlikeRoomsAreToldApartByTheirObjects) {
+  // Rooms 0 and 2 have the same layout; the robot stands in room 2 at poses where both rooms'
+  // layouts fit the scan alike. It must end in room 2 at every one.
+  const Pose2 poses[] = {{500.0, 300.0, deg_to_rad(40.0)},    {-800.0, 600.0, deg_to_rad(-30.0)},
+                         {1200.0, -700.0, deg_to_rad(170.0)}, {0.0, 0.0, deg_to_rad(90.0)},
+                         {-300.0, -900.0, deg_to_rad(10.0)},  {900.0, 800.0, deg_to_rad(-120.0)}};
+  LocalizerConfig cfg;
+  int right = 0;
+  for (std::size_t i = 0; i < sizeof poses / sizeof poses[0]; ++i) {
+    test::make_synthetic_observation(g_map, 2, poses[i], 100 + i, 150, &g_obs);
+    CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
+    if (g_result.node == 2 &&
+        std::hypot(g_result.pose.x_mm - poses[i].x_mm, g_result.pose.y_mm - poses[i].y_mm) < 50.0)
+      ++right;
+  }
+  LONGS_EQUAL(6, right);
+}
