@@ -205,6 +205,21 @@ Status Localizer::localize(const Map& map, const Observation& obs, const Localiz
   return out->status;
 }
 
+Status Localizer::localize_with_fallback(const Map& map, const Observation& obs,
+                                         const LocalizerConfig& config, Span<ParticleSnapshot> snapshots,
+                                         LocalizationResult* out, Fallback* fallback) {
+  Fallback f = Fallback::kNone;
+  Status s = Status::kOk;
+  if (obs.features.empty() && !obs.scan_mm.empty()) {
+    f = Fallback::kNoFeatures;
+  } else {
+    s = localize(map, obs, config, snapshots, out);
+  }
+  if (f != Fallback::kNone) s = localize_laser_only(map, obs, config, snapshots, out);
+  if (fallback != nullptr) *fallback = f;
+  return s;
+}
+
 Status Localizer::localize_laser_only(const Map& map, const Observation& obs, const LocalizerConfig& config,
                                       Span<ParticleSnapshot> snapshots, LocalizationResult* out) {
   if (out == nullptr) return Status::kInvalidArgument;

@@ -355,25 +355,17 @@ void LocalizationService::localize(JsonWriter& out) {
     if (observation_.scan_mm.empty()) {
       reason = "no laser scan: both lasers are down";
       s = Status::kDeviceUnavailable;
-    } else if (observation_.features.empty()) {
-      // Nothing to recognize: every node is a candidate for the laser alone.
-      note_degraded("laser-only global localization over all nodes");
-      s = localizer_.localize_laser_only(map_, observation_, config_.localizer,
-                                         Span<algo::ParticleSnapshot>(final_samples_), &result_);
-      ran_localizer = true;
-      if (s != Status::kOk) reason = status_message(s);
     } else {
-      s = localizer_.localize(map_, observation_, config_.localizer,
-                              Span<algo::ParticleSnapshot>(final_samples_), &result_);
+      // Recognition, or the laser alone over every node when there is nothing to recognize. A
+      // laser-only answer stands only when it is clear-cut (place_answer.h).
+      algo::Localizer::Fallback fallback = algo::Localizer::Fallback::kNone;
+      s = localizer_.localize_with_fallback(map_, observation_, config_.localizer,
+                                            Span<algo::ParticleSnapshot>(final_samples_), &result_,
+                                            &fallback);
       ran_localizer = true;
       if (s != Status::kOk) reason = status_message(s);
-      // Recognition gave no place the samples agree on (too few objects, or look-alikes): a second
-      // opinion from the laser alone over every node. Its answer stands only when it is clear-cut.
-      if (s == Status::kOk && !result_.converged) {
-        note_degraded("recognition inconclusive: laser-only global localization over all nodes");
-        s = localizer_.localize_laser_only(map_, observation_, config_.localizer,
-                                           Span<algo::ParticleSnapshot>(final_samples_), &result_);
-        if (s != Status::kOk) reason = status_message(s);
+      if (fallback == algo::Localizer::Fallback::kNoFeatures) {
+        note_degraded("laser-only global localization over all nodes");
       }
     }
   }

@@ -20,7 +20,8 @@ namespace {
 int usage(const char* why) {
   if (why != nullptr) std::cerr << "hybridloc-sim: " << why << "\n";
   std::cerr << "usage: hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] "
-               "[--fine paper|default] [--fine-ablate object_evidence] [--camera rendered|features] "
+               "[--fine paper|default] [--fine-ablate object_evidence] [--static-scenes] [--camera "
+               "rendered|features] "
                "[--textures DIR] [--eigenspace FILE] "
                "--out DIR\n"
                "       hybridloc-sim render [--world FILE] [--textures DIR] --x-mm X --y-mm Y --theta-deg T "
@@ -75,6 +76,8 @@ int main(int argc, char** argv) {
         opt.variant = hybridloc::algo::FineVariant::kDefault;
       else
         return usage("--fine needs paper or default");
+    } else if (a == "--static-scenes") {
+      opt.scene_changes = false;
     } else if (a == "--fine-ablate") {
       if (!value(&v) || v != "object_evidence") return usage("--fine-ablate needs object_evidence");
       opt.ablate_object_evidence = true;

@@ -335,7 +335,10 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
       if (st == Status::kOk) {
         for (const algo::Label& l : rr.recognized_labels) {
           for (std::size_t k = 0; k < world.objects.size(); ++k) {
-            if (world.objects[k].label == l.text) recognized.push_back(static_cast<int>(k));
+            // Only objects still in the scene: a twin of the kept object (same label) that was
+            // removed is not what the camera recognized.
+            if (world.objects[k].label == l.text && dyn.world().objects[k].present)
+              recognized.push_back(static_cast<int>(k));
           }
         }
       }
@@ -391,13 +394,44 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
         << "; no pose: " << failure_cause(rep.exp2[0]) << "\n";
   }
 
-  // Experiment 3: N random free positions, the same observations for both variants.
+  // Experiment 3: N random free positions, the same observations for both variants. Each scene has
+  // 0-4 people around the robot and 0-30 % of the objects removed, drawn from the seed (the map was
+  // built without them).
   algo::Rng pos_rng(opt.seed * 49979687u + 11u);
+  Simulator scene(world);
+  std::unique_ptr<Renderer> scene_renderer;
   for (int i = 0; i < opt.positions; ++i) {
     Pose2 p;
     if (!random_free_pose(sim, pos_rng, &p, error)) return false;
+    algo::Rng sr(opt.seed * 67867967u + static_cast<std::uint64_t>(i));
+    std::vector<PersonSpec> people;
+    const int want = opt.scene_changes ? static_cast<int>(sr.uniform(0.0, 5.0)) : 0;  // 0..4
+    for (int attempt = 0; attempt < 200 && static_cast<int>(people.size()) < want; ++attempt) {
+      const double bearing = sr.uniform(-algo::kPi, algo::kPi);
+      const double dist = sr.uniform(700.0, 3000.0);
+      PersonSpec ps;
+      ps.x_mm = p.x_mm + dist * std::cos(bearing);
+      ps.y_mm = p.y_mm + dist * std::sin(bearing);
+      bool ok = sim.is_free(Vec2{ps.x_mm, ps.y_mm}, ps.radius_mm + 50.0);
+      for (const PersonSpec& q : people) ok = ok && std::hypot(q.x_mm - ps.x_mm, q.y_mm - ps.y_mm) > 700.0;
+      if (ok) people.push_back(ps);
+    }
+    const double removed_share = opt.scene_changes ? sr.uniform(0.0, 0.3) : 0.0;
+    int removed = 0;
+    for (std::size_t k = 0; k < world.objects.size(); ++k) {
+      const bool present = world.objects[k].present && !(sr.uniform(0.0, 1.0) < removed_share);
+      scene.set_object_present(k, present);
+      removed += world.objects[k].present && !present ? 1 : 0;
+    }
+    scene.set_people(people);
+    rep.exp3_people += static_cast<int>(people.size());
+    rep.exp3_removed += removed;
+    if (b.rendered != nullptr) {
+      scene_renderer = std::make_unique<Renderer>(scene.world(), b.textures);
+      b.rendered->set_renderer(*scene_renderer);
+    }
     algo::Rng r(opt.seed * 86028121u + static_cast<std::uint64_t>(i));
-    const Status observed = b.observe(sim, p, r);
+    const Status observed = b.observe(scene, p, r);
     for (int v = 0; v < 2; ++v) {
       Trial t = localize_once(b, sim, p, v == 0 ? primary : other, opt.seed + static_cast<std::uint64_t>(i),
                               nullptr, false);
@@ -410,6 +444,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     if (b.rendered != nullptr && (i + 1) % 25 == 0)
       log << "experiment 3: " << i + 1 << " positions\n" << std::flush;
   }
+  if (b.rendered != nullptr) b.rendered->set_renderer(*b.renderer);
   if (b.rendered != nullptr) {
     const RenderedCameraTiming& t = b.rendered->timing();
     const double dirs = std::max(1, t.images / 2);

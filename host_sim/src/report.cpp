@@ -534,6 +534,9 @@ bool write_report(const ReportData& r, std::string* error) {
 
   // Experiment 3.
   md << "\n## Experiment 3: " << r.exp3[0].size() << " random free positions\n\n";
+  md << "Scenes: " << r.exp3_people << " people in all (0-4 a scene, 0.7-3 m from the robot) and "
+     << r.exp3_removed << " objects removed in all (0-30 % a scene), drawn from the seed; the map was built "
+     << "without them" << (r.options.scene_changes ? "" : " (off: `--static-scenes`)") << ".\n\n";
   md << "| variant | correct node | samples' node (before hand-over) | poses | median \\|e\\| x / y [mm], θ "
         "[°] | "
         "mean | 95th percentile | localize ms median / p95 |\n"
@@ -609,6 +612,8 @@ bool write_report(const ReportData& r, std::string* error) {
   const std::string json = "{\"variant\": \"" + vp + "\", \"experiment1\": " + json_single(r.exp1[0]) +
                            ", \"experiment2\": " + json_single(r.exp2[0]) +
                            ", \"experiment3\": " + json_exp3(r.exp3[0]) +
+                           ", \"experiment3_people\": " + std::to_string(r.exp3_people) +
+                           ", \"experiment3_objects_removed\": " + std::to_string(r.exp3_removed) +
                            ", \"seed\": " + std::to_string(r.options.seed) + ", \"camera\": \"" +
                            camera_mode_name(r.options.camera) + "\", \"world\": \"" + w.name +
                            "\", \"other_variant\": " + json_variant(r, 1) + "}\n";

@@ -81,6 +81,16 @@ class Localizer {
   Status localize_laser_only(const Map& map, const Observation& obs, const LocalizerConfig& config,
                              Span<ParticleSnapshot> snapshots, LocalizationResult* out);
 
+  // What the firmware answers with: localize(), or the laser alone over all nodes
+  // (localize_laser_only) when the observation has no feature (the camera is down or saw nothing).
+  // *fallback (optional) says whether it did. Falling back also when nothing was recognized or the
+  // samples did not converge was measured and dropped: on generated office floors it turned
+  // ambiguous answers into wrong places (office seed 3: 5 % -> 9 %; docs/decisions.md).
+  enum class Fallback : std::uint8_t { kNone, kNoFeatures };
+  Status localize_with_fallback(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                                Span<ParticleSnapshot> snapshots, LocalizationResult* out,
+                                Fallback* fallback);
+
   // The stages on their own (benchmarks, tests). Each validates its input.
   Status recognize(const Map& map, const Observation& obs, const LocalizerConfig& config,
                    RecognitionResult* out);

@@ -32,6 +32,7 @@ struct ExperimentOptions {
   int positions = 150;
   algo::FineVariant variant = algo::FineVariant::kDefault;  // the variant results.json leads with
   bool ablate_object_evidence = false;  // --fine-ablate object_evidence: the laser alone picks the place
+  bool scene_changes = true;            // experiment 3: people and removed objects (off: --static-scenes)
   std::string out_dir;
 };
 

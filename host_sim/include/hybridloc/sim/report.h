@@ -30,6 +30,8 @@ struct ReportData {
   std::vector<algo::ParticleSnapshot> exp1_snapshots;
 
   std::vector<PersonSpec> exp2_people;
+  int exp3_people = 0;   // people standing in experiment 3's scenes, summed over the positions
+  int exp3_removed = 0;  // objects removed from them, summed
   std::vector<std::string> exp2_removed;
   std::string exp2_kept;
   std::uint64_t exp2_obs_seed = 0;
