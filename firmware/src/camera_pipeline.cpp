@@ -5,8 +5,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include "hybridloc/hal/stereo_calibration.h"
-
 namespace hybridloc::firmware {
 namespace {
 
@@ -36,7 +34,7 @@ Status CameraPipeline::init(Span<const std::uint8_t> eigenspace, Span<const char
     geometry_ = setup.rectified;
   } else {
     if (calibration.empty()) return refuse(Status::kInvalidArgument, "no stereo calibration");
-    static hal::StereoCalibration calib;  // 600 bytes: kept off the stack with the rest
+    hal::StereoCalibration& calib = calibration_;
     hal::CalibParseError e;
     if (hal::parse_opencv_stereo_yaml(calibration, &calib, &e) != Status::kOk) {
       char detail[96];

@@ -164,13 +164,17 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
 
 }  // namespace
 
+double Trial::world_error_mm() const {
+  return std::hypot(estimate_world.x_mm - truth_world.x_mm, estimate_world.y_mm - truth_world.y_mm);
+}
+
+double Trial::world_error_deg() const {
+  return std::fabs(algo::rad_to_deg(algo::wrap_angle_rad(estimate_world.theta_rad - truth_world.theta_rad)));
+}
+
 bool Trial::wrong_place() const {
-  if (answer != algo::PlaceAnswer::kLocalized) return false;
-  const double d_mm =
-      std::hypot(estimate_world.x_mm - truth_world.x_mm, estimate_world.y_mm - truth_world.y_mm);
-  const double d_deg =
-      std::fabs(algo::rad_to_deg(algo::wrap_angle_rad(estimate_world.theta_rad - truth_world.theta_rad)));
-  return d_mm > kWrongPlaceMm || d_deg > kWrongPlaceDeg;
+  return answer == algo::PlaceAnswer::kLocalized &&
+         (world_error_mm() > kWrongPlaceMm || world_error_deg() > kWrongPlaceDeg);
 }
 
 bool random_free_pose(const Simulator& sim, algo::Rng& rng, Pose2* out, std::string* error,

@@ -136,26 +136,23 @@ FloorPlan office_plan(algo::Rng& rng) {
                y3_mm = y2_mm + office_d_mm;
   const double x_end_mm = kOriginMm + width_mm;
   int k = 0;
-  for (int i = 0; i < south; ++i) {  // south row: doors on their north walls
-    const double x_mm = kOriginMm + i * office_w_mm;
-    ++k;
-    RoomPlan o = room("office" + std::to_string(k), RoomKind::kOffice, x_mm, y0_mm, x_mm + office_w_mm, y1_mm,
-                      DoorWall::kNorth, "o" + std::to_string(k), office_seed);
-    set_door(&o, kDoorMm, office_door);
-    plan.rooms.push_back(o);
-  }
+  // One row of offices between y_lo_mm and y_hi_mm, numbered on from k, doors on `wall`.
+  auto office_row = [&](int count, double y_lo_mm, double y_hi_mm, DoorWall wall) {
+    for (int i = 0; i < count; ++i) {
+      const double x_mm = kOriginMm + i * office_w_mm;
+      ++k;
+      RoomPlan o = room("office" + std::to_string(k), RoomKind::kOffice, x_mm, y_lo_mm, x_mm + office_w_mm,
+                        y_hi_mm, wall, "o" + std::to_string(k), office_seed);
+      set_door(&o, kDoorMm, office_door);
+      plan.rooms.push_back(o);
+    }
+  };
+  office_row(south, y0_mm, y1_mm, DoorWall::kNorth);  // south row: doors on their north walls
   RoomPlan meet = room("meeting", RoomKind::kMeeting, x_end_mm - meeting_w_mm, y0_mm, x_end_mm, y1_mm,
                        DoorWall::kNorth, "meet", rng.next_u64());
   set_door(&meet, kWideDoorMm, door_place(rng, interior_width_mm(meet), kWideDoorMm));
   plan.rooms.push_back(meet);
-  for (int i = 0; i < north; ++i) {  // north row: doors on their south walls
-    const double x_mm = kOriginMm + i * office_w_mm;
-    ++k;
-    RoomPlan o = room("office" + std::to_string(k), RoomKind::kOffice, x_mm, y2_mm, x_mm + office_w_mm, y3_mm,
-                      DoorWall::kSouth, "o" + std::to_string(k), office_seed);
-    set_door(&o, kDoorMm, office_door);
-    plan.rooms.push_back(o);
-  }
+  office_row(north, y2_mm, y3_mm, DoorWall::kSouth);  // north row: doors on their south walls
   RoomPlan kit = room("kitchen", RoomKind::kKitchen, kOriginMm + north * office_w_mm, y2_mm, x_end_mm, y3_mm,
                       DoorWall::kSouth, "kit", rng.next_u64());
   set_door(&kit, kDoorMm, door_place(rng, interior_width_mm(kit), kDoorMm));

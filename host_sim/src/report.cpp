@@ -217,18 +217,14 @@ std::string exp3_csv(const ReportData& r) {
   for (int v = 0; v < 2; ++v) {
     const char* name = algo::fine_variant_name(v == 0 ? r.primary : r.other);
     for (const Trial& t : r.exp3[v]) {
-      const double e_mm =
-          std::hypot(t.estimate_world.x_mm - t.truth_world.x_mm, t.estimate_world.y_mm - t.truth_world.y_mm);
-      const double e_deg = std::fabs(
-          algo::rad_to_deg(algo::wrap_angle_rad(t.estimate_world.theta_rad - t.truth_world.theta_rad)));
       c << name << "," << fmt(t.truth_world.x_mm, 1) << "," << fmt(t.truth_world.y_mm, 1) << ","
         << fmt(algo::rad_to_deg(t.truth_world.theta_rad), 2) << "," << t.true_node << "," << t.estimated_node
         << "," << status_message(t.status) << "," << algo::place_answer_name(t.answer) << ","
         << (t.converged ? 1 : 0) << "," << fmt(t.node_share, 4) << "," << fmt(t.inlier_fraction, 4) << ","
         << fmt(t.spread_mm, 1) << "," << fmt(t.confidence, 4) << ","
-        << (t.status == Status::kOk ? fmt(e_mm, 1) : std::string()) << ","
-        << (t.status == Status::kOk ? fmt(e_deg, 2) : std::string()) << "," << (t.wrong_place() ? 1 : 0)
-        << "\n";
+        << (t.status == Status::kOk ? fmt(t.world_error_mm(), 1) : std::string()) << ","
+        << (t.status == Status::kOk ? fmt(t.world_error_deg(), 2) : std::string()) << ","
+        << (t.wrong_place() ? 1 : 0) << "\n";
     }
   }
   return c.str();

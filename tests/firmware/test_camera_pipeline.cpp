@@ -90,13 +90,17 @@ class FixedCamera final : public hal::StereoCamera {
   void do_stop() override {}
 };
 
-void make_pair(std::uint32_t w, std::uint32_t h) {
+// `cam` started, handing out a textured pair of w x h whose right eye is the left shifted by 20 px.
+void show_shifted_pair(FixedCamera& cam, std::uint32_t w, std::uint32_t h) {
   test::TextureParams t;
   t.seed = 7;
   t.components = 48;
   t.min_wavelength_px = 10.0;
   t.max_wavelength_px = 48.0;
   CHECK(test::make_stereo_pair(t, w, h, kDisparityPx, kDisparityPx, h, &g_left, &g_right));
+  cam.left = &g_left;
+  cam.right = &g_right;
+  CHECK(cam.start() == Status::kOk);
 }
 
 }  // namespace
@@ -109,11 +113,8 @@ TEST_GROUP(CameraPipeline){void setup() override{g_out.clear();
 TEST(CameraPipeline, FeaturesOfAShiftedPairLieAtTheirStereoDepthInThePanDirection) {
   CHECK(g_pipeline.init(eigenspace(), Span<const char>(), rectified_setup(1)) == Status::kOk);
   CHECK_FALSE(g_pipeline.rectifies());
-  make_pair(640, 480);
   FixedCamera cam;
-  cam.left = &g_left;
-  cam.right = &g_right;
-  CHECK(cam.start() == Status::kOk);
+  show_shifted_pair(cam, 640, 480);
   const double pan_rad = kPi / 2.0;  // looking along robot +y
   const std::uint32_t frames_before = g_pipeline.counters().frames;
   const Status s = g_pipeline.view(cam, pan_rad, 0.0, 100, g_out);
@@ -143,11 +144,8 @@ TEST(CameraPipeline, EachViewKeepsOnlyItsSector) {
   // 8 directions: a view keeps keypoints within f tan(22.5 deg) = 207 px of the centre column, so
   // its features lie within 22.5 deg of the view's axis.
   CHECK(g_pipeline.init(eigenspace(), Span<const char>(), rectified_setup(8)) == Status::kOk);
-  make_pair(640, 480);
   FixedCamera cam;
-  cam.left = &g_left;
-  cam.right = &g_right;
-  CHECK(cam.start() == Status::kOk);
+  show_shifted_pair(cam, 640, 480);
   CHECK(g_pipeline.view(cam, 0.0, 0.0, 100, g_out) == Status::kOk);
   CHECK(g_out.size() >= 10);
   for (const algo::Feature& f : g_out) {
@@ -158,11 +156,8 @@ TEST(CameraPipeline, EachViewKeepsOnlyItsSector) {
 
 TEST(CameraPipeline, AViewAllocatesNothing) {
   CHECK(g_pipeline.init(eigenspace(), Span<const char>(), rectified_setup(8)) == Status::kOk);
-  make_pair(640, 480);
   FixedCamera cam;
-  cam.left = &g_left;
-  cam.right = &g_right;
-  CHECK(cam.start() == Status::kOk);
+  show_shifted_pair(cam, 640, 480);
   test::HeapGuard guard;
   const Status s = g_pipeline.view(cam, 0.0, 0.0, 100, g_out);
   LONGS_EQUAL(0, guard.stop());
@@ -192,11 +187,8 @@ TEST(CameraPipeline, TheSampleCalibrationBuildsRectificationAndItsGeometry) {
   DOUBLES_EQUAL(520.475, g_pipeline.geometry().focal_px, 0.001);
   DOUBLES_EQUAL(83.622, g_pipeline.geometry().baseline_mm, 0.001);
   // A frame of another size than the calibration's is refused, not rectified wrongly.
-  make_pair(320, 240);
   FixedCamera cam;
-  cam.left = &g_left;
-  cam.right = &g_right;
-  CHECK(cam.start() == Status::kOk);
+  show_shifted_pair(cam, 320, 240);
   const std::uint32_t refused = g_pipeline.counters().refused_frames;
   CHECK(g_pipeline.view(cam, 0.0, 0.0, 100, g_out) == Status::kBufferTooSmall);
   LONGS_EQUAL(refused + 1, g_pipeline.counters().refused_frames);

@@ -22,6 +22,7 @@
 #include "hybridloc/base/status.h"
 #include "hybridloc/hal/image.h"
 #include "hybridloc/hal/rectifier.h"
+#include "hybridloc/hal/stereo_calibration.h"
 #include "hybridloc/hal/stereo_camera.h"
 
 namespace hybridloc::firmware {
@@ -87,6 +88,7 @@ class CameraPipeline {
   hal::StereoFrame<kEyeMaxWidthPx, kEyeMaxHeightPx> rectified_;
   hal::StaticRectifier<kEyeMaxWidthPx, kEyeMaxHeightPx> rectify_left_;
   hal::StaticRectifier<kEyeMaxWidthPx, kEyeMaxHeightPx> rectify_right_;
+  hal::StereoCalibration calibration_;  // the last calibration file parsed
   algo::StereoCalibration geometry_;
   algo::CameraMount mount_;
   bool rectify_ = false;

@@ -66,6 +66,9 @@ struct Trial {
   algo::PlaceAnswer answer = algo::PlaceAnswer::kNotLocalized;  // what the firmware would answer
   algo::Pose2 estimate_world;                                   // the estimate put in the world
   bool correct() const { return status == Status::kOk && estimated_node == true_node; }
+  // Distance and |angle| from the estimate to the truth, in the world (meaningful when status is ok).
+  double world_error_mm() const;
+  double world_error_deg() const;
   // Answered `localized`, but more than kWrongPlaceMm or kWrongPlaceDeg from the truth in the world.
   bool wrong_place() const;
   bool has_pose() const { return status == Status::kOk && true_node >= 0; }
