@@ -413,6 +413,58 @@ double FinePoseEstimator::mean_spread_mm() const {
   return d / count_;
 }
 
+void FinePoseEstimator::relate_nodes(const Map& map, Span<const FineSeed> seeds) {
+  related_ = true;
+  for (const FineSeed& s : seeds) {
+    if (map.relative_pose(seeds[0].node, s.node, &node_in_reference_[s.node]) != Status::kOk)
+      related_ = false;
+  }
+}
+
+double FinePoseEstimator::node_spread_mm() const {
+  // Eq. 11's measure within each node: mean distance of the samples to the mean of their node.
+  const Particle* p = particles_[current_];
+  double sx[kMaxNodes] = {}, sy[kMaxNodes] = {};
+  std::uint32_t n_of[kMaxNodes] = {};
+  for (std::uint32_t n = 0; n < count_; ++n) {
+    sx[p[n].node] += p[n].x_mm;
+    sy[p[n].node] += p[n].y_mm;
+    ++n_of[p[n].node];
+  }
+  for (std::size_t k = 0; k < kMaxNodes; ++k) {
+    if (n_of[k] > 0) {
+      sx[k] /= n_of[k];
+      sy[k] /= n_of[k];
+    }
+  }
+  double d = 0.0;
+  for (std::uint32_t n = 0; n < count_; ++n)
+    d += std::hypot(p[n].x_mm - sx[p[n].node], p[n].y_mm - sy[p[n].node]);
+  return d / count_;
+}
+
+double FinePoseEstimator::place_spread_mm() const {
+  // Eq. 11's spread with every sample put in the first seed's node frame: one place, whichever
+  // node's layout each sample is weighed against.
+  const Particle* p = particles_[current_];
+  double mx = 0.0, my = 0.0;
+  for (std::uint32_t n = 0; n < count_; ++n) {
+    const Pose2& f = node_in_reference_[p[n].node];
+    const double c = std::cos(f.theta_rad), s = std::sin(f.theta_rad);
+    mx += f.x_mm + c * p[n].x_mm - s * p[n].y_mm;
+    my += f.y_mm + s * p[n].x_mm + c * p[n].y_mm;
+  }
+  mx /= count_;
+  my /= count_;
+  double d = 0.0;
+  for (std::uint32_t n = 0; n < count_; ++n) {
+    const Pose2& f = node_in_reference_[p[n].node];
+    const double c = std::cos(f.theta_rad), s = std::sin(f.theta_rad);
+    d += std::hypot(f.x_mm + c * p[n].x_mm - s * p[n].y_mm - mx, f.y_mm + s * p[n].x_mm + c * p[n].y_mm - my);
+  }
+  return d / count_;
+}
+
 void FinePoseEstimator::record(Span<ParticleSnapshot> snapshots, std::uint16_t iteration,
                                std::uint16_t* written) const {
   if (snapshots.empty()) return;
@@ -547,6 +599,11 @@ Status FinePoseEstimator::estimate(const Map& map, Span<const FineSeed> seeds,
   if (scan_count_ == 0) return Status::kEmptyInput;
 
   initialize(seeds, config);
+  // kDefault with one_place: the kernel follows how tight each node's cloud is, and samples of
+  // several nodes at one place (in the map's frames) converge like the samples of one node.
+  const bool one_place = !paper && config.one_place;
+  related_ = false;
+  if (one_place) relate_nodes(map, seeds);
   const double threshold_mm = paper ? config.d_threshold_mm : config.default_d_threshold_mm;
   float kernel_mm = kKernelMaxMm;
   weigh(config, kernel_mm);
@@ -556,12 +613,12 @@ Status FinePoseEstimator::estimate(const Map& map, Span<const FineSeed> seeds,
   bool done = false;
   double best_spread_mm = 1e30;
   std::uint16_t stall = 0;
-  double last_spread_mm = mean_spread_mm();
+  double last_spread_mm = one_place ? node_spread_mm() : mean_spread_mm();
   while (iteration < config.max_iterations && !done) {
     if (!paper) update_spread();
     select_and_propose(config);
     ++iteration;
-    const double spread_mm = mean_spread_mm();
+    const double spread_mm = one_place ? node_spread_mm() : mean_spread_mm();
     last_spread_mm = spread_mm;
     if (!paper) {
       // Kernel radius follows the sample spread.
@@ -569,7 +626,7 @@ Status FinePoseEstimator::estimate(const Map& map, Span<const FineSeed> seeds,
     }
     weigh(config, kernel_mm);
     record(snapshots, iteration, &written);
-    done = single_node() && spread_mm < threshold_mm;
+    done = single_node() ? spread_mm < threshold_mm : related_ && place_spread_mm() < threshold_mm;
     if (!paper && !done) {
       // kDefault: stop early when the spread has stopped shrinking (a corridor, two modes).
       if (spread_mm < kStallShrink * best_spread_mm) {
@@ -601,6 +658,7 @@ Status FinePoseEstimator::estimate(const Map& map, Span<const FineSeed> seeds,
   out->iterations = iteration;
   out->converged = done;
   out->node_weight_share = share;
+  if (done) share = 1.0f;  // converged: all the weight is at the chosen place
   out->spread_mm = static_cast<float>(last_spread_mm);
   out->inlier_fraction = inlier_fraction(v, scan_, scan_count_, pose, kConfidenceInlierMm);
   out->confidence = out->inlier_fraction * share;

@@ -52,6 +52,8 @@ void object_factors(const Map& map, const RecognitionResult& rec, Span<const Fin
     if (!is_seed_node(seeds, nr.node)) continue;
     int unique = 0;
     for (std::uint16_t o : nr.common_objects) {
+      // A twin (the same label at another place of the map, candidate or not) is no evidence for one place.
+      if (map.has_twin(o)) continue;
       if (!shared_with_another_candidate(map, rec, seeds, nr.node, map.object(o).label.text)) ++unique;
     }
     factors[nr.node] = std::exp(evidence * static_cast<float>(unique));
@@ -77,6 +79,13 @@ void reset(LocalizationResult* out) {
   out->filter_node = 0;
   out->laser_only = false;
   out->runner_up_ratio = 0.0f;
+  out->look_alike = false;
+  out->look_alike_node = 0;
+  out->look_alike_pose = Pose2{};
+  out->look_alike_ratio = 0.0f;
+  out->only_twins = false;
+  out->objects_elsewhere = false;
+  out->objects_elsewhere_node = 0;
 }
 
 }  // namespace
@@ -144,6 +153,16 @@ Status Localizer::coarse(const Map& map, const Observation& obs, const Localizer
     if (seeds_.push_back(FineSeed{nr.node, c->coarse.planar()}) != Status::kOk)
       return Status::kCapacityExceeded;
   }
+  if (config.seed_handoff && config.fine.variant == FineVariant::kDefault) {
+    const std::size_t coarse_count = seeds_.size();
+    for (std::size_t i = 0; i < coarse_count && !seeds_.full(); ++i) {
+      std::uint16_t holder = seeds_[i].node;
+      Pose2 in_holder;
+      if (map.node_holding(seeds_[i].node, seeds_[i].coarse, &holder, &in_holder) != Status::kOk) continue;
+      if (holder == seeds_[i].node) continue;
+      (void)seeds_.push_back(FineSeed{holder, in_holder});
+    }
+  }
   return seeds_.empty() ? Status::kNoCandidates : Status::kOk;
 }
 
@@ -166,6 +185,21 @@ Status Localizer::fine(const Map& map, const Observation& obs, const LocalizerCo
       if (fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine,
                          Span<ParticleSnapshot>(), &refined) == Status::kOk &&
           refined.node == holder) {
+        if (fine.converged && !refined.converged) {
+          // The place was found; the holder's layout alone cannot pin the pose down (it sees
+          // little of where the robot stands): the converged pose, carried into the holder's frame.
+          refined.pose = in_holder;
+          refined.converged = true;
+          refined.confidence = fine.confidence;
+          refined.inlier_fraction = fine.inlier_fraction;
+          refined.node_weight_share = fine.node_weight_share;
+          refined.spread_mm = fine.spread_mm;
+        }
+        // Both layouts describe this place: the scan is as well explained as the better of them says.
+        if (fine.converged && fine.inlier_fraction > refined.inlier_fraction) {
+          refined.inlier_fraction = fine.inlier_fraction;
+          refined.confidence = fine.confidence;
+        }
         refined.iterations = static_cast<std::uint16_t>(refined.iterations + fine.iterations);
         refined.snapshots_written = fine.snapshots_written;
         fine = refined;
@@ -185,6 +219,40 @@ Status Localizer::fine(const Map& map, const Observation& obs, const LocalizerCo
   return Status::kOk;
 }
 
+void Localizer::set_object_factors(const Map& map, const LocalizerConfig& config) {
+  if (config.object_evidence > 0.0f && config.fine.variant == FineVariant::kDefault) {
+    float factors[kMaxNodes];
+    object_factors(map, recognition_, seeds_.span(), config.object_evidence, factors);
+    (void)fine_.set_node_factors(Span<const float>(factors, map.node_count()));
+  }
+}
+
+namespace {
+
+// Whether every recognized label is a twin label (each map object with it has a twin).
+bool only_twins_recognized(const Map& map, const RecognitionResult& rec) {
+  if (rec.recognized_labels.empty()) return false;
+  for (const Label& l : rec.recognized_labels) {
+    for (std::size_t o = 0; o < map.object_count(); ++o) {
+      if (std::strcmp(map.object(o).label.text, l.text) == 0 && !map.has_twin(o)) return false;
+    }
+  }
+  return true;
+}
+
+// Whether pose a (in node na's frame) and pose b (in node nb's frame) are one place of the map:
+// within 500 mm and 10 deg through the map's arcs. Unrelated nodes are never one place.
+bool same_place(const Map& map, std::uint16_t na, const Pose2& a, std::uint16_t nb, const Pose2& b,
+                double within_mm = 500.0, double within_deg = 10.0) {
+  Pose2 b_node_in_a;
+  if (map.relative_pose(na, nb, &b_node_in_a) != Status::kOk) return false;
+  const Pose2 q = compose(b_node_in_a, b);
+  return std::hypot(q.x_mm - a.x_mm, q.y_mm - a.y_mm) < within_mm &&
+         std::fabs(wrap_angle_rad(q.theta_rad - a.theta_rad)) < within_deg * kPi / 180.0;
+}
+
+}  // namespace
+
 Status Localizer::localize(const Map& map, const Observation& obs, const LocalizerConfig& config,
                            Span<ParticleSnapshot> snapshots, LocalizationResult* out) {
   if (out == nullptr) return Status::kInvalidArgument;
@@ -196,13 +264,70 @@ Status Localizer::localize(const Map& map, const Observation& obs, const Localiz
   if (out->status != Status::kOk) return out->status;
   out->status = coarse(map, obs, config, recognition_, out);
   if (out->status != Status::kOk) return out->status;
-  if (config.object_evidence > 0.0f && config.fine.variant == FineVariant::kDefault) {
-    float factors[kMaxNodes];
-    object_factors(map, recognition_, seeds_.span(), config.object_evidence, factors);
-    (void)fine_.set_node_factors(Span<const float>(factors, map.node_count()));
-  }
+  set_object_factors(map, config);
   out->status = fine(map, obs, config, snapshots, out);
+  if (out->status != Status::kOk || !out->converged || config.fine.variant != FineVariant::kDefault) {
+    return out->status;
+  }
+  if (config.twin_check) out->only_twins = only_twins_recognized(map, recognition_);
+  if (config.conflict_check) check_conflicts(map, out);
+  if (config.look_alike_check) out->status = check_look_alikes(map, obs, config, out);
   return out->status;
+}
+
+void Localizer::check_conflicts(const Map& map, LocalizationResult* out) const {
+  float factors[kMaxNodes];
+  object_factors(map, recognition_, seeds_.span(), 1.0f, factors);
+  // The evidence against the answer must weigh as much as half the evidence for it.
+  std::uint16_t for_answer = 0;
+  for (const CandidateReport& c : out->candidates) {
+    if (c.node == out->node) for_answer = c.matched_points;
+  }
+  for (const CandidateReport& c : out->candidates) {
+    if (!c.candidate || c.coarse_status != Status::kOk || !(factors[c.node] > 1.0f)) continue;
+    if (c.matched_points < kMinConflictMatches || 2 * c.matched_points < for_answer) continue;
+    if (same_place(map, out->node, out->pose, c.node, c.coarse.planar(), kConflictMm, kConflictDeg)) continue;
+    out->objects_elsewhere = true;
+    out->objects_elsewhere_node = c.node;
+    return;
+  }
+}
+
+Status Localizer::check_look_alikes(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                                    LocalizationResult* out) {
+  float factors[kMaxNodes];
+  object_factors(map, recognition_, seeds_.span(),
+                 config.object_evidence > 0.0f ? config.object_evidence : 1.0f, factors);
+  // Every seed at another place than the answer (of any node, the chosen one too: a corridor whose
+  // doors look alike) gets a fine pose of its own, once per place.
+  StaticVector<FineSeed, 2 * kMaxFineSeeds>& checked = node_seeds_;  // places already checked
+  checked.clear();
+  for (const FineSeed& seed : seeds_) {
+    // Objects favour the chosen node over this one: not a look-alike, whatever the laser says.
+    if (factors[out->node] > factors[seed.node]) continue;
+    if (same_place(map, out->node, out->pose, seed.node, seed.coarse)) continue;
+    bool seen = false;
+    for (const FineSeed& c : checked)
+      seen = seen || same_place(map, c.node, c.coarse, seed.node, seed.coarse);
+    if (seen) continue;
+    FinePoseResult r;
+    if (fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine,
+                       Span<ParticleSnapshot>(), &r) != Status::kOk) {
+      continue;
+    }
+    (void)checked.push_back(FineSeed{r.node, r.pose});
+    (void)checked.push_back(seed);
+    if (same_place(map, out->node, out->pose, r.node, r.pose)) continue;  // it came back to the answer
+    const float ratio = out->inlier_fraction > 0.0f ? r.inlier_fraction / out->inlier_fraction : 1.0f;
+    if (ratio <= out->look_alike_ratio) continue;
+    out->look_alike_ratio = ratio;
+    if (ratio >= kLookAlikeMinRatio) {
+      out->look_alike = true;
+      out->look_alike_node = r.node;
+      out->look_alike_pose = r.pose;
+    }
+  }
+  return Status::kOk;
 }
 
 Status Localizer::localize_with_fallback(const Map& map, const Observation& obs,

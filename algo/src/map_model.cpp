@@ -1,6 +1,7 @@
 #include "hybridloc/algo/map_model.h"
 
 #include <cmath>
+#include <cstring>
 
 namespace hybridloc::algo {
 
@@ -139,8 +140,52 @@ Status Map::finalize() {
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     HL_TRY(grids_.build(static_cast<std::uint16_t>(i), nodes_[i].scan_mm.span()));
   }
+  for (std::size_t i = 0; i < objects_.size(); ++i) {
+    twin_[i] = -1;
+    const MapObject& a = objects_[i];
+    for (std::size_t j = 0; j < objects_.size() && twin_[i] < 0; ++j) {
+      const MapObject& b = objects_[j];
+      if (j == i || !elsewhere(a, b)) continue;
+      if (std::strcmp(a.label.text, b.label.text) == 0 || look_alike_fraction(a, b) >= kTwinMatchFraction) {
+        twin_[i] = static_cast<std::int16_t>(j);
+      }
+    }
+  }
   finalized_ = true;
   return Status::kOk;
+}
+
+bool Map::elsewhere(const MapObject& a, const MapObject& b) const {
+  Pose2 b_in_a;
+  if (relative_pose(a.node, b.node, &b_in_a) != Status::kOk) return true;  // nothing says it is the same
+  const double c = std::cos(b_in_a.theta_rad), s = std::sin(b_in_a.theta_rad);
+  const double x = b_in_a.x_mm + c * b.centroid_mm.x_mm - s * b.centroid_mm.y_mm;
+  const double y = b_in_a.y_mm + s * b.centroid_mm.x_mm + c * b.centroid_mm.y_mm;
+  return std::hypot(x - a.centroid_mm.x_mm, y - a.centroid_mm.y_mm) > kTwinSeparationMm;
+}
+
+float Map::look_alike_fraction(const MapObject& a, const MapObject& b) const {
+  if (a.feature_count == 0 || b.feature_count == 0) return 0.0f;
+  const std::size_t na = a.feature_count < kTwinProbeFeatures ? a.feature_count : kTwinProbeFeatures;
+  const float gate2 = kTwinDescriptorDistance * kTwinDescriptorDistance;
+  const float ratio2 = kTwinRatioTest * kTwinRatioTest;
+  std::size_t close = 0;
+  for (std::size_t i = 0; i < na; ++i) {
+    const Descriptor& da = features_[a.first_feature + i * a.feature_count / na].descriptor;
+    float best = 1e30f, second = 1e30f;
+    for (std::size_t j = 0; j < b.feature_count; ++j) {
+      const float d = squared_distance(da, features_[b.first_feature + j].descriptor);
+      if (d < best) {
+        second = best;
+        best = d;
+      } else if (d < second) {
+        second = d;
+      }
+    }
+    // As recognition matches: close, and clearly closer than the next (b's features all count).
+    if (best < gate2 && best < ratio2 * second) ++close;
+  }
+  return static_cast<float>(close) / static_cast<float>(na);
 }
 
 Status Map::relative_pose(std::uint16_t from, std::uint16_t to, Pose2* to_in_from) const {

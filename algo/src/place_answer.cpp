@@ -12,6 +12,18 @@ PlaceAnswer classify_answer(Status status, const LocalizationResult& result, con
   } else if (!result.converged) {
     a = PlaceAnswer::kAmbiguous;
     why = "the samples did not converge into one place";
+  } else if (result.inlier_fraction < kMinLocalizedInlierFraction) {
+    a = PlaceAnswer::kAmbiguous;
+    why = "the map's layout explains less than 40 % of the scan at this pose";
+  } else if (result.objects_elsewhere) {
+    a = PlaceAnswer::kAmbiguous;
+    why = "objects unique to another place were recognized, and they put the robot elsewhere";
+  } else if (result.only_twins) {
+    a = PlaceAnswer::kAmbiguous;
+    why = "every recognized object has a twin at another place of the map: no object tells the places apart";
+  } else if (result.look_alike) {
+    a = PlaceAnswer::kAmbiguous;
+    why = "another place's layout fits the scan as well, and no recognized object tells them apart";
   } else if (result.laser_only && result.runner_up_ratio > kLaserOnlyMaxRunnerUpRatio) {
     a = PlaceAnswer::kAmbiguous;
     why = "laser only: another place's layout fits the scan almost as well";

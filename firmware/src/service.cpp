@@ -394,18 +394,27 @@ void LocalizationService::localize(JsonWriter& out) {
     out.field("map_x_mm", m.x_mm, 1);
     out.field("map_y_mm", m.y_mm, 1);
     out.field("map_theta_deg", rad_to_deg(m.theta_rad), 2);
-    // Weighted covariance of the final samples of the chosen node (mm, mm, rad), row-major.
+    // Weighted covariance of the final samples of the chosen node (mm, mm, rad), row-major. After a
+    // hand-over the samples are in the node they converged in: they are carried into the chosen
+    // node's frame through the map's arcs.
     double cov[9] = {};
     double wsum = 0.0, mx = 0.0, my = 0.0, ms = 0.0, mc = 0.0;
     const algo::ParticleSnapshot& snap = final_samples_[0];
-    for (std::size_t i = 0; i < snap.count; ++i) {
+    const std::uint16_t sample_node = result_.handed_over ? result_.filter_node : result_.node;
+    algo::Pose2 to_chosen;  // the samples' node frame in the chosen node's frame
+    const bool related = map_.relative_pose(result_.node, sample_node, &to_chosen) == Status::kOk;
+    auto sample_pose = [&](const algo::Particle& p) {
+      return algo::compose(to_chosen, algo::Pose2{p.x_mm, p.y_mm, p.theta_rad});
+    };
+    for (std::size_t i = 0; related && i < snap.count; ++i) {
       const algo::Particle& p = snap.particles[i];
-      if (p.node != result_.node) continue;
+      if (p.node != sample_node) continue;
+      const algo::Pose2 q = sample_pose(p);
       wsum += p.weight;
-      mx += p.weight * p.x_mm;
-      my += p.weight * p.y_mm;
-      ms += p.weight * std::sin(p.theta_rad);
-      mc += p.weight * std::cos(p.theta_rad);
+      mx += p.weight * q.x_mm;
+      my += p.weight * q.y_mm;
+      ms += p.weight * std::sin(q.theta_rad);
+      mc += p.weight * std::cos(q.theta_rad);
     }
     const bool have_samples = result_.snapshots_written > 0 && wsum > 0.0;
     if (have_samples) {
@@ -414,8 +423,9 @@ void LocalizationService::localize(JsonWriter& out) {
       const double mt = std::atan2(ms, mc);
       for (std::size_t i = 0; i < snap.count; ++i) {
         const algo::Particle& p = snap.particles[i];
-        if (p.node != result_.node) continue;
-        const double d[3] = {p.x_mm - mx, p.y_mm - my, algo::wrap_angle_rad(p.theta_rad - mt)};
+        if (p.node != sample_node) continue;
+        const algo::Pose2 q = sample_pose(p);
+        const double d[3] = {q.x_mm - mx, q.y_mm - my, algo::wrap_angle_rad(q.theta_rad - mt)};
         for (int r = 0; r < 3; ++r) {
           for (int c = 0; c < 3; ++c) cov[3 * r + c] += p.weight * d[r] * d[c];
         }
@@ -435,7 +445,22 @@ void LocalizationService::localize(JsonWriter& out) {
     out.field_bool("converged", result_.converged);
     out.field_bool("handed_over", result_.handed_over);
     if (result_.laser_only) out.field("runner_up_ratio", result_.runner_up_ratio, 3);
+    // The other place an `ambiguous` answer could not rule out (look-alike layout, or unique objects
+    // that put the robot there), null when there is none.
+    out.key("other_place");
+    if (result_.look_alike || result_.objects_elsewhere) {
+      out.string(
+          map_.node(result_.objects_elsewhere ? result_.objects_elsewhere_node : result_.look_alike_node)
+              .name.text);
+    } else {
+      out.null();
+    }
   }
+  out.begin_array("recognized");  // the labels of the objects recognized in the scene
+  if (ran_localizer) {
+    for (const algo::Label& l : result_.recognized) out.string(l.text);
+  }
+  out.end_array();
   out.begin_array("candidates");
   if (ran_localizer) {
     for (const algo::CandidateReport& c : result_.candidates) {
@@ -449,6 +474,19 @@ void LocalizationService::localize(JsonWriter& out) {
         out.null();
       }
       out.field_bool("candidate", c.candidate);
+      out.field_int("matched_points", c.matched_points);
+      // The coarse pose (stage 2) in the node's frame, when one was fitted.
+      out.key("coarse");
+      if (c.candidate && c.coarse_status == Status::kOk && !result_.laser_only) {
+        const algo::Pose2 p = c.coarse.planar();
+        out.begin_object();
+        out.field("x_mm", p.x_mm, 1);
+        out.field("y_mm", p.y_mm, 1);
+        out.field("theta_deg", rad_to_deg(p.theta_rad), 2);
+        out.end_object();
+      } else {
+        out.null();
+      }
       out.end_object();
     }
   }

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <string>
 
+#include "hybridloc/algo/ablation.h"
 #include "hybridloc/sim/experiments.h"
 #include "poses_command.h"
 #include "generate_command.h"
@@ -20,7 +21,7 @@ namespace {
 int usage(const char* why) {
   if (why != nullptr) std::cerr << "hybridloc-sim: " << why << "\n";
   std::cerr << "usage: hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] "
-               "[--fine paper|default] [--fine-ablate object_evidence] [--static-scenes] [--camera "
+               "[--fine paper|default] [--fine-ablate NAME]... [--static-scenes] [--camera "
                "rendered|features] "
                "[--textures DIR] [--eigenspace FILE] "
                "--out DIR\n"
@@ -79,8 +80,14 @@ int main(int argc, char** argv) {
     } else if (a == "--static-scenes") {
       opt.scene_changes = false;
     } else if (a == "--fine-ablate") {
-      if (!value(&v) || v != "object_evidence") return usage("--fine-ablate needs object_evidence");
-      opt.ablate_object_evidence = true;
+      hybridloc::algo::LocalizerConfig probe;
+      if (!value(&v) || !hybridloc::algo::ablate(v.c_str(), &probe)) {
+        std::string names;
+        for (const auto& info : hybridloc::algo::kAblations)
+          names += std::string(names.empty() ? "" : ", ") + info.name;
+        return usage(("--fine-ablate needs one of " + names).c_str());
+      }
+      opt.ablations.push_back(v);
     } else if (a == "--camera") {
       if (!value(&v)) return usage("--camera needs rendered or features");
       if (v == "rendered") {

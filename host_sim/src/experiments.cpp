@@ -12,6 +12,7 @@
 #include <memory>
 #include <sstream>
 
+#include "hybridloc/algo/ablation.h"
 #include "hybridloc/algo/rng.h"
 #include "hybridloc/sim/map_builder.h"
 #include "hybridloc/sim/rendered_camera.h"
@@ -93,7 +94,7 @@ struct Bench {
   std::unique_ptr<algo::Localizer> localizer = std::make_unique<algo::Localizer>();
   std::unique_ptr<algo::Observation> obs = std::make_unique<algo::Observation>();
   std::vector<algo::ParticleSnapshot> snapshots;
-  bool object_evidence = true;  // off: --fine-ablate object_evidence
+  std::vector<std::string> ablations;  // --fine-ablate (checked by run_experiments)
   // The rendered camera (null with the feature-level camera).
   TextureSet textures;
   std::unique_ptr<Renderer> renderer;
@@ -107,12 +108,13 @@ struct Bench {
   }
 };
 
-algo::LocalizerConfig config_for(algo::FineVariant v, std::uint64_t seed, bool object_evidence) {
+algo::LocalizerConfig config_for(algo::FineVariant v, std::uint64_t seed,
+                                 const std::vector<std::string>& ablations) {
   algo::LocalizerConfig c;
   c.fine.variant = v;
   c.fine.seed = seed;
   c.region_handoff = v == algo::FineVariant::kDefault;  // the paper variant stays as printed
-  if (!object_evidence) c.object_evidence = 0.0f;       // --fine-ablate object_evidence
+  for (const std::string& a : ablations) (void)algo::ablate(a.c_str(), &c);
   return c;
 }
 
@@ -129,14 +131,14 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
   static algo::LocalizationResult result;
   Span<algo::ParticleSnapshot> snaps;
   if (keep_snapshots) snaps = Span<algo::ParticleSnapshot>(b.snapshots.data(), b.snapshots.size());
-  const algo::LocalizerConfig cfg = config_for(variant, seed, b.object_evidence);
+  const algo::LocalizerConfig cfg = config_for(variant, seed, b.ablations);
   const auto t0 = std::chrono::steady_clock::now();
   t.status = b.localizer->localize(*b.map, *b.obs, cfg, snaps, &result);
   const auto t1 = std::chrono::steady_clock::now();
   t.localize_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   t.recognized = static_cast<int>(result.recognized.size());
   for (const auto& c : result.candidates) t.candidates += c.candidate ? 1 : 0;
-  t.answer = algo::classify_answer(t.status, result);
+  t.answer = algo::classify_answer(t.status, result, &t.reason);
   if (t.status == Status::kOk) {
     t.estimated_node = result.node;
     t.filter_node = result.filter_node;
@@ -147,6 +149,7 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
     t.node_share = result.node_share;
     t.inlier_fraction = result.inlier_fraction;
     t.spread_mm = result.spread_mm;
+    t.look_alike_ratio = result.look_alike_ratio;
     t.estimate_world = algo::compose(w.nodes[result.node].pose, result.pose);
     if (t.true_node >= 0) {
       const Pose2 est_world = t.estimate_world;
@@ -216,7 +219,14 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
   Simulator sim(world);
   Bench b;
   b.snapshots.resize(80);
-  b.object_evidence = !opt.ablate_object_evidence;
+  for (const std::string& a : opt.ablations) {
+    algo::LocalizerConfig probe;
+    if (!algo::ablate(a.c_str(), &probe)) {
+      *error = "unknown ablation '" + a + "'";
+      return false;
+    }
+  }
+  b.ablations = opt.ablations;
   MapBuildOptions mo;
   mo.seed = opt.seed;
   if (opt.camera == CameraMode::kRendered) {
@@ -268,7 +278,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     algo::Rng r(opt.seed * 104729u + static_cast<std::uint64_t>(i));
     (void)b.observe(sim, p, r);
     algo::RecognitionResult rr;
-    const algo::LocalizerConfig cfg = config_for(primary, opt.seed, b.object_evidence);
+    const algo::LocalizerConfig cfg = config_for(primary, opt.seed, b.ablations);
     if (b.localizer->recognize(*b.map, *b.obs, cfg, &rr) != Status::kOk) continue;
     const int c = static_cast<int>(rr.candidate_count());
     if (c > best_candidates) {
@@ -282,7 +292,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     std::vector<FeatureTruth> truth;
     (void)b.observe(sim, rep.exp1_pose, r, &truth);
     rep.exp1_scan.assign(b.obs->scan_mm.begin(), b.obs->scan_mm.end());
-    const algo::LocalizerConfig cfg = config_for(primary, opt.seed, b.object_evidence);
+    const algo::LocalizerConfig cfg = config_for(primary, opt.seed, b.ablations);
     (void)b.localizer->recognize(*b.map, *b.obs, cfg, &rep.exp1_recognition);
     rep.exp1_features.assign(b.obs->features.begin(), b.obs->features.end());
     rep.exp1[0] = localize_once(b, sim, rep.exp1_pose, primary, opt.seed, &rep.exp1_result[0], true);
@@ -326,7 +336,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
       b.rendered->set_renderer(*dyn_renderer);
     };
     dyn_render();
-    const algo::LocalizerConfig cfg = config_for(primary, opt.seed, b.object_evidence);
+    const algo::LocalizerConfig cfg = config_for(primary, opt.seed, b.ablations);
     std::uint64_t obs_seed = opt.seed * 32452843u + 5u;
     // Keep the recognized object that belongs to the true node and to the most nodes.
     int keep = -1;

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "hybridloc/algo/ablation.h"
 #include "hybridloc/sim/svg.h"
 
 namespace hybridloc::sim {
@@ -213,7 +214,8 @@ std::string json_exp3(const std::vector<Trial>& t) {
 std::string exp3_csv(const ReportData& r) {
   std::ostringstream c;
   c << "variant,truth_x_mm,truth_y_mm,truth_theta_deg,true_node,estimated_node,status,answer,converged,"
-       "node_share,inlier_fraction,spread_mm,confidence,world_error_mm,world_error_deg,wrong_place\n";
+       "node_share,inlier_fraction,spread_mm,confidence,world_error_mm,world_error_deg,wrong_place,"
+       "look_alike_ratio,reason\n";
   for (int v = 0; v < 2; ++v) {
     const char* name = algo::fine_variant_name(v == 0 ? r.primary : r.other);
     for (const Trial& t : r.exp3[v]) {
@@ -224,7 +226,7 @@ std::string exp3_csv(const ReportData& r) {
         << fmt(t.spread_mm, 1) << "," << fmt(t.confidence, 4) << ","
         << (t.status == Status::kOk ? fmt(t.world_error_mm(), 1) : std::string()) << ","
         << (t.status == Status::kOk ? fmt(t.world_error_deg(), 2) : std::string()) << ","
-        << (t.wrong_place() ? 1 : 0) << "\n";
+        << (t.wrong_place() ? 1 : 0) << "," << fmt(t.look_alike_ratio, 3) << ",\"" << t.reason << "\"\n";
     }
   }
   return c.str();
@@ -419,9 +421,12 @@ bool write_report(const ReportData& r, std::string* error) {
   md << "Camera: **" << camera_mode_name(r.options.camera) << "**"
      << (r.camera_note.empty() ? std::string() : " (" + r.camera_note + ")") << ". Run time "
      << fmt(r.run_s, 1) << " s.\n\n";
-  if (r.options.ablate_object_evidence)
-    md << "Ablation: **object evidence off** (`--fine-ablate object_evidence`): the laser alone picks among "
-          "the candidate places.\n\n";
+  for (const std::string& a : r.options.ablations) {
+    for (const algo::AblationInfo& info : algo::kAblations) {
+      if (a == info.name)
+        md << "Ablation: **" << a << " off** (`--fine-ablate " << a << "`): " << info.what << ".\n\n";
+    }
+  }
   md << "![world](world.svg)\n\n## Map\n\n| node | landmark objects (features) | scan points "
         "|\n|---|---|---|\n";
   for (const auto& n : r.map_report.nodes) {

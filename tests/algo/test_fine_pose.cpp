@@ -1,6 +1,7 @@
 #include "hybridloc/algo/fine_pose.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 
@@ -559,4 +560,76 @@ TEST(FinePose, EstimateAllocatesNothing) {
     LONGS_EQUAL(0, guard.stop());
     CHECK(s == Status::kOk);
   }
+}
+
+namespace {
+
+// One open room, 12 m x 4 m with furniture, mapped twice from two node points 250 mm apart (two
+// visits, frames turned by 69 deg) joined by an arc: both layouts fit the robot alike, one place.
+World make_open_room() {
+  World w;
+  w.box(0, 0, 12000, 4000);
+  w.box(800, 600, 1600, 1200);
+  w.box(5200, 2800, 6000, 3400);
+  w.box(9800, 500, 10400, 1300);
+  w.box(7000, 1800, 7400, 2200);
+  return w;
+}
+
+const Pose2 kNodeP{2500.0, 2000.0, 0.0};
+const Pose2 kNodeQ{2700.0, 2150.0, 1.2};
+Map g_room;
+
+void build_room() {
+  static bool built = false;
+  if (built) return;
+  const World w = make_open_room();
+  Rng rng(77);
+  static Point2 layout[2 * kBeamsPerLaser];
+  g_room.clear();
+  std::size_t n = simulate_scan(w, kNodeP, 0.0, rng, layout);
+  CHECK(g_room.add_node("P", Span<const Point2>(layout, n)) == Status::kOk);
+  n = simulate_scan(w, kNodeQ, 0.0, rng, layout);
+  CHECK(g_room.add_node("Q", Span<const Point2>(layout, n)) == Status::kOk);
+  CHECK(g_room.add_edge(0, 1, compose(inverse(kNodeP), kNodeQ)) == Status::kOk);
+  CHECK(g_room.finalize() == Status::kOk);
+  built = true;
+}
+
+}  // namespace
+
+TEST(FinePose, SamplesOfTwoNodesAtOnePlaceConvergeAsOnePlace) {
+  // Seeded in both nodes at the robot's place (each in its own frame): with one_place the samples
+  // converge at that place whichever node they are weighed in; without it (eq. 11 as printed), two
+  // layouts that fit alike keep each other alive and the filter stops unconverged.
+  build_room();
+  const Pose2 robot{6200.0, 1500.0, 0.7};
+  Rng rng(5);
+  g_scan_size = simulate_scan(make_open_room(), robot, 0.01, rng, g_scan);
+  const Pose2 in_p = compose(inverse(kNodeP), robot), in_q = compose(inverse(kNodeQ), robot);
+  const FineSeed seeds[2] = {FineSeed{0, offset(in_p, 80.0, -60.0, 3.0)},
+                             FineSeed{1, offset(in_q, -70.0, 90.0, -3.0)}};
+  int converged_with = 0, converged_without = 0;
+  double worst_mm = 0.0, worst_deg = 0.0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    FinePoseConfig c = config_for(FineVariant::kDefault, seed);
+    FinePoseResult r;
+    CHECK(g_estimator.estimate(g_room, Span<const FineSeed>(seeds, 2), scan(), c, Span<ParticleSnapshot>(),
+                               &r) == Status::kOk);
+    converged_with += r.converged ? 1 : 0;
+    const Pose2 truth = r.node == 0 ? in_p : in_q;
+    worst_mm = std::fmax(worst_mm, std::hypot(r.pose.x_mm - truth.x_mm, r.pose.y_mm - truth.y_mm));
+    worst_deg = std::fmax(worst_deg, angle_error_deg(r.pose, truth));
+    c.one_place = false;
+    CHECK(g_estimator.estimate(g_room, Span<const FineSeed>(seeds, 2), scan(), c, Span<ParticleSnapshot>(),
+                               &r) == Status::kOk);
+    converged_without += r.converged ? 1 : 0;
+  }
+  std::printf("\none place: converged %d of 10 with, %d without; worst %.1f mm, %.2f deg\n", converged_with,
+              converged_without, worst_mm, worst_deg);
+  // Measured: 10 of 10 with (worst 8.1 mm, 0.10 deg), 1 of 10 without.
+  LONGS_EQUAL(10, converged_with);
+  CHECK(converged_without <= 3);
+  CHECK(worst_mm < 15.0);
+  CHECK(worst_deg < 0.5);
 }

@@ -90,6 +90,11 @@ TEST(Localizer, AResultReusedForAFailedCallKeepsNothingOfThePreviousAnswer) {
   // As if the previous answer had been handed over from another node.
   g_result.handed_over = true;
   g_result.filter_node = 3;
+  // ... and had been ambiguous for every reason there is.
+  g_result.look_alike = true;
+  g_result.look_alike_ratio = 0.95f;
+  g_result.only_twins = true;
+  g_result.objects_elsewhere = true;
   g_obs.scan_mm.clear();
   CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kEmptyInput);
   CHECK_FALSE(g_result.handed_over);
@@ -98,6 +103,10 @@ TEST(Localizer, AResultReusedForAFailedCallKeepsNothingOfThePreviousAnswer) {
   LONGS_EQUAL(0, g_result.recognized.size());
   CHECK_FALSE(g_result.converged);
   DOUBLES_EQUAL(0.0, g_result.confidence, 0.0);
+  CHECK_FALSE(g_result.look_alike);
+  DOUBLES_EQUAL(0.0, g_result.look_alike_ratio, 0.0);
+  CHECK_FALSE(g_result.only_twins);
+  CHECK_FALSE(g_result.objects_elsewhere);
 }
 
 TEST(Localizer, EmptyMapIsAnError) {

@@ -76,3 +76,30 @@ TEST(MapModel, RelativePoseComposesAlongTheGraph) {
   DOUBLES_EQUAL(0.0, p.y_mm, 1e-6);
   DOUBLES_EQUAL(kPi / 2, p.theta_rad, 1e-9);
 }
+
+TEST(MapModel, OneObjectSeenFromTwoNodesIsNoTwinAndOneLabelAtTwoPlacesIs) {
+  // Nodes 2 m apart (an arc joins them); poster P seen from both at one place of the map; lamp L
+  // in both at places 3 m apart.
+  Point2 scan[1] = {{1000.0f, 0.0f}};
+  CHECK(g_map.add_node("a", Span<const Point2>(scan, 1)) == Status::kOk);
+  CHECK(g_map.add_node("b", Span<const Point2>(scan, 1)) == Status::kOk);
+  CHECK(g_map.add_edge(0, 1, Pose2{2000.0, 0.0, 0.0}) == Status::kOk);
+  Feature p_from_a[1] = {feature_at(1000, 500, 1000)}, p_from_b[1] = {feature_at(-1000, 600, 1000)};
+  Feature l_in_a[1] = {feature_at(500, -500, 500)}, l_in_b[1] = {feature_at(1500, -500, 500)};
+  // P and L look different (orthogonal descriptors), so only labels and places decide.
+  for (Feature* f : {&l_in_a[0], &l_in_b[0]}) {
+    f->descriptor.v[0] = 0.0f;
+    f->descriptor.v[1] = 1.0f;
+  }
+  CHECK(g_map.add_object(0, "P", Span<const Feature>(p_from_a, 1)) == Status::kOk);
+  CHECK(g_map.add_object(1, "P", Span<const Feature>(p_from_b, 1)) == Status::kOk);
+  CHECK(g_map.add_object(0, "L", Span<const Feature>(l_in_a, 1)) == Status::kOk);
+  CHECK(g_map.add_object(1, "L", Span<const Feature>(l_in_b, 1)) == Status::kOk);
+  CHECK(g_map.finalize() == Status::kOk);
+  CHECK(!g_map.has_twin(0));
+  CHECK(!g_map.has_twin(1));
+  CHECK(g_map.has_twin(2));
+  LONGS_EQUAL(3, g_map.twin_of(2));
+  CHECK(g_map.has_twin(3));
+  LONGS_EQUAL(-1, g_map.twin_of(0));
+}

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstring>
 
+#include "hybridloc/algo/ablation.h"
 #include "hybridloc/algo/localizer.h"
+#include "hybridloc/algo/place_answer.h"
 #include "support/synthetic_scene.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
@@ -94,4 +96,42 @@ TEST(ObjectEvidence, LookAlikeRoomsAreToldApartByTheirObjects) {
       ++right;
   }
   LONGS_EQUAL(6, right);
+}
+
+TEST(ObjectEvidence, TwinsAreFoundByTheirLookAndOnlyTwinsAnswerAmbiguous) {
+  // C0 (room 0) and C2 (room 2) look the same and stand in look-alike rooms: the map knows them as
+  // twins; B0 has none.
+  const std::uint16_t c0 = object_labelled("C0", 0), c2 = object_labelled("C2", 2);
+  CHECK(g_map.has_twin(c0));
+  CHECK(g_map.has_twin(c2));
+  CHECK(!g_map.has_twin(object_labelled("B0", 0)));
+  // The robot in room 2 sees only C2 (the first 30 features of its room's observation): nothing
+  // tells room 2 from room 0, whatever the laser says.
+  const Pose2 pose{500.0, 300.0, deg_to_rad(40.0)};
+  test::make_synthetic_observation(g_map, 2, pose, 7, 0, &g_obs);
+  CHECK(g_obs.features.resize_down(30) == Status::kOk);
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
+  CHECK(g_result.only_twins);
+  const char* why = "";
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
+  CHECK(std::strstr(why, "twin") != nullptr);
+  // Seeing all of room 2's objects, the same place is localized in room 2.
+  test::make_synthetic_observation(g_map, 2, pose, 7, 0, &g_obs);
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
+  CHECK(!g_result.only_twins);
+  CHECK(classify_answer(Status::kOk, g_result) == PlaceAnswer::kLocalized);
+  LONGS_EQUAL(2, g_result.node);
+  // Twins off (--fine-ablate twins): here the twin stands elsewhere in its look-alike room, so the
+  // laser tells the rooms apart (the look-alike check's ratio: measured 0.218) and room 2 is
+  // localized. The twin check is the cautious one: in offices the twins stand alike too.
+  CHECK(ablate("twins", &cfg));
+  test::make_synthetic_observation(g_map, 2, pose, 7, 0, &g_obs);
+  CHECK(g_obs.features.resize_down(30) == Status::kOk);
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
+  CHECK(!g_result.only_twins);
+  CHECK(!g_result.look_alike);
+  CHECK(g_result.look_alike_ratio > 0.0f && g_result.look_alike_ratio < 0.5f);
+  CHECK(classify_answer(Status::kOk, g_result) == PlaceAnswer::kLocalized);
+  LONGS_EQUAL(2, g_result.node);
 }

@@ -14,6 +14,7 @@ LocalizationResult g_result;
 }
 
 TEST_GROUP(PlaceAnswer){void setup() override{g_result = LocalizationResult();
+g_result.inlier_fraction = 0.8f;  // the layout explains the scan
 }
 }
 ;
@@ -55,4 +56,30 @@ TEST(PlaceAnswer, ARefusedLocalizationIsNotLocalizedWithTheStatusAsReason) {
   STRCMP_EQUAL(status_message(Status::kNoCandidates), why);
   STRCMP_EQUAL("not_localized", place_answer_name(PlaceAnswer::kNotLocalized));
   STRCMP_EQUAL("ambiguous", place_answer_name(PlaceAnswer::kAmbiguous));
+}
+
+TEST(PlaceAnswer, ALayoutThatExplainsLittleOfTheScanIsAmbiguous) {
+  g_result.converged = true;
+  g_result.inlier_fraction = kMinLocalizedInlierFraction - 0.01f;
+  const char* why = "";
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
+  CHECK(std::strstr(why, "40 %") != nullptr);
+  g_result.inlier_fraction = kMinLocalizedInlierFraction;
+  CHECK(classify_answer(Status::kOk, g_result) == PlaceAnswer::kLocalized);
+}
+
+TEST(PlaceAnswer, ObjectsElsewhereTwinsAndLookAlikesAreAmbiguousEachWithItsReason) {
+  g_result.converged = true;
+  const char* why = "";
+  g_result.objects_elsewhere = true;
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
+  CHECK(std::strstr(why, "objects unique to another place") != nullptr);
+  g_result.objects_elsewhere = false;
+  g_result.only_twins = true;
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
+  CHECK(std::strstr(why, "twin") != nullptr);
+  g_result.only_twins = false;
+  g_result.look_alike = true;
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
+  CHECK(std::strstr(why, "no recognized object tells them apart") != nullptr);
 }

@@ -38,7 +38,7 @@ double run_experiment3(const std::string& world, const std::string& out, bool ab
   opt.world_path = world;
   opt.camera = sim::CameraMode::kFeatures;
   opt.positions = 40;
-  opt.ablate_object_evidence = ablate;
+  if (ablate) opt.ablations.push_back("object_evidence");
   opt.scene_changes = false;  // the scenes as mapped: the objects' evidence alone is what differs
   opt.out_dir = out;
   std::ostringstream log;

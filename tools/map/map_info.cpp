@@ -63,6 +63,11 @@ void text_info(const LoadedMap& m, const std::string& path, std::FILE* out) {
     for (std::uint16_t o : node.objects) {
       std::fprintf(out, " %s (%u)", map.object(o).label.text,
                    static_cast<unsigned>(map.object(o).feature_count));
+      const int t = map.twin_of(o);
+      if (t >= 0) {
+        std::fprintf(out, " [twin of %s in %s]", map.object(static_cast<std::size_t>(t)).label.text,
+                     map.node(map.object(static_cast<std::size_t>(t)).node).name.text);
+      }
     }
     std::fprintf(out, "\n");
   }

@@ -47,6 +47,10 @@ struct FinePoseConfig {
   double default_rho = 2.0;
   double default_K = 10.0;               // weighting factor of the likelihood score
   double default_d_threshold_mm = 50.0;  // eq. 11 radius before the refinement
+  // Samples of several nodes at one place, put in one frame through the map's arcs, converge (eq. 11)
+  // and anneal as one cloud: two nodes whose layouts both see where the robot stands are one place,
+  // not two. Off (--fine-ablate one_place): eq. 11 wants every sample in one node, as printed.
+  bool one_place = true;
 };
 
 struct FineSeed {
@@ -120,6 +124,9 @@ class FinePoseEstimator {
   void update_spread();
   bool single_node() const;
   double mean_spread_mm() const;
+  void relate_nodes(const Map& map, Span<const FineSeed> seeds);
+  double node_spread_mm() const;
+  double place_spread_mm() const;
   void record(Span<ParticleSnapshot> snapshots, std::uint16_t iteration, std::uint16_t* written) const;
   std::uint16_t heaviest_node(float* share) const;
   Pose2 weighted_mean(std::uint16_t node, bool around_heaviest) const;
@@ -136,6 +143,10 @@ class FinePoseEstimator {
   // Per node: proposal noise of the annealed kDefault proposal (x, y, θ).
   float spread_[kMaxNodes][3];
   float node_factor_[kMaxNodes];
+  // kDefault: each seeded node's frame in the first seed's node frame (through the map's arcs), so
+  // that samples of several nodes at one place count as converged (place_spread_mm).
+  Pose2 node_in_reference_[kMaxNodes];
+  bool related_ = false;  // every seeded node is connected to the first one
   bool has_node_factors_ = false;
   bool factors_active_ = false;
   Point2 scan_[kMaxScanPoints];        // robot scan, {R}, mm

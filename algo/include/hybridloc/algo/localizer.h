@@ -28,12 +28,42 @@ struct LocalizerConfig {
   // it over to that node and refine it there (docs/decisions.md). Off: the node is
   // where the samples converged, as in the paper.
   bool region_handoff = true;
+  // kDefault: a coarse pose that lies in the area of another node also seeds that node, at the same
+  // place (the node poses in the map relate the frames). The robot's surroundings are in the layout of
+  // the node whose area it stands in, not always in that of the node whose objects it recognized.
+  // Off (--fine-ablate seed_handoff): only the recognized nodes are seeded, as in the paper.
+  bool seed_handoff = true;
+  // kDefault: after the fine pose converged, every seed at another place of the map (of any node,
+  // the chosen one too) gets a fine pose of its own. When one ends at another place and explains at least
+  // kLookAlikeMinRatio of the scan points the chosen one explains, and no recognized object favours
+  // the chosen node over it (object_factors), the answer names it (LocalizationResult::look_alike):
+  // the laser alone chose between look-alike places. Off (--fine-ablate look_alike): not checked.
+  bool look_alike_check = true;
+  // kDefault: when every object recognized in the scene has a twin at another place of the map
+  // (Map::has_twin), no object tells the places apart and the answer says so
+  // (LocalizationResult::only_twins). Off (--fine-ablate twins): not checked.
+  bool twin_check = true;
+  // kDefault: when a candidate node with recognized objects unique to it has a coarse pose (from at
+  // least kMinConflictMatches matched points, and at least half as many as the answer's node) farther
+  // than kConflictMm / kConflictDeg from the answer,
+  // the objects put the robot elsewhere than the laser does, and the answer says so
+  // (LocalizationResult::objects_elsewhere). Off (--fine-ablate conflict): not checked.
+  bool conflict_check = true;
   // kDefault: objects decide between look-alike layouts. Every candidate node's samples get, at every
   // iteration of the fine pose, a factor exp(object_evidence * u) on their weight, u being the number
   // of the node's recognized objects that no other candidate node has in common with the scene (a
   // twin, the same label in two places, is evidence for both: it counts for neither). 0 turns it off.
   float object_evidence = 0.7f;
 };
+
+// conflict_check: a coarse pose from fewer matched points is too weak to contradict the answer;
+// coarse poses are rough, so only one this far from the answer contradicts it.
+inline constexpr std::uint16_t kMinConflictMatches = 20;
+inline constexpr double kConflictMm = 1500.0;
+inline constexpr double kConflictDeg = 45.0;
+
+// look_alike_check: the other place's inlier fraction over the chosen one's, at least this.
+inline constexpr float kLookAlikeMinRatio = 0.9f;
 
 // The per-node factors above (kMaxNodes entries; 1 for nodes without unique objects).
 void object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds, float evidence,
@@ -59,9 +89,11 @@ struct LocalizationResult {
   std::uint16_t iterations = 0;
   bool converged = false;
   float confidence = 0.0f;
-  float node_share = 0.0f;       // weight the chosen node held at the last iteration
-  float inlier_fraction = 0.0f;  // scan points within 50 mm of the chosen node's layout at the pose
-  float spread_mm = 0.0f;        // the samples' spread (eq. 11) at the last iteration
+  float node_share = 0.0f;  // weight the chosen node held at the last iteration
+  // Scan points within 50 mm of the chosen node's layout at the pose; after a hand-over, the better
+  // of the two nodes' layouts at that place (the node the samples converged in, and the holder).
+  float inlier_fraction = 0.0f;
+  float spread_mm = 0.0f;  // the samples' spread (eq. 11) at the last iteration
   std::uint16_t snapshots_written = 0;
   bool handed_over = false;       // the pose was handed over from the filter's node
   std::uint16_t filter_node = 0;  // the node the samples converged into
@@ -69,6 +101,17 @@ struct LocalizationResult {
   // near 1: the layouts of two places fit the scan alike). 0 after localize().
   bool laser_only = false;
   float runner_up_ratio = 0.0f;
+  // localize() with look_alike_check: another place whose layout fits the scan as well (its inlier
+  // fraction over the chosen node's: look_alike_ratio), and no recognized object tells them apart.
+  bool look_alike = false;
+  std::uint16_t look_alike_node = 0;
+  Pose2 look_alike_pose;          // {R} in look_alike_node's frame
+  float look_alike_ratio = 0.0f;  // the best ratio over the other places checked (0: none checked)
+  // localize() with twin_check: every recognized object has a twin elsewhere in the map.
+  bool only_twins = false;
+  // localize() with conflict_check: objects unique to this node put the robot elsewhere.
+  bool objects_elsewhere = false;
+  std::uint16_t objects_elsewhere_node = 0;
 };
 
 class Localizer {
@@ -100,10 +143,16 @@ class Localizer {
               Span<ParticleSnapshot> snapshots, LocalizationResult* out);
 
  private:
+  void set_object_factors(const Map& map, const LocalizerConfig& config);
+  void check_conflicts(const Map& map, LocalizationResult* out) const;
+  Status check_look_alikes(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                           LocalizationResult* out);
+
   Recognizer recognizer_;
   FinePoseEstimator fine_;
   RecognitionResult recognition_;
   StaticVector<FineSeed, kMaxFineSeeds> seeds_;
+  StaticVector<FineSeed, 2 * kMaxFineSeeds> node_seeds_;  // check_look_alikes(): the places checked
   LaserGlobalSearch laser_search_;
   StaticVector<LaserSearchSeed, kMaxFineSeeds> laser_seeds_;
   StaticVector<Point3, kMaxCorrespondences> from_;

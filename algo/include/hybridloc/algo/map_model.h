@@ -43,6 +43,14 @@ struct MapEdge {
   Pose2 to_in_from;
 };
 
+// Two objects with one label whose centroids are farther apart than this are two objects (twins);
+// closer, one object seen from two node points (stereo depth differs by a few hundred mm at range).
+inline constexpr double kTwinSeparationMm = 1500.0;
+inline constexpr std::size_t kTwinProbeFeatures = 32;
+inline constexpr float kTwinDescriptorDistance = 0.6f;
+inline constexpr float kTwinMatchFraction = 0.6f;
+inline constexpr float kTwinRatioTest = 0.8f;
+
 class Map {
  public:
   void clear();
@@ -75,6 +83,14 @@ class Map {
   Span<const MapEdge> edges() const { return edges_.span(); }
   // Pose of node `to` in node `from`'s frame through the graph, if connected.
   Status relative_pose(std::uint16_t from, std::uint16_t to, Pose2* to_in_from) const;
+  // Whether another object of the map is its twin (after finalize()): at another place (its centroid
+  // more than kTwinSeparationMm away through the arcs, or in a node not connected to this one) with
+  // the same label, or looking the same (at least kTwinMatchFraction of kTwinProbeFeatures evenly
+  // chosen features have a descriptor within kTwinDescriptorDistance among the other's probes). The
+  // same object seen from two node points is not a twin of itself.
+  bool has_twin(std::size_t object) const { return object < objects_.size() && twin_[object] >= 0; }
+  // That twin's object index (the first found), or -1.
+  int twin_of(std::size_t object) const { return object < objects_.size() ? twin_[object] : -1; }
   const NodeGrids& grids() const { return grids_; }
   // Number of add_* calls refused because a capacity was reached.
   std::uint32_t overflow_count() const { return overflow_count_; }
@@ -85,6 +101,9 @@ class Map {
   StaticVector<Feature, kMaxMapFeatures> features_;
   StaticVector<MapEdge, kMaxEdges> edges_;
   NodeGrids grids_;
+  std::int16_t twin_[kMaxObjects] = {};
+  bool elsewhere(const MapObject& a, const MapObject& b) const;
+  float look_alike_fraction(const MapObject& a, const MapObject& b) const;
   std::uint32_t overflow_count_ = 0;
   bool finalized_ = false;
 };

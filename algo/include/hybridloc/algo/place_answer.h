@@ -1,8 +1,10 @@
 // What a localization answers, from the localizer's result: `localized` (one place, the samples
-// converged into it), `ambiguous` (the samples did not converge into one place, or, with the laser
-// alone, another place's layout fits the scan almost as well) or `not_localized` (the localizer
-// could not run: no map, no scan, invalid input). The firmware answers with it and the experiments
-// report its rates, for both fine-pose variants.
+// converged into it), `ambiguous` (the samples did not converge into one place; the layout explains
+// too little of the scan; recognized objects unique to another place put the robot there; every
+// recognized object has a twin elsewhere; another place's layout fits as well and no object tells
+// them apart; or, with the laser alone, another place's layout fits the scan almost as well) or
+// `not_localized` (the localizer could not run: no map, no scan, invalid input, nothing recognized).
+// The firmware answers with it and the experiments report its rates, for both fine-pose variants.
 #pragma once
 
 #include <cstdint>
@@ -17,6 +19,12 @@ enum class PlaceAnswer : std::uint8_t { kLocalized, kAmbiguous, kNotLocalized };
 // Laser only: `localized` only when the runner-up node's best layout overlap is under this share of
 // the chosen node's.
 inline constexpr float kLaserOnlyMaxRunnerUpRatio = 0.9f;
+
+// `localized` only when the chosen node's layout explains at least this fraction of the scan points
+// at the pose (LocalizationResult::inlier_fraction, within 50 mm). Below it, most of what the lasers
+// see is not in the map there (docs/decisions.md: measured on 7 worlds, it removed 6 of 7 wrong
+// places and 2.5 % of the right answers).
+inline constexpr float kMinLocalizedInlierFraction = 0.4f;
 
 // `status`: what localize() or localize_laser_only() returned. *reason (optional) gets a short
 // sentence for ambiguous answers and status_message(status) for not_localized; "" when localized.

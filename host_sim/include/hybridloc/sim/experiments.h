@@ -31,8 +31,9 @@ struct ExperimentOptions {
   std::uint64_t seed = 1;
   int positions = 150;
   algo::FineVariant variant = algo::FineVariant::kDefault;  // the variant results.json leads with
-  bool ablate_object_evidence = false;  // --fine-ablate object_evidence: the laser alone picks the place
-  bool scene_changes = true;            // experiment 3: people and removed objects (off: --static-scenes)
+  // --fine-ablate NAME (repeatable): the default variant's changes switched off (algo/ablation.h).
+  std::vector<std::string> ablations;
+  bool scene_changes = true;  // experiment 3: people and removed objects (off: --static-scenes)
   std::string out_dir;
 };
 
@@ -59,6 +60,8 @@ struct Trial {
   float node_share = 0.0f;  // the localizer's result (localizer.h)
   float inlier_fraction = 0.0f;
   float spread_mm = 0.0f;
+  float look_alike_ratio = 0.0f;  // LocalizationResult::look_alike_ratio
+  const char* reason = "";        // classify_answer()'s reason for the answer
   double localize_ms = 0.0;
   int recognized = 0;
   int candidates = 0;

@@ -1,0 +1,32 @@
+// The default variant's changes to the paper's localizer that can be switched off one by one, by
+// name (`hybridloc-sim experiments --fine-ablate NAME`, repeatable), so that each is measured
+// against the default without it (docs/fine_pose.md, the ablation table).
+#pragma once
+
+#include <cstddef>
+
+#include "hybridloc/algo/localizer.h"
+
+namespace hybridloc::algo {
+
+struct AblationInfo {
+  const char* name;
+  const char* what;  // what switching it off leaves, one line
+};
+
+// Every name, in a fixed order.
+inline constexpr AblationInfo kAblations[] = {
+    {"object_evidence", "the laser alone picks among the candidate nodes"},
+    {"seed_handoff", "only the recognized nodes are seeded, not the node whose area holds a coarse pose"},
+    {"one_place", "samples must gather in one node to converge, even at one place of the map"},
+    {"look_alike", "a converged answer is localized even where another place's layout fits as well"},
+    {"twins", "a converged answer is localized even when every recognized object has a twin elsewhere"},
+    {"conflict", "a converged answer is localized even when unique objects put the robot elsewhere"},
+    {"region_handoff", "the node is where the samples converged, not the node whose area holds the pose"},
+};
+inline constexpr std::size_t kAblationCount = sizeof(kAblations) / sizeof(kAblations[0]);
+
+// Switches the named change off in *config; false for an unknown name (config untouched).
+bool ablate(const char* name, LocalizerConfig* config);
+
+}  // namespace hybridloc::algo
