@@ -251,6 +251,24 @@ bool same_place(const Map& map, std::uint16_t na, const Pose2& a, std::uint16_t 
          std::fabs(wrap_angle_rad(q.theta_rad - a.theta_rad)) < within_deg * kPi / 180.0;
 }
 
+// What speaks for the answer's place: the largest object factor and matched-point count over the
+// candidates that are the answer's node, the node its samples converged in (before a hand-over), or
+// whose coarse pose lies at the answer's place.
+void answer_support(const Map& map, const float* factors, const LocalizationResult& out, float* factor,
+                    std::uint16_t* matched) {
+  *factor = factors[out.node];
+  *matched = 0;
+  for (const CandidateReport& c : out.candidates) {
+    const bool here =
+        c.node == out.node || c.node == out.filter_node ||
+        (c.coarse_status == Status::kOk &&
+         same_place(map, out.node, out.pose, c.node, c.coarse.planar(), kConflictMm, kConflictDeg));
+    if (!here) continue;
+    if (factors[c.node] > *factor) *factor = factors[c.node];
+    if (c.matched_points > *matched) *matched = c.matched_points;
+  }
+}
+
 }  // namespace
 
 Status Localizer::localize(const Map& map, const Observation& obs, const LocalizerConfig& config,
@@ -279,10 +297,9 @@ void Localizer::check_conflicts(const Map& map, LocalizationResult* out) const {
   float factors[kMaxNodes];
   object_factors(map, recognition_, seeds_.span(), 1.0f, factors);
   // The evidence against the answer must weigh as much as half the evidence for it.
+  float answer_factor = 1.0f;
   std::uint16_t for_answer = 0;
-  for (const CandidateReport& c : out->candidates) {
-    if (c.node == out->node) for_answer = c.matched_points;
-  }
+  answer_support(map, factors, *out, &answer_factor, &for_answer);
   for (const CandidateReport& c : out->candidates) {
     if (!c.candidate || c.coarse_status != Status::kOk || !(factors[c.node] > 1.0f)) continue;
     if (c.matched_points < kMinConflictMatches || 2 * c.matched_points < for_answer) continue;
@@ -302,9 +319,13 @@ Status Localizer::check_look_alikes(const Map& map, const Observation& obs, cons
   // doors look alike) gets a fine pose of its own, once per place.
   StaticVector<FineSeed, 2 * kMaxFineSeeds>& checked = node_seeds_;  // places already checked
   checked.clear();
+  float answer_factor = 1.0f;
+  std::uint16_t answer_matched = 0;
+  answer_support(map, factors, *out, &answer_factor, &answer_matched);
   for (const FineSeed& seed : seeds_) {
-    // Objects favour the chosen node over this one: not a look-alike, whatever the laser says.
-    if (factors[out->node] > factors[seed.node]) continue;
+    // Objects favour the answer's place over this one: not a look-alike, whatever the laser says.
+    // (A pose that did not converge still counts: a place the laser cannot rule out.)
+    if (answer_factor > factors[seed.node]) continue;
     if (same_place(map, out->node, out->pose, seed.node, seed.coarse)) continue;
     bool seen = false;
     for (const FineSeed& c : checked)

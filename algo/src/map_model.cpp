@@ -77,6 +77,7 @@ Status Map::add_object(std::uint16_t node, const char* label, Span<const Feature
 }
 
 Status Map::add_edge(std::uint16_t from, std::uint16_t to, const Pose2& to_in_from) {
+  finalized_ = false;  // twins (finalize()) depend on the arcs
   if (from >= nodes_.size() || to >= nodes_.size() || from == to) return Status::kOutOfRange;
   if (!is_finite(to_in_from)) return Status::kNonFiniteInput;
   if (edges_.push_back(MapEdge{from, to, to_in_from}) != Status::kOk) {

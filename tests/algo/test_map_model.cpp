@@ -95,6 +95,7 @@ TEST(MapModel, OneObjectSeenFromTwoNodesIsNoTwinAndOneLabelAtTwoPlacesIs) {
   CHECK(g_map.add_object(1, "P", Span<const Feature>(p_from_b, 1)) == Status::kOk);
   CHECK(g_map.add_object(0, "L", Span<const Feature>(l_in_a, 1)) == Status::kOk);
   CHECK(g_map.add_object(1, "L", Span<const Feature>(l_in_b, 1)) == Status::kOk);
+  CHECK(!g_map.has_twin(2));  // not known before finalize()
   CHECK(g_map.finalize() == Status::kOk);
   CHECK(!g_map.has_twin(0));
   CHECK(!g_map.has_twin(1));

@@ -88,9 +88,11 @@ class Map {
   // the same label, or looking the same (at least kTwinMatchFraction of kTwinProbeFeatures evenly
   // chosen features have a descriptor within kTwinDescriptorDistance among the other's probes). The
   // same object seen from two node points is not a twin of itself.
-  bool has_twin(std::size_t object) const { return object < objects_.size() && twin_[object] >= 0; }
-  // That twin's object index (the first found), or -1.
-  int twin_of(std::size_t object) const { return object < objects_.size() ? twin_[object] : -1; }
+  bool has_twin(std::size_t object) const { return twin_of(object) >= 0; }
+  // That twin's object index (the first found), or -1 (also before finalize()).
+  int twin_of(std::size_t object) const {
+    return finalized_ && object < objects_.size() ? twin_[object] : -1;
+  }
   const NodeGrids& grids() const { return grids_; }
   // Number of add_* calls refused because a capacity was reached.
   std::uint32_t overflow_count() const { return overflow_count_; }
