@@ -185,9 +185,14 @@ Status Localizer::fine(const Map& map, const Observation& obs, const LocalizerCo
       if (fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine,
                          Span<ParticleSnapshot>(), &refined) == Status::kOk &&
           refined.node == holder) {
-        if (fine.converged && !refined.converged) {
+        const bool moved = std::hypot(refined.pose.x_mm - in_holder.x_mm,
+                                      refined.pose.y_mm - in_holder.y_mm) > kHandoverMaxShiftMm ||
+                           std::fabs(wrap_angle_rad(refined.pose.theta_rad - in_holder.theta_rad)) >
+                               kHandoverMaxShiftDeg * kPi / 180.0;
+        if (fine.converged && (!refined.converged || moved)) {
           // The place was found; the holder's layout alone cannot pin the pose down (it sees
-          // little of where the robot stands): the converged pose, carried into the holder's frame.
+          // little of where the robot stands), or pulls it to another place (one face of a sofa
+          // seen from each side): the converged pose, carried into the holder's frame.
           refined.pose = in_holder;
           refined.converged = true;
           refined.confidence = fine.confidence;

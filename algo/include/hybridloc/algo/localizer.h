@@ -62,6 +62,11 @@ inline constexpr std::uint16_t kMinConflictMatches = 20;
 inline constexpr double kConflictMm = 1500.0;
 inline constexpr double kConflictDeg = 45.0;
 
+// region_handoff: the holder's own fine pose may refine the handed-over pose by this much; farther,
+// its layout pulls the pose to another place and the converged pose is carried over instead.
+inline constexpr double kHandoverMaxShiftMm = 200.0;
+inline constexpr double kHandoverMaxShiftDeg = 5.0;
+
 // look_alike_check: the other place's inlier fraction over the chosen one's, at least this.
 inline constexpr float kLookAlikeMinRatio = 0.9f;
 
