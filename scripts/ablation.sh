@@ -35,10 +35,7 @@ done
 # A run that fails leaves its cells "n/a" (and says so on stderr); the others still make the table.
 printf '%s\n' "${jobs[@]}" | xargs -P "$HYBRIDLOC_JOBS" -I{} sh -c '{} >/dev/null' || echo "$(basename "$0"): some runs failed" >&2
 # rate KEY FILE: experiment 3's KEY of the leading variant, in percent.
-rate() {
-  { grep -o '"experiment3": {[^}]*' "$2" 2>/dev/null || true; } | head -n 1 | { grep -o "\"$1\": [0-9.]*" || true; } |
-    awk '{ printf "%.0f", $2 * 100; found = 1 } END { if (!found) printf "n/a" }'
-}
+rate() { exp3_rate "$1" "$2" 0; }
 table=$work/table.md
 {
   printf '| switched off |'

@@ -25,3 +25,10 @@ step() {
   echo "<== [$name] $(($(date +%s) - start)) s$([[ $rc -ne 0 ]] && echo ", FAILED (exit $rc)")"
   return "$rc"
 }
+
+# exp3_rate KEY RESULTS_JSON [DECIMALS]: experiment 3's KEY (a rate) of the leading variant of a
+# `hybridloc-sim experiments` results.json, in percent; "n/a" when the file or key is missing.
+exp3_rate() {
+  { grep -o '"experiment3": {[^}]*' "$2" 2>/dev/null || true; } | head -n 1 | { grep -o "\"$1\": [0-9.]*" || true; } |
+    awk -v d="${3:-0}" '{ printf "%.*f", d, $2 * 100; found = 1 } END { if (!found) printf "n/a" }'
+}

@@ -322,7 +322,7 @@ Status Localizer::check_look_alikes(const Map& map, const Observation& obs, cons
                  config.object_evidence > 0.0f ? config.object_evidence : 1.0f, factors);
   // Every seed at another place than the answer (of any node, the chosen one too: a corridor whose
   // doors look alike) gets a fine pose of its own, once per place.
-  StaticVector<FineSeed, 2 * kMaxFineSeeds>& checked = node_seeds_;  // places already checked
+  StaticVector<FineSeed, 2 * kMaxFineSeeds>& checked = checked_places_;
   checked.clear();
   float answer_factor = 1.0f;
   std::uint16_t answer_matched = 0;

@@ -157,7 +157,7 @@ class Localizer {
   FinePoseEstimator fine_;
   RecognitionResult recognition_;
   StaticVector<FineSeed, kMaxFineSeeds> seeds_;
-  StaticVector<FineSeed, 2 * kMaxFineSeeds> node_seeds_;  // check_look_alikes(): the places checked
+  StaticVector<FineSeed, 2 * kMaxFineSeeds> checked_places_;  // check_look_alikes()
   LaserGlobalSearch laser_search_;
   StaticVector<LaserSearchSeed, kMaxFineSeeds> laser_seeds_;
   StaticVector<Point3, kMaxCorrespondences> from_;
