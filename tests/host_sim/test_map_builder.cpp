@@ -1,5 +1,5 @@
 // The map builder on the home: every node gets landmarks measured in its own
-// frame, arcs carry the true relative poses, the same seed gives the same map,
+// frame, arcs join the right nodes with their matched relative poses, the same seed gives the same map,
 // and errors from the map come back unchanged.
 #include <cmath>
 #include <map>
@@ -112,14 +112,15 @@ TEST(MapBuilder, LandmarkFeaturesAreTrueObjectPointsInTheNodeFrame) {
   }
 }
 
-TEST(MapBuilder, ArcsJoinConsecutiveAndTouchingNodesWithTheirTruePose) {
+TEST(MapBuilder, ArcsJoinConsecutiveTouchingAndOpenNodesWithTheirMatchedPose) {
   CHECK(build_map(g_home, MapBuildOptions{}, &g_map) == Status::kOk);
   const World& w = g_home.world();
+  // The arcs' poses come from scan matching (test_map_from_recording.cpp): within 45 mm and 0.8 deg
+  // of the truth on the home (measured worst 34.3 mm, 0.62 deg).
   for (const algo::MapEdge& e : g_map.edges()) {
     const algo::Pose2 truth = algo::compose(algo::inverse(w.nodes[e.from].pose), w.nodes[e.to].pose);
-    DOUBLES_EQUAL(truth.x_mm, e.to_in_from.x_mm, 1e-9);
-    DOUBLES_EQUAL(truth.y_mm, e.to_in_from.y_mm, 1e-9);
-    DOUBLES_EQUAL(truth.theta_rad, e.to_in_from.theta_rad, 1e-12);
+    CHECK(std::hypot(truth.x_mm - e.to_in_from.x_mm, truth.y_mm - e.to_in_from.y_mm) < 45.0);
+    CHECK(std::fabs(algo::wrap_angle_rad(truth.theta_rad - e.to_in_from.theta_rad)) < algo::deg_to_rad(0.8));
   }
   const int b1 = node_index(w, "bedroom1"), hall = node_index(w, "hall"), living = node_index(w, "living");
   const int kitchen = node_index(w, "kitchen"), b2 = node_index(w, "bedroom2");
@@ -129,16 +130,17 @@ TEST(MapBuilder, ArcsJoinConsecutiveAndTouchingNodesWithTheirTruePose) {
   CHECK_TRUE(has_edge(g_map, living, b2));
   CHECK_TRUE(has_edge(g_map, kitchen, b2));
   CHECK_TRUE(has_edge(g_map, b1, b2));
-  CHECK_FALSE(has_edge(g_map, hall, b2));    // their regions meet over 50 mm only, inside a wall
+  // Their drawn regions meet over 50 mm only, inside a wall, but the places computed from their
+  // scans share a free boundary (node_regions.h).
+  CHECK_TRUE(has_edge(g_map, hall, b2));
   CHECK_FALSE(has_edge(g_map, b1, living));  // corner contact only
   CHECK_FALSE(has_edge(g_map, hall, kitchen));
-  LONGS_EQUAL(6, g_map.edges().size());
+  LONGS_EQUAL(7, g_map.edges().size());
   algo::Pose2 p;
   CHECK(g_map.relative_pose(static_cast<std::uint16_t>(b1), static_cast<std::uint16_t>(kitchen), &p) ==
         Status::kOk);
   const algo::Pose2 truth = algo::compose(algo::inverse(w.nodes[b1].pose), w.nodes[kitchen].pose);
-  DOUBLES_EQUAL(truth.x_mm, p.x_mm, 1e-6);
-  DOUBLES_EQUAL(truth.y_mm, p.y_mm, 1e-6);
+  CHECK(std::hypot(truth.x_mm - p.x_mm, truth.y_mm - p.y_mm) < 90.0);  // two arcs
 }
 
 TEST(MapBuilder, SameSeedSameMapOtherSeedOtherMeasurements) {

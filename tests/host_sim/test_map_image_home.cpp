@@ -35,13 +35,17 @@ TEST(MapImageHome, DecodedHomeMapEqualsTheBuiltMap) {
   CHECK_TEXT(s == Status::kOk, g_decoder.reason());
   LONGS_EQUAL(0, allocations);
   STRCMP_EQUAL("", test::map_difference(g_built, g_loaded));
-  // The node poses are the world's node points (the map frame is the world frame).
+  // The node poses are the world's node points (the mapper put the first one on its floor plan, the
+  // world's frame; the others come from scan matching, within 45 mm and 0.8 deg).
   const sim::World& w = home.world();
   LONGS_EQUAL(w.nodes.size(), g_loaded.node_count());
+  DOUBLES_EQUAL(w.nodes[0].pose.x_mm, g_loaded.node(0).pose_in_map.x_mm, 0.0);
+  DOUBLES_EQUAL(w.nodes[0].pose.theta_rad, g_loaded.node(0).pose_in_map.theta_rad, 0.0);
   for (std::size_t i = 0; i < w.nodes.size(); ++i) {
     STRCMP_EQUAL(w.nodes[i].name.c_str(), g_loaded.node(i).name.text);
-    DOUBLES_EQUAL(w.nodes[i].pose.x_mm, g_loaded.node(i).pose_in_map.x_mm, 0.0);
-    DOUBLES_EQUAL(w.nodes[i].pose.y_mm, g_loaded.node(i).pose_in_map.y_mm, 0.0);
-    DOUBLES_EQUAL(w.nodes[i].pose.theta_rad, g_loaded.node(i).pose_in_map.theta_rad, 0.0);
+    DOUBLES_EQUAL(w.nodes[i].pose.x_mm, g_loaded.node(i).pose_in_map.x_mm, 45.0);
+    DOUBLES_EQUAL(w.nodes[i].pose.y_mm, g_loaded.node(i).pose_in_map.y_mm, 45.0);
+    DOUBLES_EQUAL(0.0, algo::wrap_angle_rad(w.nodes[i].pose.theta_rad - g_loaded.node(i).pose_in_map.theta_rad),
+                  algo::deg_to_rad(0.8));
   }
 }

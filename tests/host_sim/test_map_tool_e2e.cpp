@@ -199,14 +199,18 @@ TEST(MapToolEndToEnd, InfoJsonListsTheNodesWithTheirPosesAndTheCounts) {
   CHECK_TEXT(has(r, "\"object_count\": " + std::to_string(g_map.object_count())), r.output.c_str());
   CHECK_TEXT(has(r, "\"feature_count\": " + std::to_string(g_map.features().size())), r.output.c_str());
   CHECK_TEXT(has(r, "\"edge_count\": " + std::to_string(g_map.edges().size())), r.output.c_str());
-  // The home's node points (host_sim/src/home_world.cpp).
+  // The home's node points (host_sim/src/home_world.cpp): the first where the mapper put it on the
+  // floor plan, the others by scan matching, within 45 mm (test_map_from_recording.cpp).
   CHECK_TEXT(
-      has(r, "\"name\": \"hall\", \"pose\": {\"x_mm\": 1500.000, \"y_mm\": 1500.000, \"theta_deg\": 0.0000}"),
+      has(r, "\"name\": \"bedroom1\", \"pose\": {\"x_mm\": 1400.000, \"y_mm\": 3400.000, \"theta_deg\": 90.0000}"),
       r.output.c_str());
-  CHECK_TEXT(has(r,
-                 "\"name\": \"kitchen\", \"pose\": {\"x_mm\": 7800.000, \"y_mm\": 3400.000, \"theta_deg\": "
-                 "180.0000}"),
-             r.output.c_str());
+  for (std::size_t i = 0; i < g_map.node_count(); ++i) {
+    const algo::Pose2& p = g_map.node(i).pose_in_map;
+    char pose[160];
+    std::snprintf(pose, sizeof pose, "\"name\": \"%s\", \"pose\": {\"x_mm\": %.3f, \"y_mm\": %.3f", g_map.node(i).name.text,
+                  p.x_mm, p.y_mm);
+    CHECK_TEXT(has(r, pose), r.output.c_str());
+  }
   CHECK_TEXT(has(r, "\"id\": \"FEAT\", \"name\": \"features\""), r.output.c_str());
   CHECK_TEXT(has(r, "\"built_for\": {\"descriptor_dim\": 36, \"nodes\": 16"), r.output.c_str());
 }
@@ -256,8 +260,8 @@ TEST(MapToolEndToEnd, TheFeatureLevelCameraGivesItsOwnMapAndAnUnknownCameraIsAUs
   const std::string path = dir() + "/features2.map";
   const Run r = run_map("build --builtin home --camera features --out " + path);
   CHECK_EQUAL(0, r.exit_code);
-  // The feature-level camera's home (docs/map-image.md): 25 objects, 1178 features, 213 880 bytes.
-  CHECK_TEXT(has(r, "features camera, 5 nodes, 25 objects, 1178 features, 6 edges, 213880 bytes"),
+  // The feature-level camera's home (docs/map-image.md): 25 objects, 1185 features, 215 000 bytes.
+  CHECK_TEXT(has(r, "features camera, 5 nodes, 25 objects, 1185 features, 7 edges, 215000 bytes"),
              r.output.c_str());
   CHECK(read_all(path) != read_all(home_map()));
   CHECK_EQUAL(0, run_map("check " + path).exit_code);

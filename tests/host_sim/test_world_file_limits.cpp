@@ -59,11 +59,11 @@ TEST(WorldFileLimits, A17thNodeIsRefusedAtItsLineNamingTheLimitOf16) {
   STRCMP_CONTAINS("at most 16 nodes (algo::kMaxNodes)", error.c_str());
 }
 
-TEST(WorldFileLimits, ARegionOf33VerticesIsRefusedNamingTheLimitOf32) {
-  STRCMP_EQUAL("", parse_error(node_with_region_vertices(32)).c_str());
-  const std::string error = parse_error(node_with_region_vertices(33));
-  STRCMP_CONTAINS("limits.world:2: node 'round': region has 33 vertices", error.c_str());
-  STRCMP_CONTAINS("at most 32 (algo::kMaxRegionVertices)", error.c_str());
+TEST(WorldFileLimits, ARegionOf65VerticesIsRefusedNamingTheLimitOf64) {
+  STRCMP_EQUAL("", parse_error(node_with_region_vertices(64)).c_str());
+  const std::string error = parse_error(node_with_region_vertices(65));
+  STRCMP_CONTAINS("limits.world:2: node 'round': region has 65 vertices", error.c_str());
+  STRCMP_CONTAINS("at most 64 (algo::kMaxRegionVertices)", error.c_str());
 }
 
 TEST(WorldFileLimits, A3600BeamLaserIsRefusedNamingTheScanCapacity) {

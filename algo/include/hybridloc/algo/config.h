@@ -18,7 +18,7 @@ inline constexpr std::size_t kMaxFeaturesPerObject = 256;
 inline constexpr std::size_t kMaxMapFeatures = 16384;  // features over all nodes
 inline constexpr std::size_t kMaxEdges = 64;
 inline constexpr std::size_t kLabelCapacity = 16;      // bytes, including the terminating zero
-inline constexpr std::size_t kMaxRegionVertices = 32;  // polygon of the area a node stands for
+inline constexpr std::size_t kMaxRegionVertices = 64;  // polygon of the area a node stands for
 
 // One localization request.
 inline constexpr std::size_t kMaxSceneFeatures = 2048;

@@ -1,10 +1,11 @@
-// Builds the hybrid map the way a mapper would: the robot stands at each node
-// point and records a scan and the 8 camera directions with the same noisy
-// sensors (feature-level or rendered camera); the mapper labels the objects
-// (here from the simulation's truth or the object-id image, as a human picks
-// model views in the paper). An object seen from a node with more than 10
-// features becomes one of that node's landmarks. Called by the experiments and
-// tests.
+// Builds the hybrid map the way a mapper would: the robot drives from node point to node point and
+// records scans on the way and the camera's pan directions at each node point, with the same noisy
+// sensors (feature-level or rendered camera); the mapper labels the objects in those views (here from
+// the simulation's object at each feature, as a human picks model views in the paper). The map is
+// then built from that recording alone (recording_map.h): node poses and arcs by scan matching, node
+// regions computed from the node points and their scans, one landmark per labelled object seen at a
+// node with more than 10 features. The world's truth is used only to score. Called by the
+// experiments and tests.
 #pragma once
 
 #include <cstdint>
@@ -13,20 +14,14 @@
 
 #include "hybridloc/algo/map_model.h"
 #include "hybridloc/base/status.h"
+#include "hybridloc/sim/recording.h"
+#include "hybridloc/sim/recording_map.h"
 #include "hybridloc/sim/simulator.h"
 
 namespace hybridloc::sim {
 
-struct MapBuildReport {
-  struct NodeEntry {
-    std::string name;
-    std::vector<std::string> objects;  // labels of the node's landmarks
-    std::vector<int> object_feature_counts;
-    std::size_t scan_points = 0;
-  };
-  std::vector<NodeEntry> nodes;
-  // When build_map fails: which node, object or arc, and the localizer's limit it hit.
-  std::string failure;
+struct MapBuildReport : RecordingMapReport {
+  double path_mm = 0.0;  // length of the mapper's walk
 };
 
 class RenderedCamera;
@@ -38,11 +33,13 @@ struct MapBuildOptions {
   // features come from the rendered images at the node point, labelled by the object-id image at
   // each keypoint; an object's strongest algo::kMaxFeaturesPerObject are kept.
   RenderedCamera* rendered = nullptr;
+  // The mapper draws the node regions (the world's, mapper_walk.h); false: the builder computes them.
+  bool draw_regions = true;
 };
 
-// Clears *map, fills and finalizes it. Edges: consecutive nodes and every pair
-// whose regions touch get an arc with their relative pose.
+// Clears *map, records the mapper's walk and builds the map from it. recording_out (optional) gets
+// the recording.
 Status build_map(const Simulator& sim, const MapBuildOptions& options, algo::Map* map,
-                 MapBuildReport* report = nullptr);
+                 MapBuildReport* report = nullptr, Recording* recording_out = nullptr);
 
 }  // namespace hybridloc::sim

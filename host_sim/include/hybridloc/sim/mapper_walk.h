@@ -1,0 +1,51 @@
+// The mapper's walk in the simulator: the robot drives from node point to node point of a world (the
+// places the mapper chose, in the order of its `node` records) along a free path, scanning every
+// waypoint_step_mm, and records what its sensors give: scans with a drifting odometry pose, and at
+// each node point the camera's pan directions. The mapper labels the features of objects in those
+// views (here from the simulation's object at each feature, as a human picks model views in the
+// paper); clutter stays unlabelled. The mapper also marks where the first node point is on its floor
+// plan (the world's frame is the floor plan) and, with draw_regions, outlines each node's area on it
+// (the world's node regions). Nothing else of the world's truth enters the recording.
+// Called by build_map (map_builder.h) and `hybridloc-sim record`.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "hybridloc/algo/geometry.h"
+#include "hybridloc/base/status.h"
+#include "hybridloc/sim/recording.h"
+#include "hybridloc/sim/simulator.h"
+
+namespace hybridloc::sim {
+
+class RenderedCamera;
+
+struct MapperWalkOptions {
+  std::uint64_t seed = 1;
+  // Null: the feature-level camera; otherwise the camera from rendered pixels.
+  RenderedCamera* rendered = nullptr;
+  bool draw_regions = true;
+  double waypoint_step_mm = 500.0;  // a scan at least this often along the path
+  double clearance_mm = 300.0;      // the robot's radius and a margin, for the path
+  double grid_mm = 100.0;           // cell of the path planner's grid
+  // Odometry noise of one step of d mm turning by a rad: sigma_xy = d * trans_per_mm + 2 mm each,
+  // sigma_theta = rot_rad + d * rot_per_mm + |a| * rot_per_rad.
+  double odometry_trans_per_mm = 0.02;
+  double odometry_rot_rad = algo::deg_to_rad(0.3);
+  double odometry_rot_per_mm = algo::deg_to_rad(1.0) / 1000.0;
+  double odometry_rot_per_rad = 0.02;
+};
+
+struct MapperWalkReport {
+  std::size_t scans = 0;
+  double path_mm = 0.0;  // length driven
+  std::string failure;   // when record_mapping fails: which node and why
+};
+
+// Fills *out (cleared first). kNoNodes for a world without nodes, kInvalidArgument when no free path joins
+// two consecutive node points (the failure names them), or the rendered camera's error.
+Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, Recording* out,
+                      MapperWalkReport* report = nullptr);
+
+}  // namespace hybridloc::sim

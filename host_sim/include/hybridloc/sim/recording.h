@@ -1,0 +1,57 @@
+// What the mapper recorded: the robot's own sensor data along a mapping walk, and nothing of the
+// world's truth. The robot drives from node point to node point; every scan it takes on the way is
+// kept with its odometry pose; at each node point (a place the mapper chose) it also takes the camera's
+// pan directions, and the mapper labels the objects it wants as landmarks in those views.
+// The map builder (recording_map.h) makes the map from this alone. Written and read by
+// recording_file.h (docs/recording-format.md); made in the simulator by mapper_walk.h.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "hybridloc/algo/features.h"
+#include "hybridloc/algo/geometry.h"
+
+namespace hybridloc::sim {
+
+struct RecordedScan {
+  // The robot pose by odometry when the scan was taken (the odometry frame: where odometry started).
+  // Drifts; the map builder only trusts its increments between consecutive scans as a first guess.
+  algo::Pose2 odometry;
+  std::vector<algo::Point2> points_mm;  // both lasers, robot frame
+};
+
+struct RecordedView {
+  double pan_rad = 0.0;  // the pan/tilt mount's angles when the view was taken
+  double tilt_rad = 0.0;
+};
+
+struct RecordedFeature {
+  algo::Feature feature;  // descriptor and 3D position in the robot frame at the node point
+  std::size_t view = 0;   // index into RecordedNode::views
+  float strength = 0.0f;  // the keypoint's detector response (0 when the camera gives none)
+  std::string label;      // the mapper's label of the object it lies on; empty: not labelled
+};
+
+struct RecordedNode {
+  std::string name;  // at most 15 bytes, unique
+  std::size_t scan = 0;  // index into Recording::scans: the scan taken standing at the node point
+  std::vector<RecordedView> views;
+  std::vector<RecordedFeature> features;
+  // The area the node stands for as the mapper drew it on the floor plan: a simple polygon in the map
+  // frame. Empty: the map builder computes it from the node points and scans.
+  std::vector<algo::Point2> region_mm;
+};
+
+struct Recording {
+  std::string source;  // free text: what was mapped (a world's name)
+  // Where the mapper put the first node point on its floor plan: the first node's frame in the map
+  // frame (the frame of map drawings, exports and the firmware's map_x_mm). Identity: the map frame
+  // is the first node's frame.
+  algo::Pose2 origin;
+  std::vector<RecordedScan> scans;  // in the order taken
+  std::vector<RecordedNode> nodes;  // in the order visited
+};
+
+}  // namespace hybridloc::sim

@@ -1,0 +1,198 @@
+// record_mapping (mapper_walk.h): plan a free path between consecutive node points on a grid, drive it
+// with scans every waypoint_step_mm and a noisy odometry, and take the camera at each node point.
+#include "hybridloc/sim/mapper_walk.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <vector>
+
+#include "hybridloc/sim/rendered_camera.h"
+
+namespace hybridloc::sim {
+namespace {
+
+// Each node gets its own random stream so that editing one node leaves the others' recordings
+// unchanged (the same stream as the map builder always used for a node's scan and camera).
+std::uint64_t node_seed(std::uint64_t seed, std::size_t node) {
+  return seed ^ (0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(node) + 1));
+}
+
+struct Grid {
+  int w = 0, h = 0;
+  double cell_mm = 100.0;
+  std::vector<char> free;
+  int index(int x, int y) const { return y * w + x; }
+  bool cell_of(const Vec2& p, int* x, int* y) const {
+    *x = static_cast<int>(std::floor(p.x_mm / cell_mm));
+    *y = static_cast<int>(std::floor(p.y_mm / cell_mm));
+    return *x >= 0 && *y >= 0 && *x < w && *y < h;
+  }
+  Vec2 centre(int x, int y) const { return Vec2{(x + 0.5) * cell_mm, (y + 0.5) * cell_mm}; }
+};
+
+Grid free_grid(const Simulator& sim, double cell_mm, double clearance_mm) {
+  Grid g;
+  g.cell_mm = cell_mm;
+  g.w = std::max(1, static_cast<int>(std::ceil(sim.world().width_mm / cell_mm)));
+  g.h = std::max(1, static_cast<int>(std::ceil(sim.world().height_mm / cell_mm)));
+  g.free.assign(static_cast<std::size_t>(g.w) * static_cast<std::size_t>(g.h), 0);
+  for (int y = 0; y < g.h; ++y) {
+    for (int x = 0; x < g.w; ++x) g.free[g.index(x, y)] = sim.is_free(g.centre(x, y), clearance_mm) ? 1 : 0;
+  }
+  return g;
+}
+
+// Breadth-first 8-connected path of cell centres from a to b (both made passable); empty when none.
+std::vector<Vec2> plan(Grid g, const Vec2& a, const Vec2& b) {
+  int ax, ay, bx, by;
+  if (!g.cell_of(a, &ax, &ay) || !g.cell_of(b, &bx, &by)) return {};
+  g.free[g.index(ax, ay)] = 1;
+  g.free[g.index(bx, by)] = 1;
+  std::vector<int> from(g.free.size(), -1);
+  std::deque<int> queue;
+  const int start = g.index(ax, ay), goal = g.index(bx, by);
+  from[start] = start;
+  queue.push_back(start);
+  while (!queue.empty() && from[goal] < 0) {
+    const int c = queue.front();
+    queue.pop_front();
+    const int cx = c % g.w, cy = c / g.w;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int nx = cx + dx, ny = cy + dy;
+        if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= g.w || ny >= g.h) continue;
+        const int n = g.index(nx, ny);
+        if (!g.free[n] || from[n] >= 0) continue;
+        // A diagonal step needs both side cells free (no corner cutting).
+        if (dx != 0 && dy != 0 && (!g.free[g.index(cx + dx, cy)] || !g.free[g.index(cx, cy + dy)])) continue;
+        from[n] = c;
+        queue.push_back(n);
+      }
+    }
+  }
+  if (from[goal] < 0) return {};
+  std::vector<Vec2> path;
+  for (int c = goal; c != start; c = from[c]) path.push_back(g.centre(c % g.w, c / g.w));
+  std::reverse(path.begin(), path.end());
+  if (!path.empty()) path.pop_back();  // the goal cell's centre: the node point itself follows
+  return path;
+}
+
+// Points along the path (exclusive of its ends) at most step_mm apart.
+std::vector<Vec2> waypoints(const Vec2& a, const std::vector<Vec2>& path, const Vec2& b, double step_mm) {
+  std::vector<Vec2> pts;
+  pts.push_back(a);
+  for (const Vec2& p : path) pts.push_back(p);
+  pts.push_back(b);
+  std::vector<Vec2> out;
+  double run = 0.0;
+  for (std::size_t i = 1; i + 1 < pts.size(); ++i) {
+    run += std::hypot(pts[i].x_mm - pts[i - 1].x_mm, pts[i].y_mm - pts[i - 1].y_mm);
+    if (run >= step_mm) {
+      out.push_back(pts[i]);
+      run = 0.0;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, Recording* out,
+                      MapperWalkReport* report) {
+  if (out == nullptr) return Status::kInvalidArgument;
+  *out = Recording{};
+  if (report != nullptr) *report = MapperWalkReport{};
+  const World& w = sim.world();
+  out->source = w.name;
+  out->origin = w.nodes.empty() ? algo::Pose2{} : w.nodes[0].pose;
+  if (w.nodes.empty()) {
+    if (report != nullptr) report->failure = "the world has no 'node' record";
+    return Status::kNoNodes;
+  }
+  const Grid grid = free_grid(sim, options.grid_mm, options.clearance_mm);
+  algo::Rng walk_rng(options.seed ^ 0x5DEECE66Dull);
+  algo::Pose2 truth_prev, odometry;  // odometry starts at zero at the first node point
+  bool first = true;
+  // One scan at a true pose: the odometry follows the true step with noise.
+  auto take_scan = [&](const algo::Pose2& truth, algo::Rng& rng) {
+    if (!first) {
+      const algo::Pose2 step = algo::compose(algo::inverse(truth_prev), truth);
+      const double d = std::hypot(step.x_mm, step.y_mm);
+      const double s_xy = d * options.odometry_trans_per_mm + 2.0;
+      const double s_th = options.odometry_rot_rad + d * options.odometry_rot_per_mm +
+                          std::fabs(step.theta_rad) * options.odometry_rot_per_rad;
+      const algo::Pose2 noisy{step.x_mm + walk_rng.normal(0.0, s_xy), step.y_mm + walk_rng.normal(0.0, s_xy),
+                              algo::wrap_angle_rad(step.theta_rad + walk_rng.normal(0.0, s_th))};
+      odometry = algo::compose(odometry, noisy);
+      if (report != nullptr) report->path_mm += d;
+    }
+    first = false;
+    truth_prev = truth;
+    RecordedScan s;
+    s.odometry = odometry;
+    s.points_mm = sim.scan(truth, rng);
+    out->scans.push_back(std::move(s));
+  };
+
+  for (std::size_t n = 0; n < w.nodes.size(); ++n) {
+    const NodeSpec& node = w.nodes[n];
+    algo::Rng rng(node_seed(options.seed, n));
+    if (n > 0) {
+      const NodeSpec& prev = w.nodes[n - 1];
+      const Vec2 a{prev.pose.x_mm, prev.pose.y_mm}, b{node.pose.x_mm, node.pose.y_mm};
+      const std::vector<Vec2> path = plan(grid, a, b);
+      if (path.empty() && std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm) > 2.0 * options.grid_mm) {
+        if (report != nullptr) {
+          report->failure = "no free path (clearance " + std::to_string(static_cast<int>(options.clearance_mm)) +
+                            " mm) from node '" + prev.name + "' to node '" + node.name + "'";
+        }
+        return Status::kInvalidArgument;
+      }
+      algo::Rng way_rng(node_seed(options.seed, n) ^ 0xA5A5A5A5ull);
+      Vec2 from = a;
+      for (const Vec2& p : waypoints(a, path, b, options.waypoint_step_mm)) {
+        // The robot faces where it drives.
+        const double heading = std::atan2(p.y_mm - from.y_mm, p.x_mm - from.x_mm);
+        take_scan(algo::Pose2{p.x_mm, p.y_mm, heading}, way_rng);
+        from = p;
+      }
+    }
+    // At the node point it turns to the node heading: the node frame is the robot frame there.
+    take_scan(node.pose, rng);
+    RecordedNode rn;
+    rn.name = node.name;
+    rn.scan = out->scans.size() - 1;
+    const int directions = std::max(1, w.camera.directions);
+    for (int k = 0; k < directions; ++k) {
+      rn.views.push_back(RecordedView{2.0 * algo::kPi * k / directions, 0.0});
+    }
+    if (options.draw_regions) {
+      for (const Vec2& v : node.region.vertices_mm) {
+        rn.region_mm.push_back(algo::Point2{static_cast<float>(v.x_mm), static_cast<float>(v.y_mm)});
+      }
+    }
+    std::vector<FeatureTruth> truth;
+    std::vector<algo::Feature> features;
+    if (options.rendered != nullptr) {
+      HL_TRY(options.rendered->observe_features(node.pose, rng.next_u64(), &features, &truth));
+    } else {
+      features = sim.observe_features(node.pose, rng, &truth);
+    }
+    for (std::size_t i = 0; i < features.size(); ++i) {
+      RecordedFeature f;
+      f.feature = features[i];
+      f.view = static_cast<std::size_t>(std::clamp(truth[i].direction, 0, directions - 1));
+      f.strength = truth[i].strength;
+      // The mapper's label: the object the feature lies on; clutter is part of no model.
+      if (truth[i].object >= 0) f.label = w.objects[static_cast<std::size_t>(truth[i].object)].label;
+      rn.features.push_back(std::move(f));
+    }
+    out->nodes.push_back(std::move(rn));
+  }
+  if (report != nullptr) report->scans = out->scans.size();
+  return Status::kOk;
+}
+
+}  // namespace hybridloc::sim

@@ -1,0 +1,162 @@
+// ScanGraph (scan_graph.h): the fine-pose filter as a scan matcher, as in the CARMEN evaluation
+// (docs/carmen.md): the reference scan is a one-node map, the other scan is placed by the filter
+// from a first guess.
+#include "scan_graph.h"
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <queue>
+#include <utility>
+
+#include "hybridloc/algo/fine_pose.h"
+#include "hybridloc/algo/map_model.h"
+
+namespace hybridloc::sim::detail {
+namespace {
+
+// A match is kept when this share of the scan lies on the reference layout ...
+constexpr float kStepMinInliers = 0.5f;
+constexpr float kClosureMinInliers = 0.6f;
+// ... and it moved the first guess by at most this much (more: the filter slid along a wall or
+// locked onto another wall).
+constexpr double kStepMaxShiftMm = 300.0;
+constexpr double kStepMaxShiftDeg = 10.0;
+constexpr double kClosureMaxShiftMm = 500.0;
+constexpr double kClosureMaxShiftDeg = 10.0;
+// Node scans are matched to walk scans at most this far away by the chained poses, and not to the
+// scans right beside them in the walk (already linked).
+constexpr double kClosureRadiusMm = 2500.0;
+constexpr std::size_t kClosureMinGap = 2;
+// Link costs for the shortest chain: a refused match (odometry) counts as many matched links.
+constexpr double kMatchedCost = 1.0;
+constexpr double kOdometryCost = 8.0;
+
+class Matcher {
+ public:
+  Matcher() : map_(std::make_unique<algo::Map>()), est_(std::make_unique<algo::FinePoseEstimator>()) {}
+
+  bool set_reference(const std::vector<algo::Point2>& scan) {
+    map_->clear();
+    if (scan.empty()) return false;
+    return map_->add_node("ref", Span<const algo::Point2>(scan.data(), scan.size())) == Status::kOk &&
+           map_->finalize() == Status::kOk;
+  }
+
+  // b's frame in the reference frame, from a guess; false when refused.
+  bool match(const std::vector<algo::Point2>& scan, const algo::Pose2& guess, std::uint64_t seed,
+             double max_shift_mm, double max_shift_deg, float min_inliers, algo::Pose2* out,
+             float* inliers) {
+    if (scan.empty()) return false;
+    algo::FinePoseConfig cfg;
+    cfg.seed = seed;
+    const algo::FineSeed seeds[1] = {algo::FineSeed{0, guess}};
+    algo::FinePoseResult r;
+    const Status s = est_->estimate(*map_, Span<const algo::FineSeed>(seeds),
+                                    Span<const algo::Point2>(scan.data(), scan.size()), cfg,
+                                    Span<algo::ParticleSnapshot>(), &r);
+    if (s != Status::kOk && s != Status::kNotConverged) return false;
+    *inliers = r.inlier_fraction;
+    const double shift = std::hypot(r.pose.x_mm - guess.x_mm, r.pose.y_mm - guess.y_mm);
+    const double turn = std::fabs(algo::wrap_angle_rad(r.pose.theta_rad - guess.theta_rad));
+    if (r.inlier_fraction < min_inliers || shift > max_shift_mm || turn > algo::deg_to_rad(max_shift_deg)) {
+      return false;
+    }
+    *out = r.pose;
+    return true;
+  }
+
+ private:
+  std::unique_ptr<algo::Map> map_;
+  std::unique_ptr<algo::FinePoseEstimator> est_;
+};
+
+}  // namespace
+
+void ScanGraph::build(const Recording& rec, std::uint64_t seed) {
+  links_.clear();
+  stats_ = ScanGraphStats{};
+  const std::size_t n = rec.scans.size();
+  adjacent_.assign(n, {});
+  auto add = [&](const ScanLink& l) {
+    adjacent_[l.a].push_back(links_.size());
+    adjacent_[l.b].push_back(links_.size());
+    links_.push_back(l);
+  };
+  Matcher matcher;
+  // The walk: each scan against the one before.
+  std::vector<algo::Pose2> chained(n);
+  for (std::size_t k = 1; k < n; ++k) {
+    ScanLink l;
+    l.a = k - 1;
+    l.b = k;
+    const algo::Pose2 odo = algo::compose(algo::inverse(rec.scans[k - 1].odometry), rec.scans[k].odometry);
+    l.b_in_a = odo;
+    if (matcher.set_reference(rec.scans[k - 1].points_mm) &&
+        matcher.match(rec.scans[k].points_mm, odo, seed + k, kStepMaxShiftMm, kStepMaxShiftDeg, kStepMinInliers,
+                      &l.b_in_a, &l.inlier_fraction)) {
+      l.matched = true;
+      ++stats_.steps_matched;
+    } else {
+      ++stats_.steps_odometry;
+    }
+    chained[k] = algo::compose(chained[k - 1], l.b_in_a);
+    add(l);
+  }
+  // Loop closures: every node scan against the walk's scans near it.
+  for (const RecordedNode& node : rec.nodes) {
+    const std::size_t a = node.scan;
+    if (a >= n || !matcher.set_reference(rec.scans[a].points_mm)) continue;
+    for (std::size_t b = 0; b < n; ++b) {
+      if ((b > a ? b - a : a - b) <= kClosureMinGap) continue;
+      const algo::Pose2 guess = algo::compose(algo::inverse(chained[a]), chained[b]);
+      if (std::hypot(guess.x_mm, guess.y_mm) > kClosureRadiusMm) continue;
+      ++stats_.closures_tried;
+      ScanLink l;
+      l.a = a;
+      l.b = b;
+      if (matcher.match(rec.scans[b].points_mm, guess, seed + 7919 * (a + 1) + b, kClosureMaxShiftMm,
+                        kClosureMaxShiftDeg, kClosureMinInliers, &l.b_in_a, &l.inlier_fraction)) {
+        l.matched = true;
+        ++stats_.closures;
+        add(l);
+      }
+    }
+  }
+}
+
+std::vector<algo::Pose2> ScanGraph::poses_from(std::size_t from) const {
+  const std::size_t n = adjacent_.size();
+  std::vector<algo::Pose2> pose(n);
+  if (from >= n) return pose;
+  // Dijkstra; pose[k] is scan k's frame in `from`'s frame along the cheapest chain.
+  std::vector<double> cost(n, std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, std::size_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  cost[from] = 0.0;
+  queue.push({0.0, from});
+  while (!queue.empty()) {
+    const auto [c, k] = queue.top();
+    queue.pop();
+    if (c > cost[k]) continue;
+    for (const std::size_t li : adjacent_[k]) {
+      const ScanLink& l = links_[li];
+      const bool forward = l.a == k;
+      const std::size_t m = forward ? l.b : l.a;
+      const double nc = c + (l.matched ? kMatchedCost : kOdometryCost);
+      if (nc >= cost[m]) continue;
+      cost[m] = nc;
+      pose[m] = algo::compose(pose[k], forward ? l.b_in_a : algo::inverse(l.b_in_a));
+      queue.push({nc, m});
+    }
+  }
+  return pose;
+}
+
+bool ScanGraph::relative_pose(std::size_t from, std::size_t to, algo::Pose2* to_in_from) const {
+  if (from >= adjacent_.size() || to >= adjacent_.size()) return false;
+  *to_in_from = poses_from(from)[to];  // consecutive scans are always linked: every scan is reached
+  return true;
+}
+
+}  // namespace hybridloc::sim::detail

@@ -1,0 +1,51 @@
+// The scans of a recording joined by scan matching: each scan matched to the one before it (the
+// odometry step as the first guess), and node scans matched to every scan the walk took near them
+// (loop closures). Relative poses of any two scans come from the shortest chain of links between them.
+// Private to host_sim; used by recording_map.cpp.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "hybridloc/algo/geometry.h"
+#include "hybridloc/sim/recording.h"
+
+namespace hybridloc::sim::detail {
+
+struct ScanLink {
+  std::size_t a = 0, b = 0;
+  algo::Pose2 b_in_a;           // scan b's frame in scan a's frame
+  float inlier_fraction = 0.0f;  // of b's points within 50 mm of a's layout at b_in_a
+  bool matched = false;          // false: the odometry step, when matching failed
+};
+
+struct ScanGraphStats {
+  std::size_t steps_matched = 0;
+  std::size_t steps_odometry = 0;  // consecutive scans whose match was refused
+  std::size_t closures_tried = 0;
+  std::size_t closures = 0;
+};
+
+class ScanGraph {
+ public:
+  // Matches the recording's scans (a few hundred fine-pose runs). Scans with no points are joined by
+  // odometry alone.
+  void build(const Recording& rec, std::uint64_t seed);
+
+  // Pose of scan `to` in scan `from`'s frame through the fewest links (matched links preferred);
+  // false when not connected (never, for a built graph: consecutive scans are always linked).
+  bool relative_pose(std::size_t from, std::size_t to, algo::Pose2* to_in_from) const;
+
+  // Every scan's pose in scan `from`'s frame by the same rule (one search).
+  std::vector<algo::Pose2> poses_from(std::size_t from) const;
+
+  const std::vector<ScanLink>& links() const { return links_; }
+  const ScanGraphStats& stats() const { return stats_; }
+
+ private:
+  std::vector<ScanLink> links_;
+  std::vector<std::vector<std::size_t>> adjacent_;  // link indices per scan
+  ScanGraphStats stats_;
+};
+
+}  // namespace hybridloc::sim::detail
