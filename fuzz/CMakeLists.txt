@@ -62,6 +62,7 @@ set(HYBRIDLOC_FUZZ_TARGETS
 add_library(hybridloc_text_fuzz STATIC
   ${HYBRIDLOC_FUZZ_ROOT}/host_sim/src/world_file.cpp
   ${HYBRIDLOC_FUZZ_ROOT}/host_sim/src/world.cpp
+  ${HYBRIDLOC_FUZZ_ROOT}/host_sim/src/recording_file.cpp
   ${HYBRIDLOC_FUZZ_ROOT}/tools/carmen/src/text_fields.cpp
   ${HYBRIDLOC_FUZZ_ROOT}/tools/carmen/src/log_reader.cpp
   ${HYBRIDLOC_FUZZ_ROOT}/tools/carmen/src/relations.cpp
@@ -71,7 +72,7 @@ target_include_directories(hybridloc_text_fuzz PUBLIC ${HYBRIDLOC_FUZZ_ROOT}/hos
   PRIVATE ${HYBRIDLOC_FUZZ_ROOT}/host_sim/src ${HYBRIDLOC_FUZZ_ROOT}/tools/carmen/src)
 target_compile_options(hybridloc_text_fuzz PRIVATE ${HYBRIDLOC_FUZZ_FLAGS}
                                                    -fsanitize=fuzzer-no-link,address,undefined)
-list(APPEND HYBRIDLOC_FUZZ_TARGETS fuzz_world_file fuzz_carmen_log fuzz_carmen_relations)
+list(APPEND HYBRIDLOC_FUZZ_TARGETS fuzz_world_file fuzz_carmen_log fuzz_carmen_relations fuzz_recording_file)
 
 foreach(t IN LISTS HYBRIDLOC_FUZZ_TARGETS)
   add_executable(${t} ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)

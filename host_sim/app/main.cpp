@@ -4,6 +4,7 @@
 //   hybridloc-sim render ... --left OUT.png [--right OUT.png]   (render_command.h)
 //   hybridloc-sim poses [--world FILE] --count N --seed S          (poses_command.h)
 //   hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE   (generate_command.h)
+//   hybridloc-sim record (--world FILE | --builtin home) --out FILE ...            (record_command.h)
 // --camera: rendered (default) renders the stereo images and extracts PCA-SIFT features with stereo
 // depth; features is the idealized feature-level camera (fast).
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include "hybridloc/sim/experiments.h"
 #include "poses_command.h"
 #include "generate_command.h"
+#include "record_command.h"
 #include "render_command.h"
 
 namespace {
@@ -28,7 +30,9 @@ int usage(const char* why) {
                "       hybridloc-sim render [--world FILE] [--textures DIR] --x-mm X --y-mm Y --theta-deg T "
                "[--direction K] [--seed N] --left OUT.png [--right OUT.png]\n"
                "       hybridloc-sim poses [--world FILE] --count N --seed S\n"
-               "       hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE\n";
+               "       hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE\n"
+               "       hybridloc-sim record (--world FILE | --builtin home) --out FILE [--seed N] [--camera "
+               "rendered|features] [--textures DIR] [--eigenspace FILE] [--no-regions]\n";
   return 2;
 }
 
@@ -50,6 +54,7 @@ int main(int argc, char** argv) {
   if (cmd == "render") return hybridloc::sim::run_render(argc - 2, argv + 2);
   if (cmd == "poses") return hybridloc::sim::run_poses(argc - 2, argv + 2);
   if (cmd == "generate") return hybridloc::sim::run_generate(argc - 2, argv + 2);
+  if (cmd == "record") return hybridloc::sim::run_record(argc - 2, argv + 2);
   if (cmd != "experiments") return usage(("unknown command '" + cmd + "'").c_str());
   hybridloc::sim::ExperimentOptions opt;
   for (int i = 2; i < argc; ++i) {

@@ -7,8 +7,8 @@
 
 namespace hybridloc::sim {
 
-Status build_map(const Simulator& sim, const MapBuildOptions& options, algo::Map* map,
-                 MapBuildReport* report, Recording* recording_out) {
+Status build_map(const Simulator& sim, const MapBuildOptions& options, algo::Map* map, MapBuildReport* report,
+                 Recording* recording_out) {
   if (map == nullptr) return Status::kInvalidArgument;
   map->clear();
   if (report != nullptr) *report = MapBuildReport{};
@@ -20,7 +20,8 @@ Status build_map(const Simulator& sim, const MapBuildOptions& options, algo::Map
   MapperWalkReport walked;
   const Status recorded = record_mapping(sim, walk, &rec, &walked);
   if (recorded != Status::kOk) {
-    if (report != nullptr) report->failure = walked.failure.empty() ? status_message(recorded) : walked.failure;
+    if (report != nullptr)
+      report->failure = walked.failure.empty() ? status_message(recorded) : walked.failure;
     return recorded;
   }
   RecordingMapOptions build;

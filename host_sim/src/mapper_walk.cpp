@@ -145,8 +145,9 @@ Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, Re
       const std::vector<Vec2> path = plan(grid, a, b);
       if (path.empty() && std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm) > 2.0 * options.grid_mm) {
         if (report != nullptr) {
-          report->failure = "no free path (clearance " + std::to_string(static_cast<int>(options.clearance_mm)) +
-                            " mm) from node '" + prev.name + "' to node '" + node.name + "'";
+          report->failure = "no free path (clearance " +
+                            std::to_string(static_cast<int>(options.clearance_mm)) + " mm) from node '" +
+                            prev.name + "' to node '" + node.name + "'";
         }
         return Status::kInvalidArgument;
       }

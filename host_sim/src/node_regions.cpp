@@ -6,8 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <cstdio>
-#include <cstdlib>
 #include <queue>
 #include <utility>
 
@@ -17,7 +15,9 @@ namespace {
 struct Raster {
   double x0 = 0.0, y0 = 0.0;
   int w = 0, h = 0;
-  std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + x; }
+  std::size_t index(int x, int y) const {
+    return static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + x;
+  }
   bool cell_of(double xm, double ym, int* x, int* y) const {
     *x = static_cast<int>(std::floor((xm - x0) / kRegionCellMm));
     *y = static_cast<int>(std::floor((ym - y0) / kRegionCellMm));
@@ -26,7 +26,8 @@ struct Raster {
 };
 
 // The scan as a polygon around the node point: its points by bearing, in the map frame.
-std::vector<algo::Point2> scan_polygon(const algo::Pose2& node_in_map, const std::vector<algo::Point2>& scan) {
+std::vector<algo::Point2> scan_polygon(const algo::Pose2& node_in_map,
+                                       const std::vector<algo::Point2>& scan) {
   std::vector<algo::Point2> pts = scan;
   std::sort(pts.begin(), pts.end(), [](const algo::Point2& a, const algo::Point2& b) {
     return std::atan2(a.y_mm, a.x_mm) < std::atan2(b.y_mm, b.x_mm);
@@ -51,7 +52,8 @@ void fill(const Raster& r, const std::vector<algo::Point2>& poly, std::vector<ch
     std::sort(xs.begin(), xs.end());
     for (std::size_t k = 0; k + 1 < xs.size(); k += 2) {
       const int xa = std::max(0, static_cast<int>(std::ceil((xs[k] - r.x0) / kRegionCellMm - 0.5)));
-      const int xb = std::min(r.w - 1, static_cast<int>(std::floor((xs[k + 1] - r.x0) / kRegionCellMm - 0.5)));
+      const int xb =
+          std::min(r.w - 1, static_cast<int>(std::floor((xs[k + 1] - r.x0) / kRegionCellMm - 0.5)));
       for (int x = xa; x <= xb; ++x) (*inside)[r.index(x, y)] = 1;
     }
   }
@@ -62,7 +64,9 @@ void clearance(const Raster& r, const std::vector<char>& inside, std::vector<flo
   const float inf = std::numeric_limits<float>::max() / 4;
   dist->assign(inside.size(), 0.0f);
   for (std::size_t i = 0; i < inside.size(); ++i) (*dist)[i] = inside[i] ? inf : 0.0f;
-  auto at = [&](int x, int y) { return (x < 0 || y < 0 || x >= r.w || y >= r.h) ? 0.0f : (*dist)[r.index(x, y)]; };
+  auto at = [&](int x, int y) {
+    return (x < 0 || y < 0 || x >= r.w || y >= r.h) ? 0.0f : (*dist)[r.index(x, y)];
+  };
   for (int y = 0; y < r.h; ++y) {
     for (int x = 0; x < r.w; ++x) {
       float& d = (*dist)[r.index(x, y)];
@@ -82,7 +86,8 @@ void clearance(const Raster& r, const std::vector<char>& inside, std::vector<flo
 
 }  // namespace
 
-NodeRegions compute_node_regions(const std::vector<algo::Pose2>& node_in_map, const std::vector<PlacedScan>& scans) {
+NodeRegions compute_node_regions(const std::vector<algo::Pose2>& node_in_map,
+                                 const std::vector<PlacedScan>& scans) {
   const std::size_t n = node_in_map.size();
   NodeRegions out;
   out.region_mm.assign(n, {});
@@ -135,7 +140,6 @@ NodeRegions compute_node_regions(const std::vector<algo::Pose2>& node_in_map, co
     int x, y;
     if (!r.cell_of(node_in_map[i].x_mm, node_in_map[i].y_mm, &x, &y)) continue;
     const std::size_t c = r.index(x, y);
-    if (std::getenv("HL_DUMP")) std::fprintf(stderr, "seed %zu clear %.0f\n", i, clear[c]);
     queue.push(Item{open, 0.0f, c, static_cast<int>(i)});
   }
   const float diag = static_cast<float>(kRegionCellMm * std::sqrt(2.0));
@@ -181,8 +185,8 @@ NodeRegions compute_node_regions(const std::vector<algo::Pose2>& node_in_map, co
       const double ca = std::cos(a), sa = std::sin(a);
       double last = 0.0;
       for (double d = 0.0; d <= reach; d += step) {
-        const algo::Point2 q = algo::transform(node_in_map[i], algo::Point2{static_cast<float>(d * ca),
-                                                                            static_cast<float>(d * sa)});
+        const algo::Point2 q = algo::transform(
+            node_in_map[i], algo::Point2{static_cast<float>(d * ca), static_cast<float>(d * sa)});
         int x, y;
         if (!r.cell_of(q.x_mm, q.y_mm, &x, &y)) break;
         const int o = owner[r.index(x, y)];

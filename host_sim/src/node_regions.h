@@ -34,6 +34,7 @@ struct PlacedScan {
 };
 
 // node_in_map[i]: node i's frame in the map frame; scans: every recorded scan, placed.
-NodeRegions compute_node_regions(const std::vector<algo::Pose2>& node_in_map, const std::vector<PlacedScan>& scans);
+NodeRegions compute_node_regions(const std::vector<algo::Pose2>& node_in_map,
+                                 const std::vector<PlacedScan>& scans);
 
 }  // namespace hybridloc::sim::detail

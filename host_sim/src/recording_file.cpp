@@ -271,10 +271,13 @@ bool parse_region(Record& rec, Recording* r) {
   RecordedNode& node = r->nodes.back();
   if (!node.region_mm.empty()) return rec.fail("node '" + node.name + "' has a second 'region'");
   if (rec.values() % 2 != 0) {
-    return rec.fail("region: an odd number of coordinates (" + std::to_string(rec.values()) + "); vertices are x y pairs");
+    return rec.fail("region: an odd number of coordinates (" + std::to_string(rec.values()) +
+                    "); vertices are x y pairs");
   }
   const std::size_t n = rec.values() / 2;
-  if (n < 3) return rec.fail("region: " + std::to_string(n) + (n == 1 ? " vertex" : " vertices") + "; a region needs at least 3");
+  if (n < 3)
+    return rec.fail("region: " + std::to_string(n) + (n == 1 ? " vertex" : " vertices") +
+                    "; a region needs at least 3");
   if (n > algo::kMaxRegionVertices) {
     return rec.fail("region: " + std::to_string(n) + " vertices; a region holds at most " +
                     std::to_string(algo::kMaxRegionVertices) + " (algo::kMaxRegionVertices)");
@@ -282,7 +285,8 @@ bool parse_region(Record& rec, Recording* r) {
   std::vector<algo::Point2> region(n);
   for (std::size_t k = 0; k < n; ++k) {
     const std::string v = std::to_string(k + 1);
-    if (!rec.single(1 + 2 * k, "x" + v, &region[k].x_mm) || !rec.single(2 + 2 * k, "y" + v, &region[k].y_mm)) {
+    if (!rec.single(1 + 2 * k, "x" + v, &region[k].x_mm) ||
+        !rec.single(2 + 2 * k, "y" + v, &region[k].y_mm)) {
       return false;
     }
   }

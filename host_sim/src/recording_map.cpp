@@ -63,7 +63,8 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
   }
   for (const RecordedNode& node : rec.nodes) {
     if (node.scan >= rec.scans.size()) {
-      return failed(report, Status::kOutOfRange, "node '" + node.name + "': its scan is not in the recording");
+      return failed(report, Status::kOutOfRange,
+                    "node '" + node.name + "': its scan is not in the recording");
     }
   }
 
@@ -95,8 +96,8 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
     const RecordedNode& node = rec.nodes[i];
     const std::string where = "node '" + node.name + "'";
     std::uint16_t index = 0;
-    const Status added = map->add_node(node.name.c_str(), Span<const algo::Point2>(scans[i].data(), scans[i].size()),
-                                       &index);
+    const Status added =
+        map->add_node(node.name.c_str(), Span<const algo::Point2>(scans[i].data(), scans[i].size()), &index);
     if (added == Status::kEmptyInput) {
       return failed(report, added, where + ": its scan has no points (no laser, or no wall within range)");
     }
@@ -112,12 +113,14 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
       const algo::Pose2 map_in_node = algo::inverse(node_in_map[i]);
       for (const algo::Point2& v : node.region_mm) region.push_back(algo::transform(map_in_node, v));
     }
-    const Status region_set = map->set_node_region(index, Span<const algo::Point2>(region.data(), region.size()));
+    const Status region_set =
+        map->set_node_region(index, Span<const algo::Point2>(region.data(), region.size()));
     if (region_set != Status::kOk) {
-      return failed(report, region_set,
-                    where + (node.region_mm.empty() ? ": computed region" : ": drawn region of ") +
-                        (node.region_mm.empty() ? std::string() : std::to_string(region.size()) + " vertices") +
-                        limit("kMaxRegionVertices", algo::kMaxRegionVertices));
+      return failed(
+          report, region_set,
+          where + (node.region_mm.empty() ? ": computed region" : ": drawn region of ") +
+              (node.region_mm.empty() ? std::string() : std::to_string(region.size()) + " vertices") +
+              limit("kMaxRegionVertices", algo::kMaxRegionVertices));
     }
     if (report != nullptr) report->computed_regions += node.region_mm.empty() ? 1 : 0;
     const Status pose_set = map->set_node_pose(index, node_in_map[i]);
@@ -146,25 +149,27 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
       std::vector<const RecordedFeature*>& list = by_label[label];
       if (static_cast<int>(list.size()) < options.landmark_min_features) continue;
       // At most kMaxFeaturesPerObject: the strongest keypoints.
-      std::stable_sort(list.begin(), list.end(),
-                       [](const RecordedFeature* a, const RecordedFeature* b) { return a->strength > b->strength; });
+      std::stable_sort(list.begin(), list.end(), [](const RecordedFeature* a, const RecordedFeature* b) {
+        return a->strength > b->strength;
+      });
       if (list.size() > algo::kMaxFeaturesPerObject) list.resize(algo::kMaxFeaturesPerObject);
       std::vector<algo::Feature> feats;
       for (const RecordedFeature* f : list) feats.push_back(f->feature);
       const Status object_added =
           map->add_object(index, label.c_str(), Span<const algo::Feature>(feats.data(), feats.size()));
       if (object_added != Status::kOk) {
-        return failed(report, object_added,
-                      where + ": landmark '" + label + "' (" + std::to_string(feats.size()) + " features, " +
-                          std::to_string(entry.objects.size() + 1) + " landmarks at this node, " +
-                          std::to_string(map->object_count() + 1) + " in the map, " +
-                          std::to_string(map->features().size() + feats.size()) +
-                          " features in the map); the localizer holds at most " +
-                          std::to_string(algo::kMaxObjectsPerNode) + " landmarks a node, " +
-                          std::to_string(algo::kMaxObjects) + " in the map and " +
-                          std::to_string(algo::kMaxMapFeatures) +
-                          " map features (algo::kMaxObjectsPerNode, kMaxObjects, kMaxMapFeatures), or a label "
-                          "longer than the localizer's labels");
+        return failed(
+            report, object_added,
+            where + ": landmark '" + label + "' (" + std::to_string(feats.size()) + " features, " +
+                std::to_string(entry.objects.size() + 1) + " landmarks at this node, " +
+                std::to_string(map->object_count() + 1) + " in the map, " +
+                std::to_string(map->features().size() + feats.size()) +
+                " features in the map); the localizer holds at most " +
+                std::to_string(algo::kMaxObjectsPerNode) + " landmarks a node, " +
+                std::to_string(algo::kMaxObjects) + " in the map and " +
+                std::to_string(algo::kMaxMapFeatures) +
+                " map features (algo::kMaxObjectsPerNode, kMaxObjects, kMaxMapFeatures), or a label "
+                "longer than the localizer's labels");
       }
       entry.objects.push_back(label);
       entry.object_feature_counts.push_back(static_cast<int>(feats.size()));
@@ -189,8 +194,8 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
                           "; arcs join consecutive nodes and places that share a free boundary");
       }
       if (report != nullptr) {
-        report->arcs.push_back(
-            RecordingMapReport::ArcEntry{static_cast<std::uint16_t>(i), static_cast<std::uint16_t>(j), j_in_i});
+        report->arcs.push_back(RecordingMapReport::ArcEntry{static_cast<std::uint16_t>(i),
+                                                            static_cast<std::uint16_t>(j), j_in_i});
       }
     }
   }

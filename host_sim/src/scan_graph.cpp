@@ -45,8 +45,7 @@ class Matcher {
 
   // b's frame in the reference frame, from a guess; false when refused.
   bool match(const std::vector<algo::Point2>& scan, const algo::Pose2& guess, std::uint64_t seed,
-             double max_shift_mm, double max_shift_deg, float min_inliers, algo::Pose2* out,
-             float* inliers) {
+             double max_shift_mm, double max_shift_deg, float min_inliers, algo::Pose2* out, float* inliers) {
     if (scan.empty()) return false;
     algo::FinePoseConfig cfg;
     cfg.seed = seed;
@@ -93,8 +92,8 @@ void ScanGraph::build(const Recording& rec, std::uint64_t seed) {
     const algo::Pose2 odo = algo::compose(algo::inverse(rec.scans[k - 1].odometry), rec.scans[k].odometry);
     l.b_in_a = odo;
     if (matcher.set_reference(rec.scans[k - 1].points_mm) &&
-        matcher.match(rec.scans[k].points_mm, odo, seed + k, kStepMaxShiftMm, kStepMaxShiftDeg, kStepMinInliers,
-                      &l.b_in_a, &l.inlier_fraction)) {
+        matcher.match(rec.scans[k].points_mm, odo, seed + k, kStepMaxShiftMm, kStepMaxShiftDeg,
+                      kStepMinInliers, &l.b_in_a, &l.inlier_fraction)) {
       l.matched = true;
       ++stats_.steps_matched;
     } else {

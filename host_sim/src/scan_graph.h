@@ -14,7 +14,7 @@ namespace hybridloc::sim::detail {
 
 struct ScanLink {
   std::size_t a = 0, b = 0;
-  algo::Pose2 b_in_a;           // scan b's frame in scan a's frame
+  algo::Pose2 b_in_a;            // scan b's frame in scan a's frame
   float inlier_fraction = 0.0f;  // of b's points within 50 mm of a's layout at b_in_a
   bool matched = false;          // false: the odometry step, when matching failed
 };

@@ -102,7 +102,7 @@ TEST(MapFromRecording, HomeArcsComeFromScanMatchingWithinCentimetresOfTheTruth) 
   MapBuildReport report;
   Recording rec;
   CHECK(build_map(home, MapBuildOptions{}, &g_map, &report, &rec) == Status::kOk);
-  // 31 scans along a 26 m walk, every step matched; node scans matched to walk scans near them.
+  // 31 scans along a 15 m walk, every step matched; node scans matched to walk scans near them.
   LONGS_EQUAL(31, report.scans);
   LONGS_EQUAL(30, report.steps_matched);
   LONGS_EQUAL(0, report.steps_odometry);
@@ -116,7 +116,8 @@ TEST(MapFromRecording, HomeArcsComeFromScanMatchingWithinCentimetresOfTheTruth) 
   CHECK_TEXT(odometry.worst_mm > 4.0 * matched.worst_mm, std::to_string(odometry.worst_mm).c_str());
   // Node poses in the map frame: the first node where the mapper put it, the others by matching.
   PoseErrors poses;
-  for (std::size_t i = 0; i < g_map.node_count(); ++i) poses.add(home.world().nodes[i].pose, g_map.node(i).pose_in_map);
+  for (std::size_t i = 0; i < g_map.node_count(); ++i)
+    poses.add(home.world().nodes[i].pose, g_map.node(i).pose_in_map);
   CHECK_TEXT(poses.worst_mm < 45.0, std::to_string(poses.worst_mm).c_str());
   DOUBLES_EQUAL(home.world().nodes[0].pose.x_mm, g_map.node(0).pose_in_map.x_mm, 1e-9);
 }

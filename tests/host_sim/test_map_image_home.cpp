@@ -45,7 +45,8 @@ TEST(MapImageHome, DecodedHomeMapEqualsTheBuiltMap) {
     STRCMP_EQUAL(w.nodes[i].name.c_str(), g_loaded.node(i).name.text);
     DOUBLES_EQUAL(w.nodes[i].pose.x_mm, g_loaded.node(i).pose_in_map.x_mm, 45.0);
     DOUBLES_EQUAL(w.nodes[i].pose.y_mm, g_loaded.node(i).pose_in_map.y_mm, 45.0);
-    DOUBLES_EQUAL(0.0, algo::wrap_angle_rad(w.nodes[i].pose.theta_rad - g_loaded.node(i).pose_in_map.theta_rad),
+    DOUBLES_EQUAL(0.0,
+                  algo::wrap_angle_rad(w.nodes[i].pose.theta_rad - g_loaded.node(i).pose_in_map.theta_rad),
                   algo::deg_to_rad(0.8));
   }
 }

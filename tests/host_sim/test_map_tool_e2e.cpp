@@ -201,14 +201,15 @@ TEST(MapToolEndToEnd, InfoJsonListsTheNodesWithTheirPosesAndTheCounts) {
   CHECK_TEXT(has(r, "\"edge_count\": " + std::to_string(g_map.edges().size())), r.output.c_str());
   // The home's node points (host_sim/src/home_world.cpp): the first where the mapper put it on the
   // floor plan, the others by scan matching, within 45 mm (test_map_from_recording.cpp).
-  CHECK_TEXT(
-      has(r, "\"name\": \"bedroom1\", \"pose\": {\"x_mm\": 1400.000, \"y_mm\": 3400.000, \"theta_deg\": 90.0000}"),
-      r.output.c_str());
+  CHECK_TEXT(has(r,
+                 "\"name\": \"bedroom1\", \"pose\": {\"x_mm\": 1400.000, \"y_mm\": 3400.000, \"theta_deg\": "
+                 "90.0000}"),
+             r.output.c_str());
   for (std::size_t i = 0; i < g_map.node_count(); ++i) {
     const algo::Pose2& p = g_map.node(i).pose_in_map;
     char pose[160];
-    std::snprintf(pose, sizeof pose, "\"name\": \"%s\", \"pose\": {\"x_mm\": %.3f, \"y_mm\": %.3f", g_map.node(i).name.text,
-                  p.x_mm, p.y_mm);
+    std::snprintf(pose, sizeof pose, "\"name\": \"%s\", \"pose\": {\"x_mm\": %.3f, \"y_mm\": %.3f",
+                  g_map.node(i).name.text, p.x_mm, p.y_mm);
     CHECK_TEXT(has(r, pose), r.output.c_str());
   }
   CHECK_TEXT(has(r, "\"id\": \"FEAT\", \"name\": \"features\""), r.output.c_str());
@@ -282,4 +283,36 @@ TEST(MapToolEndToEnd, BuildFromAWorldFileGivesTheSameImageAsTheBuiltin) {
   CHECK_EQUAL(0, other.exit_code);
   CHECK(read_all(dir() + "/seed2.map") != read_all(home_map()));
   CHECK_EQUAL(0, run_map("check " + dir() + "/seed2.map").exit_code);
+}
+
+TEST(MapToolEndToEnd, AMapperRecordingBuildsTheSameMapAsTheSimulatorWalk) {
+#ifdef HYBRIDLOC_SIM_BINARY
+  const std::string rec = dir() + "/home.rec";
+  const hybridloc::test::ToolRun recorded =
+      hybridloc::test::run_tool(HYBRIDLOC_SIM_BINARY, "record --builtin home --camera features --out " + rec);
+  CHECK_EQUAL(0, recorded.exit_code);
+  CHECK_TEXT(has(recorded, "wrote " + rec + ": world 'home', features camera, 5 nodes, 31 scans along 15 m"),
+             recorded.output.c_str());
+  const std::string map = dir() + "/from_recording.map";
+  const Run r = run_map("build --recording " + rec + " --out " + map);
+  CHECK_EQUAL(0, r.exit_code);
+  CHECK_TEXT(
+      has(r,
+          "recording 'home', 5 nodes, 25 objects, 1185 features, 7 edges, 215000 bytes; 31 scans, 30 of "
+          "30 steps matched"),
+      r.output.c_str());
+  CHECK_TRUE(read_all(map) == read_all(features_map()));  // the same bytes as the walk in one go
+  // A recording that is not one: the reader's line and reason.
+  const std::string bad = dir() + "/bad.rec";
+  {
+    std::ofstream f(bad);
+    f << "hybridloc-recording 1\nscan 0 0 0 2 100 0\n";
+  }
+  const Run refused = run_map("build --recording " + bad + " --out " + map);
+  CHECK_EQUAL(2, refused.exit_code);
+  CHECK_TEXT(has(refused, bad + ": line 2: scan: N is 2, so 4 coordinates must follow, got 2"),
+             refused.output.c_str());
+#else
+  FAIL("HYBRIDLOC_SIM_BINARY is not defined: the end-to-end test cannot find hybridloc-sim");
+#endif
 }

@@ -41,6 +41,10 @@ bool same_bits(T a, T b) {
 // The first field in which a and b differ, bit for bit; empty when they are the same.
 std::string first_difference(const Recording& a, const Recording& b) {
   if (a.source != b.source) return "source";
+  if (!same_bits(a.origin.x_mm, b.origin.x_mm) || !same_bits(a.origin.y_mm, b.origin.y_mm) ||
+      !same_bits(a.origin.theta_rad, b.origin.theta_rad)) {
+    return "origin";
+  }
   if (a.scans.size() != b.scans.size()) return "scan count";
   for (std::size_t i = 0; i < a.scans.size(); ++i) {
     const RecordedScan &sa = a.scans[i], &sb = b.scans[i];
@@ -62,6 +66,13 @@ std::string first_difference(const Recording& a, const Recording& b) {
     const RecordedNode &na = a.nodes[i], &nb = b.nodes[i];
     const std::string what = "node " + std::to_string(i);
     if (na.name != nb.name || na.scan != nb.scan) return what;
+    if (na.region_mm.size() != nb.region_mm.size()) return what + " region size";
+    for (std::size_t v = 0; v < na.region_mm.size(); ++v) {
+      if (!same_bits(na.region_mm[v].x_mm, nb.region_mm[v].x_mm) ||
+          !same_bits(na.region_mm[v].y_mm, nb.region_mm[v].y_mm)) {
+        return what + " region vertex " + std::to_string(v);
+      }
+    }
     if (na.views.size() != nb.views.size()) return what + " view count";
     for (std::size_t v = 0; v < na.views.size(); ++v) {
       if (!same_bits(na.views[v].pan_rad, nb.views[v].pan_rad) ||
@@ -109,6 +120,7 @@ RecordedFeature feature(std::size_t view, float strength, const char* label, std
 Recording small_recording() {
   Recording r;
   r.source = "home  (rendered camera)";
+  r.origin = algo::Pose2{7800.25, -1.0 / 7.0, 3.0};
   RecordedScan s0;
   s0.odometry = algo::Pose2{0.1, -1.0 / 3.0, 2.0 / 3.0};
   for (std::size_t k = 0; k < 12; ++k)
@@ -123,6 +135,8 @@ Recording small_recording() {
   a.scan = 1;
   a.views = {RecordedView{0.0, -0.0}, RecordedView{algo::deg_to_rad(45.0), 0.3}, RecordedView{-1.1, 0.2}};
   a.features = {feature(0, 12.5f, "chair-2", 0), feature(2, 0.0f, "", 5), feature(1, 1.0f / 3.0f, "A", 9)};
+  a.region_mm = {algo::Point2{awkward_float(1), 0.0f}, algo::Point2{5000.5f, -0.0f},
+                 algo::Point2{4000.0f, 1.0f / 3.0f}};
   RecordedNode b;
   b.name = "hall_15_bytes__";
   b.scan = 0;
@@ -269,6 +283,17 @@ TEST(RecordingFile, EachMalformedLineNamesItsLineAndProblem) {
       {h + "Scan 0 0 0 0\n", "line 2: unknown record 'Scan'"},
       {h + "source\n", "line 2: 'source' needs a text (what was mapped)"},
       {h + "source a\nsource b\n", "line 3: second 'source' record"},
+      // The origin and regions.
+      {h + "origin 1 2\n", "line 2: 'origin' needs 3 values (X_MM Y_MM THETA_DEG), got 2"},
+      {h + "origin 1 2 3\norigin 1 2 3\n",
+       "line 3: second 'origin' (the first node's pose in the map frame is given once)"},
+      {h + "region 0 0 1 0 1 1\n", "line 2: 'region' before any 'node' (a region belongs to the last node)"},
+      {h + scan + node + "region 0 0 1 0 1\n",
+       "line 4: region: an odd number of coordinates (5); vertices are x y pairs"},
+      {h + scan + node + "region 0 0 1 0\n", "line 4: region: 2 vertices; a region needs at least 3"},
+      {h + scan + node + "region 0 0 1 0 1 1\nregion 0 0 1 0 1 1\n",
+       "line 5: node 'a' has a second 'region'"},
+      {h + scan + node + "region 0 0 1 x 1 1\n", "line 4: y2: 'x' is not a number"},
       {h + "source " + std::string(257, 's') + "\n",
        "line 2: the source text is 257 bytes long; it is at most 256 bytes"},
       {h + "scan 0 0 0 0\x01\n", "line 2: byte 0x01 at column 13 is not text"},
@@ -342,6 +367,11 @@ TEST(RecordingFile, EachMalformedLineNamesItsLineAndProblem) {
   for (std::size_t k = 0; k <= algo::kMaxScanPoints; ++k) over += " 1 2";
   STRCMP_EQUAL("line 2: scan has 1441 points; a scan holds at most 1440 (algo::kMaxScanPoints)",
                parse_error(h + over + "\n").c_str());
+  std::string region = "region";
+  for (std::size_t k = 0; k < algo::kMaxRegionVertices; ++k) region += " " + std::to_string(k) + " 1";
+  STRCMP_EQUAL("(parsed)", parse_error(h + scan + node + region + "\n").c_str());
+  STRCMP_EQUAL("line 4: region: 65 vertices; a region holds at most 64 (algo::kMaxRegionVertices)",
+               parse_error(h + scan + node + region + " 9 9\n").c_str());
 }
 
 TEST(RecordingFile, AFailedParseLeavesTheOutputAlone) {

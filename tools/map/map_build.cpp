@@ -1,13 +1,18 @@
-// `hybridloc-map build`: records a map in the simulator (host_sim's build_map: a scan and the camera
-// at every node point of a world) and writes its image. --camera rendered (the default) renders the
-// camera's images and takes PCA-SIFT features from them, as the firmware does with its camera;
-// --camera features uses the feature-level camera (made-up descriptors).
+// `hybridloc-map build`: makes a map and writes its image.
+// --recording FILE: from a mapper's recording (docs/recording-format.md; made on the robot or by
+// `hybridloc-sim record`), by host_sim's build_map_from_recording.
+// --world FILE / --builtin home: records the mapper's walk in the simulator first (host_sim's
+// build_map). --camera rendered (the default) renders the camera's images and takes PCA-SIFT features
+// from them, as the firmware does with its camera; --camera features uses the feature-level camera
+// (made-up descriptors).
 // Called by map_tool.cpp.
 #include <cstdlib>
 
 #include <memory>
 
 #include "hybridloc/sim/map_builder.h"
+#include "hybridloc/sim/recording_file.h"
+#include "hybridloc/sim/recording_map.h"
 #include "hybridloc/sim/rendered_camera.h"
 #include "hybridloc/sim/renderer.h"
 #include "hybridloc/sim/simulator.h"
@@ -18,10 +23,56 @@
 namespace hybridloc::tools {
 namespace {
 algo::Map g_built;  // megabytes: static storage
+
+int write_image(const std::string& out_path, std::FILE* err) {
+  std::vector<std::uint8_t> image(algo::map_image_bytes(g_built));
+  std::size_t written = 0;
+  const Status e = algo::encode_map_image(g_built, Span<std::uint8_t>(image.data(), image.size()), &written);
+  if (e != Status::kOk) {
+    std::fprintf(err, "hybridloc-map build: cannot encode the map: %s\n", status_message(e));
+    return kMapInvalidMap;
+  }
+  std::string error;
+  if (!write_file_bytes(out_path, image.data(), written, &error)) {
+    std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
+    return kMapFileError;
+  }
+  return kMapOk;
+}
+
+int build_from_recording(const std::string& path, const std::string& out_path, std::uint64_t seed,
+                         std::FILE* out, std::FILE* err) {
+  sim::Recording rec;
+  std::string error;
+  if (!sim::load_recording(path, &rec, &error)) {
+    std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
+    return kMapFileError;
+  }
+  sim::RecordingMapOptions options;
+  options.seed = seed;
+  sim::RecordingMapReport report;
+  const Status s = sim::build_map_from_recording(rec, options, &g_built, &report);
+  if (s != Status::kOk) {
+    std::fprintf(err, "hybridloc-map build: the map of recording '%s' cannot be built: %s\n", path.c_str(),
+                 report.failure.empty() ? status_message(s) : report.failure.c_str());
+    return kMapInvalidMap;
+  }
+  const int w = write_image(out_path, err);
+  if (w != kMapOk) return w;
+  std::fprintf(
+      out,
+      "wrote %s: recording '%s', %zu nodes, %zu objects, %zu features, %zu edges, %zu bytes; %zu scans, "
+      "%zu of %zu steps matched, %zu loop closures, %zu regions computed\n",
+      out_path.c_str(), rec.source.c_str(), g_built.node_count(), g_built.object_count(),
+      g_built.features().size(), g_built.edges().size(), algo::map_image_bytes(g_built), report.scans,
+      report.steps_matched, report.steps_matched + report.steps_odometry, report.closures,
+      report.computed_regions);
+  return kMapOk;
+}
 }  // namespace
 
 int build_command(const std::vector<std::string>& args, std::FILE* out, std::FILE* err) {
-  std::string world_path, builtin, out_path, camera = "rendered", textures_dir, eigenspace;
+  std::string world_path, builtin, recording_path, out_path, camera = "rendered", textures_dir, eigenspace;
   sim::MapBuildOptions options;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const bool has_value = i + 1 < args.size();
@@ -29,6 +80,8 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
       world_path = args[++i];
     } else if (args[i] == "--builtin" && has_value) {
       builtin = args[++i];
+    } else if (args[i] == "--recording" && has_value) {
+      recording_path = args[++i];
     } else if (args[i] == "--out" && has_value) {
       out_path = args[++i];
     } else if (args[i] == "--camera" && has_value) {
@@ -54,10 +107,16 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
       return kMapUsage;
     }
   }
-  if (world_path.empty() == builtin.empty() || out_path.empty()) {
-    std::fprintf(err, "hybridloc-map build: needs one of --world FILE or --builtin home, and --out FILE\n");
+  const int sources =
+      (world_path.empty() ? 0 : 1) + (builtin.empty() ? 0 : 1) + (recording_path.empty() ? 0 : 1);
+  if (sources != 1 || out_path.empty()) {
+    std::fprintf(
+        err,
+        "hybridloc-map build: needs one of --recording FILE, --world FILE or --builtin home, and --out "
+        "FILE\n");
     return kMapUsage;
   }
+  if (!recording_path.empty()) return build_from_recording(recording_path, out_path, options.seed, out, err);
   sim::World world;
   if (!builtin.empty()) {
     if (builtin != "home") {
@@ -98,22 +157,12 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
                  report.failure.empty() ? status_message(s) : report.failure.c_str());
     return kMapInvalidMap;
   }
-  std::vector<std::uint8_t> image(algo::map_image_bytes(g_built));
-  std::size_t written = 0;
-  const Status e = algo::encode_map_image(g_built, Span<std::uint8_t>(image.data(), image.size()), &written);
-  if (e != Status::kOk) {
-    std::fprintf(err, "hybridloc-map build: cannot encode the map: %s\n", status_message(e));
-    return kMapInvalidMap;
-  }
-  std::string error;
-  if (!write_file_bytes(out_path, image.data(), written, &error)) {
-    std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
-    return kMapFileError;
-  }
+  const int w = write_image(out_path, err);
+  if (w != kMapOk) return w;
   std::fprintf(
       out, "wrote %s: world '%s', %s camera, %zu nodes, %zu objects, %zu features, %zu edges, %zu bytes\n",
       out_path.c_str(), world.name.c_str(), camera.c_str(), g_built.node_count(), g_built.object_count(),
-      g_built.features().size(), g_built.edges().size(), written);
+      g_built.features().size(), g_built.edges().size(), algo::map_image_bytes(g_built));
   return kMapOk;
 }
 

@@ -10,9 +10,11 @@ namespace {
 void usage(std::FILE* f) {
   std::fprintf(f,
                "usage: hybridloc-map COMMAND ...\n"
+               "  build --recording FILE --out FILE [--seed N]\n"
+               "                         the map of a mapper's recording (docs/recording-format.md)\n"
                "  build (--world FILE | --builtin home) --out FILE [--seed N]\n"
                "        [--camera rendered|features] [--textures DIR] [--eigenspace FILE]\n"
-               "                         record a map in the simulator and write its image (default:\n"
+               "                         record the mapper's walk in the simulator, then its map (default:\n"
                "                         the rendered camera's PCA-SIFT features, as the firmware sees)\n"
                "  check FILE             validate an image (exit 0 when the robot can load it)\n"
                "  info FILE [--json]     nodes with poses, objects, features, sections, bytes\n"

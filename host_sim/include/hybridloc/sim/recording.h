@@ -35,7 +35,7 @@ struct RecordedFeature {
 };
 
 struct RecordedNode {
-  std::string name;  // at most 15 bytes, unique
+  std::string name;      // at most 15 bytes, unique
   std::size_t scan = 0;  // index into Recording::scans: the scan taken standing at the node point
   std::vector<RecordedView> views;
   std::vector<RecordedFeature> features;

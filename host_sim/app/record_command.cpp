@@ -1,0 +1,128 @@
+// `hybridloc-sim record`: the mapper drives from node point to node point of a world and records what
+// the robot's sensors give (mapper_walk.h); `hybridloc-map build --recording FILE` makes the map.
+//   hybridloc-sim record (--world FILE | --builtin home) --out FILE [--seed N]
+//                        [--camera rendered|features] [--textures DIR] [--eigenspace FILE] [--no-regions]
+#include "record_command.h"
+
+#include <cstdint>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "hybridloc/sim/mapper_walk.h"
+#include "hybridloc/sim/recording_file.h"
+#include "hybridloc/sim/rendered_camera.h"
+#include "hybridloc/sim/renderer.h"
+#include "hybridloc/sim/simulator.h"
+#include "hybridloc/sim/textures.h"
+#include "hybridloc/sim/world.h"
+
+namespace hybridloc::sim {
+namespace {
+
+int usage(const std::string& why) {
+  std::cerr
+      << "hybridloc-sim record: " << why << "\n"
+      << "usage: hybridloc-sim record (--world FILE | --builtin home) --out FILE [--seed N]\n"
+         "                            [--camera rendered|features] [--textures DIR] [--eigenspace FILE]\n"
+         "                            [--no-regions]\n";
+  return 2;
+}
+
+bool whole(const std::string& s, std::uint64_t* v) {
+  if (s.empty() || s.size() > 18 || s.find_first_not_of("0123456789") != std::string::npos) return false;
+  *v = std::stoull(s);
+  return true;
+}
+
+}  // namespace
+
+int run_record(int argc, char** argv) {
+  std::string world_path, builtin, out, camera = "rendered", textures_dir, eigenspace;
+  MapperWalkOptions walk;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--no-regions") {
+      walk.draw_regions = false;
+      continue;
+    }
+    if (i + 1 >= argc) return usage("missing value after " + a);
+    const std::string v = argv[++i];
+    if (a == "--world") {
+      world_path = v;
+    } else if (a == "--builtin") {
+      builtin = v;
+    } else if (a == "--out") {
+      out = v;
+    } else if (a == "--seed") {
+      if (!whole(v, &walk.seed)) return usage("--seed needs a non-negative integer");
+    } else if (a == "--camera") {
+      if (v != "rendered" && v != "features") return usage("--camera needs rendered or features");
+      camera = v;
+    } else if (a == "--textures") {
+      textures_dir = v;
+    } else if (a == "--eigenspace") {
+      eigenspace = v;
+    } else {
+      return usage("unknown option " + a);
+    }
+  }
+  if (world_path.empty() == builtin.empty() || out.empty()) {
+    return usage("needs one of --world FILE or --builtin home, and --out FILE");
+  }
+  World world;
+  if (!builtin.empty()) {
+    if (builtin != "home") return usage("unknown built-in world '" + builtin + "' (there is: home)");
+    world = builtin_home();
+  } else {
+    std::string error;
+    if (!load_world(world_path, &world, &error)) {
+      std::cerr << "hybridloc-sim record: " << error << "\n";
+      return 1;
+    }
+  }
+  const Simulator sim(world);
+  TextureSet textures;
+  std::unique_ptr<Renderer> renderer;
+  std::unique_ptr<RenderedCamera> rendered;
+  if (camera == "rendered") {
+    std::string error;
+    if (!load_textures(world, textures_dir, &textures, &error)) {
+      std::cerr << "hybridloc-sim record: " << error << "\n";
+      return 1;
+    }
+    renderer = std::make_unique<Renderer>(world, textures);
+    rendered = std::make_unique<RenderedCamera>(*renderer);
+    if (!rendered->init(eigenspace.empty() ? default_eigenspace_path() : eigenspace, &error)) {
+      std::cerr << "hybridloc-sim record: " << error << "\n";
+      return 1;
+    }
+    walk.rendered = rendered.get();
+  }
+  Recording rec;
+  MapperWalkReport report;
+  const Status s = record_mapping(sim, walk, &rec, &report);
+  if (s != Status::kOk) {
+    std::cerr << "hybridloc-sim record: world '" << world.name
+              << "': " << (report.failure.empty() ? status_message(s) : report.failure) << "\n";
+    return 1;
+  }
+  std::string error;
+  if (!write_recording(out, rec, &error)) {
+    std::cerr << "hybridloc-sim record: " << error << "\n";
+    return 1;
+  }
+  std::size_t features = 0, labelled = 0;
+  for (const RecordedNode& n : rec.nodes) {
+    features += n.features.size();
+    for (const RecordedFeature& f : n.features) labelled += f.label.empty() ? 0 : 1;
+  }
+  std::cout << "wrote " << out << ": world '" << world.name << "', " << camera << " camera, "
+            << rec.nodes.size() << " nodes, " << rec.scans.size() << " scans along "
+            << static_cast<long>(report.path_mm / 1000.0 + 0.5) << " m, " << features << " features ("
+            << labelled << " labelled), regions " << (walk.draw_regions ? "drawn" : "left to the map builder")
+            << "\n";
+  return 0;
+}
+
+}  // namespace hybridloc::sim
