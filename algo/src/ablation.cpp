@@ -21,6 +21,12 @@ bool ablate(const char* name, LocalizerConfig* config) {
     config->conflict_check = false;
   } else if (std::strcmp(name, "region_handoff") == 0) {
     config->region_handoff = false;
+  } else if (std::strcmp(name, "local_search") == 0) {
+    config->local_search = false;
+  } else if (std::strcmp(name, "laser_guess") == 0) {
+    config->laser_guess = false;
+  } else if (std::strcmp(name, "unseen") == 0) {
+    config->unseen_check = false;
   } else {
     return false;
   }

@@ -76,9 +76,12 @@ void reset(LocalizationResult* out) {
   out->spread_mm = 0.0f;
   out->snapshots_written = 0;
   out->handed_over = false;
+  out->moved_locally = false;
+  out->unseen = false;
   out->filter_node = 0;
   out->laser_only = false;
   out->runner_up_ratio = 0.0f;
+  out->nothing_recognized = false;
   out->look_alike = false;
   out->look_alike_node = 0;
   out->look_alike_pose = Pose2{};
@@ -274,6 +277,36 @@ void answer_support(const Map& map, const float* factors, const LocalizationResu
   }
 }
 
+// Whether a ray of node n's scan within kSeenBearingDeg of p's bearing reaches kSeenMarginMm past p (or
+// has no return: free to the laser's range), so that the robot at p stands in free space the node saw.
+bool layout_has_seen(const MapNode& n, const Point2& p) {
+  if (n.scan_mm.empty()) return false;
+  const double bearing = std::atan2(p.y_mm, p.x_mm);
+  const double reach = std::hypot(static_cast<double>(p.x_mm), static_cast<double>(p.y_mm)) + kSeenMarginMm;
+  const double range2 = reach * reach;
+  bool any = false;
+  for (const Point2& q : n.scan_mm) {
+    if (std::fabs(wrap_angle_rad(std::atan2(q.y_mm, q.x_mm) - bearing)) > kSeenBearingDeg * kPi / 180.0)
+      continue;
+    any = true;
+    if (static_cast<double>(q.x_mm) * q.x_mm + static_cast<double>(q.y_mm) * q.y_mm > range2) return true;
+  }
+  return !any;  // no return near that bearing: nothing stopped the beams before their range
+}
+
+// Whether the layout of `node` or of a node joined to it by an arc has seen pose's position.
+bool map_has_seen(const Map& map, std::uint16_t node, const Pose2& pose) {
+  const Point2 p{static_cast<float>(pose.x_mm), static_cast<float>(pose.y_mm)};
+  if (layout_has_seen(map.node(node), p)) return true;
+  for (const MapEdge& e : map.edges()) {
+    if (e.from != node && e.to != node) continue;
+    const std::uint16_t other = e.from == node ? e.to : e.from;
+    const Pose2 node_in_other = e.from == node ? inverse(e.to_in_from) : e.to_in_from;
+    if (layout_has_seen(map.node(other), transform(node_in_other, p))) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 Status Localizer::localize(const Map& map, const Observation& obs, const LocalizerConfig& config,
@@ -292,10 +325,42 @@ Status Localizer::localize(const Map& map, const Observation& obs, const Localiz
   if (out->status != Status::kOk || !out->converged || config.fine.variant != FineVariant::kDefault) {
     return out->status;
   }
+  if (config.local_search && out->inlier_fraction < kLocalSearchBelowInliers) {
+    out->status = research_locally(map, obs, config, out);
+    if (out->status != Status::kOk) return out->status;
+  }
   if (config.twin_check) out->only_twins = only_twins_recognized(map, recognition_);
   if (config.conflict_check) check_conflicts(map, out);
   if (config.look_alike_check) out->status = check_look_alikes(map, obs, config, out);
+  if (config.unseen_check) out->unseen = !map_has_seen(map, out->node, out->pose);
   return out->status;
+}
+
+Status Localizer::research_locally(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                                   LocalizationResult* out) {
+  Pose2 best;
+  std::uint32_t overlap = 0;
+  const Status s =
+      local_search_.search(map, out->node, obs.scan_mm.span(), out->pose, fine_, &best, &overlap);
+  if (s == Status::kNoCandidates) return Status::kOk;
+  HL_TRY(s);
+  const FineSeed seed{out->node, best};
+  FinePoseResult alt;
+  const Status e = fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine,
+                                  Span<ParticleSnapshot>(), &alt);
+  if (e != Status::kOk && e != Status::kNotConverged) return e;
+  out->iterations = static_cast<std::uint16_t>(out->iterations + alt.iterations);
+  if (!alt.converged || alt.node != out->node ||
+      alt.inlier_fraction < out->inlier_fraction + kLocalSearchMinGain) {
+    return Status::kOk;
+  }
+  out->pose = alt.pose;
+  out->confidence = alt.confidence;
+  out->node_share = alt.node_weight_share;
+  out->inlier_fraction = alt.inlier_fraction;
+  out->spread_mm = alt.spread_mm;
+  out->moved_locally = true;
+  return Status::kOk;
 }
 
 void Localizer::check_conflicts(const Map& map, LocalizationResult* out) const {
@@ -365,8 +430,11 @@ Status Localizer::localize_with_fallback(const Map& map, const Observation& obs,
     f = Fallback::kNoFeatures;
   } else {
     s = localize(map, obs, config, snapshots, out);
+    if (s == Status::kNoCandidates && config.laser_guess && !obs.scan_mm.empty())
+      f = Fallback::kNothingRecognized;
   }
   if (f != Fallback::kNone) s = localize_laser_only(map, obs, config, snapshots, out);
+  if (f == Fallback::kNothingRecognized) out->nothing_recognized = true;
   if (fallback != nullptr) *fallback = f;
   return s;
 }
@@ -402,13 +470,25 @@ Status Localizer::localize_laser_only(const Map& map, const Observation& obs, co
   }
   out->status = fine(map, obs, config, snapshots, out);
   if (out->status != Status::kOk) return out->status;
-  const std::uint32_t chosen = laser_search_.node_best(out->node);
-  std::uint32_t runner_up = 0;
-  for (std::size_t node = 0; node < map.node_count(); ++node) {
-    if (node != out->node && laser_search_.node_best(node) > runner_up)
-      runner_up = laser_search_.node_best(node);
+  // The runner-up: the best seed at another place than the answer, of any node (the answer's too: a
+  // room that looks the same turned around), against the best seed at the answer's place.
+  std::uint32_t chosen = 0, runner_up = 0;
+  for (const LaserSearchSeed& s : laser_seeds_) {
+    if (same_place(map, out->node, out->pose, s.seed.node, s.seed.coarse)) {
+      if (s.overlap > chosen) chosen = s.overlap;
+    } else if (s.overlap > runner_up) {
+      runner_up = s.overlap;
+    }
   }
+  if (chosen == 0) chosen = laser_search_.node_best(out->node);
   out->runner_up_ratio = chosen > 0 ? static_cast<float>(runner_up) / static_cast<float>(chosen) : 1.0f;
+  // The grid's overlaps are coarse: every seed at another place also gets a fine pose of its own, as
+  // after recognition (no object speaks for any place here).
+  if (out->converged && config.fine.variant == FineVariant::kDefault && config.look_alike_check) {
+    recognition_.nodes.clear();
+    recognition_.recognized_labels.clear();
+    out->status = check_look_alikes(map, obs, config, out);
+  }
   return out->status;
 }
 

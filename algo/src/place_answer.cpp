@@ -9,6 +9,9 @@ PlaceAnswer classify_answer(Status status, const LocalizationResult& result, con
   if (status != Status::kOk) {
     a = PlaceAnswer::kNotLocalized;
     why = status_message(status);
+  } else if (result.nothing_recognized) {
+    a = PlaceAnswer::kAmbiguous;
+    why = "no object recognized: the place is the laser's best guess";
   } else if (!result.converged) {
     a = PlaceAnswer::kAmbiguous;
     why = "the samples did not converge into one place";
@@ -24,6 +27,9 @@ PlaceAnswer classify_answer(Status status, const LocalizationResult& result, con
   } else if (result.look_alike) {
     a = PlaceAnswer::kAmbiguous;
     why = "another place's layout fits the scan as well, and no recognized object tells them apart";
+  } else if (result.unseen) {
+    a = PlaceAnswer::kAmbiguous;
+    why = "no node's layout has seen where the robot stands: the map cannot confirm the pose";
   } else if (result.laser_only && result.runner_up_ratio > kLaserOnlyMaxRunnerUpRatio) {
     a = PlaceAnswer::kAmbiguous;
     why = "laser only: another place's layout fits the scan almost as well";

@@ -114,6 +114,7 @@ algo::LocalizerConfig config_for(algo::FineVariant v, std::uint64_t seed,
   c.fine.variant = v;
   c.fine.seed = seed;
   c.region_handoff = v == algo::FineVariant::kDefault;  // the paper variant stays as printed
+  c.laser_guess = v == algo::FineVariant::kDefault;
   for (const std::string& a : ablations) (void)algo::ablate(a.c_str(), &c);
   return c;
 }
@@ -133,7 +134,8 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
   if (keep_snapshots) snaps = Span<algo::ParticleSnapshot>(b.snapshots.data(), b.snapshots.size());
   const algo::LocalizerConfig cfg = config_for(variant, seed, b.ablations);
   const auto t0 = std::chrono::steady_clock::now();
-  t.status = b.localizer->localize(*b.map, *b.obs, cfg, snaps, &result);
+  // What the firmware does: localize(), the laser alone when the camera gave nothing (or recognized nothing).
+  t.status = b.localizer->localize_with_fallback(*b.map, *b.obs, cfg, snaps, &result, nullptr);
   const auto t1 = std::chrono::steady_clock::now();
   t.localize_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   t.recognized = static_cast<int>(result.recognized.size());

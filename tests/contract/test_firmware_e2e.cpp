@@ -397,6 +397,9 @@ TEST(FirmwareEndToEnd, WithoutTheCameraALookAlikeRoomIsAnsweredAmbiguous) {
   LONGS_EQUAL(4, r.answers.size());
   const std::string& a = r.answers[2];
   CHECK_TEXT(has(a, "\"status\":\"ambiguous\""), a.c_str());
-  CHECK_TEXT(has(a, "another place's layout fits the scan almost as well"), a.c_str());
+  // Each place the grid search found gets a fine pose of its own (as after recognition): bedroom 2's
+  // fits as well, and the answer names it.
+  CHECK_TEXT(has(a, "another place's layout fits the scan as well"), a.c_str());
+  CHECK_TEXT(has(a, "\"other_place\":\"bedroom2\""), a.c_str());
   CHECK_TEXT(number(a, "runner_up_ratio") > 0.9, a.c_str());
 }

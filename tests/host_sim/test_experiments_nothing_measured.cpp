@@ -1,4 +1,5 @@
-// Experiments on worlds where nothing can be measured: the run says so and fails, its
+// Experiments on worlds where nothing can be recognized: the laser alone guesses, never localized; with
+// that guess switched off nothing is measured, and the run says so and fails, its
 // statistics are null and "no pose" instead of zeros, failures are counted by cause, and no
 // robot is put at a place that is not free.
 #include <unistd.h>
@@ -7,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "hybridloc/algo/rng.h"
 #include "hybridloc/sim/experiments.h"
@@ -59,7 +61,8 @@ struct Outcome {
 // The feature-level camera: these cases are about what the experiment driver reports (with the rendered
 // camera a world without objects fails the same way, as "nothing observed": 52 s, checked by hand).
 Outcome run_world(const std::string& world_text, const char* tag,
-                  sim::CameraMode camera = sim::CameraMode::kFeatures) {
+                  sim::CameraMode camera = sim::CameraMode::kFeatures,
+                  const std::vector<std::string>& ablations = {}) {
   const std::string base = (std::filesystem::temp_directory_path() /
                             (std::string("hybridloc_nothing_") + tag + "_" + std::to_string(::getpid())))
                                .string();
@@ -74,6 +77,7 @@ Outcome run_world(const std::string& world_text, const char* tag,
   opt.world_path = base + "/w.world";
   opt.positions = 3;
   opt.out_dir = base + "/out";
+  opt.ablations = ablations;
   std::ostringstream log;
   Outcome o;
   o.ok = sim::run_experiments(opt, log, &o.error);
@@ -109,18 +113,39 @@ void check_nothing_measured(const Outcome& o, const std::string& cause) {
 
 TEST_GROUP(ExperimentsNothingMeasured){};
 
+// Without the laser's guess (--fine-ablate laser_guess) nothing recognized is nothing measured.
+const std::vector<std::string> kNoLaserGuess{"laser_guess"};
+
 TEST(ExperimentsNothingMeasured, AWorldWithoutObjectsFailsWithNoPoseInsteadOfZeroError) {
-  check_nothing_measured(run_world(room_world(""), "noobj"), kNoCandidate);
+  check_nothing_measured(run_world(room_world(""), "noobj", sim::CameraMode::kFeatures, kNoLaserGuess),
+                         kNoCandidate);
 }
 
 TEST(ExperimentsNothingMeasured, AWorldWhoseObjectsAreAllAbsentFailsWithNoPose) {
-  check_nothing_measured(run_world(room_world(std::string(kPoster) + " absent\n"), "absent"), kNoCandidate);
+  check_nothing_measured(run_world(room_world(std::string(kPoster) + " absent\n"), "absent",
+                                   sim::CameraMode::kFeatures, kNoLaserGuess),
+                         kNoCandidate);
 }
 
-TEST(ExperimentsNothingMeasured, ACameraThatDetectsNothingFailsWithNoPose) {
-  check_nothing_measured(
-      run_world(room_world(std::string(kPoster) + "\ncamera detection_probability=0\n"), "blind"),
-      "nothing observed (no scene feature or no scan point)");
+TEST(ExperimentsNothingMeasured, NothingRecognizedIsTheLaserAlonesGuessAndNeverLocalized) {
+  // The default: the laser's best guess names the place, and the answer stays ambiguous.
+  const Outcome o = run_world(room_world(""), "guess");
+  CHECK_TEXT(o.ok, o.log.c_str());
+  STRCMP_CONTAINS("\"poses\": 3", o.json.c_str());
+  STRCMP_CONTAINS("\"localized_rate\": 0.0000,", o.json.c_str());
+  STRCMP_CONTAINS("\"ambiguous_rate\": 1.0000,", o.json.c_str());
+  STRCMP_CONTAINS("\"wrong_place_rate\": 0.0000,", o.json.c_str());
+}
+
+TEST(ExperimentsNothingMeasured, ABlindCameraLeavesTheLaserAloneAndNoWrongPlace) {
+  // No scene feature: the laser alone over all nodes, as the firmware does (the room turned around
+  // fits at most 80 % as well: its table is 100 mm off the centre).
+  const Outcome o =
+      run_world(room_world(std::string(kPoster) + "\ncamera detection_probability=0\n"), "blind");
+  CHECK_TEXT(o.ok, o.log.c_str());
+  STRCMP_CONTAINS("\"poses\": 3", o.json.c_str());
+  STRCMP_CONTAINS("\"correct_node_rate\": 1.0000", o.json.c_str());
+  STRCMP_CONTAINS("\"wrong_place_rate\": 0.0000,", o.json.c_str());
 }
 
 TEST(ExperimentsNothingMeasured, ARecognizableWorldStillLocalizes) {  // the same room, the poster seen

@@ -9,6 +9,7 @@
 #include "hybridloc/algo/fine_pose.h"
 #include "hybridloc/algo/geometry.h"
 #include "hybridloc/algo/laser_search.h"
+#include "hybridloc/algo/local_search.h"
 #include "hybridloc/algo/map_model.h"
 #include "hybridloc/algo/observation.h"
 #include "hybridloc/algo/recognition.h"
@@ -54,11 +55,29 @@ struct LocalizerConfig {
   // of the node's recognized objects that no other candidate node has in common with the scene (a
   // twin, the same label in two places, is evidence for both: it counts for neither). 0 turns it off.
   float object_evidence = 0.7f;
+  // kDefault: when the converged answer's layout explains less than kLocalSearchBelowInliers of the
+  // scan, the window around it is searched for a distinct pose that explains more (local_search.h),
+  // and the fine pose from there replaces the answer when it explains kLocalSearchMinGain more. Off
+  // (--fine-ablate local_search): the filter's pose stands.
+  bool local_search = true;
+  // kDefault: the answer's position must lie in what some layout saw: in front of the first surface
+  // its node's scan (or an arc neighbour's) met near that bearing. Where no layout has looked (behind a
+  // sofa, seen from the node point), a layout fits the robot's scan one furniture depth away as well as
+  // at the truth, and the answer says so (LocalizationResult::unseen). Off (--fine-ablate unseen).
+  bool unseen_check = true;
+  // localize_with_fallback(): when no object is recognized, the laser's best guess over all nodes,
+  // as an ambiguous answer (LocalizationResult::nothing_recognized). Off (--fine-ablate laser_guess):
+  // not localized, no place named.
+  bool laser_guess = true;
 };
 
 // conflict_check: a coarse pose from fewer matched points is too weak to contradict the answer;
 // coarse poses are rough, so only one this far from the answer contradicts it.
 inline constexpr std::uint16_t kMinConflictMatches = 20;
+// unseen_check: the beams of a layout within this bearing of the answer's position must reach this far
+// past it (the robot's body stands in free space).
+inline constexpr double kSeenBearingDeg = 2.0;
+inline constexpr double kSeenMarginMm = 200.0;
 inline constexpr double kConflictMm = 1500.0;
 inline constexpr double kConflictDeg = 45.0;
 
@@ -101,11 +120,16 @@ struct LocalizationResult {
   float spread_mm = 0.0f;  // the samples' spread (eq. 11) at the last iteration
   std::uint16_t snapshots_written = 0;
   bool handed_over = false;       // the pose was handed over from the filter's node
+  bool moved_locally = false;     // local_search replaced the filter's pose by a better one nearby
+  bool unseen = false;            // unseen_check: no layout saw the answer's position
   std::uint16_t filter_node = 0;  // the node the samples converged into
-  // localize_laser_only(): the best overlap of the runner-up node over the chosen node's (0..1;
-  // near 1: the layouts of two places fit the scan alike). 0 after localize().
+  // localize_laser_only(): the best overlap of a seed at another place (of any node) over the best at
+  // the answer's place (0..1; near 1: the layouts of two places fit the scan alike). 0 after localize().
   bool laser_only = false;
   float runner_up_ratio = 0.0f;
+  // localize_with_fallback(): features were seen but no object was recognized; the place is the
+  // laser's best guess over all nodes, never more than ambiguous (place_answer.h).
+  bool nothing_recognized = false;
   // localize() with look_alike_check: another place whose layout fits the scan as well (its inlier
   // fraction over the chosen node's: look_alike_ratio), and no recognized object tells them apart.
   bool look_alike = false;
@@ -131,10 +155,12 @@ class Localizer {
 
   // What the firmware answers with: localize(), or the laser alone over all nodes
   // (localize_laser_only) when the observation has no feature (the camera is down or saw nothing).
-  // *fallback (optional) says whether it did. Falling back also when nothing was recognized or the
-  // samples did not converge was measured and dropped: on generated office floors it turned
-  // ambiguous answers into wrong places (office seed 3: 5 % -> 9 %; docs/decisions.md).
-  enum class Fallback : std::uint8_t { kNone, kNoFeatures };
+  // When features were seen but no object was recognized (localize() says kNoCandidates), the laser
+  // alone gives its best guess too, marked nothing_recognized: an ambiguous answer that names a place,
+  // never a localized one (a localized laser-only answer there turned ambiguous answers into wrong
+  // places on generated office floors, office seed 3: 5 % -> 9 %; docs/decisions.md).
+  // *fallback (optional) says whether it fell back, and why.
+  enum class Fallback : std::uint8_t { kNone, kNoFeatures, kNothingRecognized };
   Status localize_with_fallback(const Map& map, const Observation& obs, const LocalizerConfig& config,
                                 Span<ParticleSnapshot> snapshots, LocalizationResult* out,
                                 Fallback* fallback);
@@ -149,6 +175,8 @@ class Localizer {
 
  private:
   void set_object_factors(const Map& map, const LocalizerConfig& config);
+  Status research_locally(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                          LocalizationResult* out);
   void check_conflicts(const Map& map, LocalizationResult* out) const;
   Status check_look_alikes(const Map& map, const Observation& obs, const LocalizerConfig& config,
                            LocalizationResult* out);
@@ -160,6 +188,7 @@ class Localizer {
   StaticVector<FineSeed, 2 * kMaxFineSeeds> checked_places_;  // check_look_alikes()
   LaserGlobalSearch laser_search_;
   StaticVector<LaserSearchSeed, kMaxFineSeeds> laser_seeds_;
+  LocalPoseSearch local_search_;
   StaticVector<Point3, kMaxCorrespondences> from_;
   StaticVector<Point3, kMaxCorrespondences> to_;
 };

@@ -1,0 +1,43 @@
+// Local re-search: a converged pose whose node layout explains little of the scan may be an alias of
+// the layout (a corridor's next door, a room's furniture one seat over) that the filter reached from
+// a rough coarse pose. The window around it is searched on a grid, scored by the eq. 9 overlap of a
+// subsample of the scan, for the best pose distinct from it; the localizer then runs the fine pose
+// from there and keeps whichever explains more of the scan. Called by Localizer::localize().
+#pragma once
+
+#include <cstdint>
+
+#include "hybridloc/algo/fine_pose.h"
+#include "hybridloc/algo/geometry.h"
+#include "hybridloc/algo/laser_search.h"
+#include "hybridloc/algo/map_model.h"
+#include "hybridloc/base/span.h"
+#include "hybridloc/base/static_vector.h"
+#include "hybridloc/base/status.h"
+
+namespace hybridloc::algo {
+
+// The re-search runs when the answer's layout explains less than this share of the scan points
+// (every wrong place of the generated worlds' experiment 3 was below 0.55; docs/decisions.md).
+inline constexpr float kLocalSearchBelowInliers = 0.6f;
+inline constexpr float kLocalSearchRadiusMm = 1200.0f;  // window half-width in x and y
+inline constexpr float kLocalSearchStepMm = 100.0f;
+inline constexpr float kLocalSearchHalfTurnDeg = 12.0f;  // window half-width in heading
+inline constexpr float kLocalSearchStepDeg = 3.0f;
+inline constexpr float kLocalSearchDistinctMm = 300.0f;  // an alternative lies at least this far away
+// The alternative replaces the answer when its fine pose explains this much more of the scan.
+inline constexpr float kLocalSearchMinGain = 0.05f;
+
+class LocalPoseSearch {
+ public:
+  // Best grid pose of `node` (its frame) within the window around `around`, at least
+  // kLocalSearchDistinctMm from it. kEmptyInput for an empty scan, kNoCandidates when no grid pose
+  // scores above zero.
+  Status search(const Map& map, std::uint16_t node, Span<const Point2> scan_mm, const Pose2& around,
+                FinePoseEstimator& scorer, Pose2* best, std::uint32_t* best_overlap);
+
+ private:
+  StaticVector<Point2, kLaserSearchScanPoints> subsample_;
+};
+
+}  // namespace hybridloc::algo
