@@ -4,7 +4,8 @@
 # with each of its changes switched off in turn (`hybridloc-sim experiments --fine-ablate NAME`,
 # names in algo/include/hybridloc/algo/ablation.h). Prints the table; with --write, also puts it into
 # docs/fine_pose.md between its ablation-table markers.
-# Usage: scripts/ablation.sh [--write] [WORLD_KIND:SEED ...]   (default: apartment:1..3 office:1..3)
+# Usage: scripts/ablation.sh [--write] [WORLD_KIND:SEED ...]
+#   (default: apartment:1 apartment:4 apartment:8 office:1 office:5 office:8)
 # Uses build/release (scripts/experiments.sh builds it).
 set -euo pipefail
 # shellcheck source=scripts/common.sh
@@ -13,7 +14,7 @@ cd "$HYBRIDLOC_ROOT"
 write=0
 if [[ ${1:-} == --write ]]; then write=1; shift; fi
 worlds=("$@")
-[[ ${#worlds[@]} -gt 0 ]] || worlds=(apartment:1 apartment:2 apartment:3 office:1 office:2 office:3)
+[[ ${#worlds[@]} -gt 0 ]] || worlds=(apartment:1 apartment:4 apartment:8 office:1 office:5 office:8)
 sim=$(build_dir release)/host_sim/hybridloc-sim
 ablations=$(sed -n 's/^ *{"\([a-z_]*\)", ".*/\1/p' algo/include/hybridloc/algo/ablation.h)
 work=$(mktemp -d)

@@ -277,36 +277,6 @@ void answer_support(const Map& map, const float* factors, const LocalizationResu
   }
 }
 
-// Whether a ray of node n's scan within kSeenBearingDeg of p's bearing reaches kSeenMarginMm past p (or
-// has no return: free to the laser's range), so that the robot at p stands in free space the node saw.
-bool layout_has_seen(const MapNode& n, const Point2& p) {
-  if (n.scan_mm.empty()) return false;
-  const double bearing = std::atan2(p.y_mm, p.x_mm);
-  const double reach = std::hypot(static_cast<double>(p.x_mm), static_cast<double>(p.y_mm)) + kSeenMarginMm;
-  const double range2 = reach * reach;
-  bool any = false;
-  for (const Point2& q : n.scan_mm) {
-    if (std::fabs(wrap_angle_rad(std::atan2(q.y_mm, q.x_mm) - bearing)) > kSeenBearingDeg * kPi / 180.0)
-      continue;
-    any = true;
-    if (static_cast<double>(q.x_mm) * q.x_mm + static_cast<double>(q.y_mm) * q.y_mm > range2) return true;
-  }
-  return !any;  // no return near that bearing: nothing stopped the beams before their range
-}
-
-// Whether the layout of `node` or of a node joined to it by an arc has seen pose's position.
-bool map_has_seen(const Map& map, std::uint16_t node, const Pose2& pose) {
-  const Point2 p{static_cast<float>(pose.x_mm), static_cast<float>(pose.y_mm)};
-  if (layout_has_seen(map.node(node), p)) return true;
-  for (const MapEdge& e : map.edges()) {
-    if (e.from != node && e.to != node) continue;
-    const std::uint16_t other = e.from == node ? e.to : e.from;
-    const Pose2 node_in_other = e.from == node ? inverse(e.to_in_from) : e.to_in_from;
-    if (layout_has_seen(map.node(other), transform(node_in_other, p))) return true;
-  }
-  return false;
-}
-
 }  // namespace
 
 Status Localizer::localize(const Map& map, const Observation& obs, const LocalizerConfig& config,

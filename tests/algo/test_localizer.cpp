@@ -1,4 +1,5 @@
 #include "hybridloc/algo/localizer.h"
+#include "hybridloc/algo/place_answer.h"
 
 #include <cmath>
 #include <limits>
@@ -171,6 +172,28 @@ TEST(Localizer, OnlyClutterGivesNoCandidates) {
   LocalizerConfig cfg;
   CHECK(g_localizer.localize(g_map, clutter, cfg, Span<ParticleSnapshot>(), &g_result) ==
         Status::kNoCandidates);
+}
+
+TEST(Localizer, NothingRecognizedGetsTheLasersGuessAsAnAmbiguousAnswer) {
+  static Observation clutter;
+  test::make_synthetic_observation(g_map, 1, Pose2{-1200.0, 600.0, deg_to_rad(25.0)}, 99, 300, &clutter);
+  const std::size_t object_features = clutter.features.size() - 300;
+  for (std::size_t i = 0; i < 300; ++i) clutter.features[i] = clutter.features[object_features + i];
+  CHECK(clutter.features.resize_down(300) == Status::kOk);
+  LocalizerConfig cfg;
+  Localizer::Fallback fallback = Localizer::Fallback::kNone;
+  CHECK(g_localizer.localize_with_fallback(g_map, clutter, cfg, Span<ParticleSnapshot>(), &g_result,
+                                           &fallback) == Status::kOk);
+  CHECK(fallback == Localizer::Fallback::kNothingRecognized);
+  CHECK_TRUE(g_result.nothing_recognized);
+  LONGS_EQUAL(1, g_result.node);  // room 1's layout is its own
+  const char* why = nullptr;
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
+  STRCMP_EQUAL("no object recognized: the place is the laser's best guess", why);
+  cfg.laser_guess = false;  // --fine-ablate laser_guess: no place named
+  CHECK(g_localizer.localize_with_fallback(g_map, clutter, cfg, Span<ParticleSnapshot>(), &g_result,
+                                           &fallback) == Status::kNoCandidates);
+  CHECK(fallback == Localizer::Fallback::kNone);
 }
 
 TEST(Localizer, LaserOnlyFindsARoomWhoseLayoutIsItsOwn) {

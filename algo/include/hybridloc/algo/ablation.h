@@ -24,9 +24,7 @@ inline constexpr AblationInfo kAblations[] = {
     {"conflict", "a converged answer is localized even when unique objects put the robot elsewhere"},
     {"region_handoff", "the node is where the samples converged, not the node whose area holds the pose"},
     {"local_search", "a converged pose that explains little of the scan stands, without a look around it"},
-    {"laser_guess",
-     "no place is named when no object is recognized (not localized), instead of the laser's ambiguous "
-     "guess"},
+    {"laser_guess", "no place is named when no object is recognized, instead of the laser's guess"},
     {"unseen", "a converged answer is localized even where no node's layout has seen the robot's position"},
 };
 inline constexpr std::size_t kAblationCount = sizeof(kAblations) / sizeof(kAblations[0]);

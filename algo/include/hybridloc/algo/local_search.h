@@ -27,6 +27,18 @@ inline constexpr float kLocalSearchStepDeg = 3.0f;
 inline constexpr float kLocalSearchDistinctMm = 300.0f;  // an alternative lies at least this far away
 // The alternative replaces the answer when its fine pose explains this much more of the scan.
 inline constexpr float kLocalSearchMinGain = 0.05f;
+// unseen_check: the beams of a layout within this bearing of the answer's position must reach this far
+// past it (the robot's body stands in free space).
+inline constexpr double kSeenBearingDeg = 2.0;
+inline constexpr double kSeenMarginMm = 200.0;
+
+// Whether a beam of node n's scan within kSeenBearingDeg of p's bearing (node frame) reaches
+// kSeenMarginMm past p, or none returned near that bearing: the robot at p stands in free space the
+// node saw.
+bool layout_has_seen(const MapNode& n, const Point2& p);
+// Whether the layout of `node` or of a node joined to it by an arc has seen the pose's position
+// (LocalizerConfig::unseen_check).
+bool map_has_seen(const Map& map, std::uint16_t node, const Pose2& pose);
 
 class LocalPoseSearch {
  public:

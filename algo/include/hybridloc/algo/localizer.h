@@ -74,10 +74,6 @@ struct LocalizerConfig {
 // conflict_check: a coarse pose from fewer matched points is too weak to contradict the answer;
 // coarse poses are rough, so only one this far from the answer contradicts it.
 inline constexpr std::uint16_t kMinConflictMatches = 20;
-// unseen_check: the beams of a layout within this bearing of the answer's position must reach this far
-// past it (the robot's body stands in free space).
-inline constexpr double kSeenBearingDeg = 2.0;
-inline constexpr double kSeenMarginMm = 200.0;
 inline constexpr double kConflictMm = 1500.0;
 inline constexpr double kConflictDeg = 45.0;
 
