@@ -296,7 +296,7 @@ Status Localizer::localize(const Map& map, const Observation& obs, const Localiz
     return out->status;
   }
   if (config.local_search && out->inlier_fraction < kLocalSearchBelowInliers) {
-    out->status = research_locally(map, obs, config, out);
+    out->status = research_locally(map, obs, config, snapshots, out);
     if (out->status != Status::kOk) return out->status;
   }
   if (config.twin_check) out->only_twins = only_twins_recognized(map, recognition_);
@@ -307,23 +307,37 @@ Status Localizer::localize(const Map& map, const Observation& obs, const Localiz
 }
 
 Status Localizer::research_locally(const Map& map, const Observation& obs, const LocalizerConfig& config,
-                                   LocalizationResult* out) {
+                                   Span<ParticleSnapshot> snapshots, LocalizationResult* out) {
+  // An optional look: whatever fails in it, the filter's answer stands.
   Pose2 best;
   std::uint32_t overlap = 0;
-  const Status s =
-      local_search_.search(map, out->node, obs.scan_mm.span(), out->pose, fine_, &best, &overlap);
-  if (s == Status::kNoCandidates) return Status::kOk;
-  HL_TRY(s);
+  if (local_search_.search(map, out->node, obs.scan_mm.span(), out->pose, fine_, &best, &overlap) !=
+      Status::kOk) {
+    return Status::kOk;
+  }
   const FineSeed seed{out->node, best};
   FinePoseResult alt;
   const Status e = fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine,
                                   Span<ParticleSnapshot>(), &alt);
-  if (e != Status::kOk && e != Status::kNotConverged) return e;
+  if (e != Status::kOk && e != Status::kNotConverged) return Status::kOk;
   out->iterations = static_cast<std::uint16_t>(out->iterations + alt.iterations);
   if (!alt.converged || alt.node != out->node ||
       alt.inlier_fraction < out->inlier_fraction + kLocalSearchMinGain) {
     return Status::kOk;
   }
+  // The samples the caller keeps (the firmware's covariance, the figures) must be the new pose's: the
+  // same run again (same seed, same result) with the snapshot buffer.
+  if (!snapshots.empty()) {
+    FinePoseResult again;
+    if (fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine, snapshots,
+                       &again) == Status::kOk) {
+      out->snapshots_written = again.snapshots_written;
+    } else {
+      out->snapshots_written = 0;
+    }
+  }
+  out->handed_over = false;  // the samples are in out->node now
+  out->filter_node = out->node;
   out->pose = alt.pose;
   out->confidence = alt.confidence;
   out->node_share = alt.node_weight_share;
@@ -440,6 +454,9 @@ Status Localizer::localize_laser_only(const Map& map, const Observation& obs, co
   }
   out->status = fine(map, obs, config, snapshots, out);
   if (out->status != Status::kOk) return out->status;
+  if (config.unseen_check && out->converged && config.fine.variant == FineVariant::kDefault) {
+    out->unseen = !map_has_seen(map, out->node, out->pose);
+  }
   // The runner-up: the best seed at another place than the answer, of any node (the answer's too: a
   // room that looks the same turned around), against the best seed at the answer's place.
   std::uint32_t chosen = 0, runner_up = 0;

@@ -11,7 +11,7 @@ PlaceAnswer classify_answer(Status status, const LocalizationResult& result, con
     why = status_message(status);
   } else if (result.nothing_recognized) {
     a = PlaceAnswer::kAmbiguous;
-    why = "no object recognized: the place is the laser's best guess";
+    why = "no object recognized well enough for a pose: the place is the laser's best guess";
   } else if (!result.converged) {
     a = PlaceAnswer::kAmbiguous;
     why = "the samples did not converge into one place";

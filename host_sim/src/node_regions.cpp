@@ -1,6 +1,7 @@
 // compute_node_regions (node_regions.h): a 50 mm raster of the map frame; per node the inside of its
 // scan polygon (scan-line fill) and the clearance of every inside cell to the polygon's edge (a
-// chamfer distance transform); each cell goes to the node of widest clearance.
+// chamfer distance transform of the union of all scans' insides); each cell goes to the node reachable by
+// the widest free path (a priority flood, node_regions.h).
 #include "node_regions.h"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
 // The localizer's look around a weak answer (local_search.h): a room with a sofa seen from the node
 // point on one side. Behind the sofa lies what the layout never saw (map_has_seen), unless a neighbour
-// node saw it; the grid search finds the true pose from a start one sofa depth away; none allocates.
+// node saw it; the grid search finds the true pose from a start one sofa depth away, without heap.
 #include "hybridloc/algo/local_search.h"
 
 #include <cmath>
@@ -63,16 +63,21 @@ std::vector<Point2> scan_from(const Pose2& robot) {
   return out;
 }
 
-// Node "south" at (3000, 900), south of the sofa; optionally node "north" at (3000, 3300), joined by an arc.
-void build(bool with_north) {
+// Node "south" at (3000, 900), south of the sofa; optionally node "north" at (3400, 3300), turned by 150 deg,
+// joined by an arc from south to north or (north_first) from north to south.
+void build(bool with_north, bool north_first = false) {
   g_map.clear();
-  const Pose2 south{3000.0, 900.0, 0.0}, north{3000.0, 3300.0, deg_to_rad(180.0)};
+  const Pose2 south{3000.0, 900.0, 0.0}, north{3400.0, 3300.0, deg_to_rad(150.0)};
   const std::vector<Point2> s = scan_from(south);
   CHECK(g_map.add_node("south", Span<const Point2>(s.data(), s.size())) == Status::kOk);
   if (with_north) {
     const std::vector<Point2> n = scan_from(north);
     CHECK(g_map.add_node("north", Span<const Point2>(n.data(), n.size())) == Status::kOk);
-    CHECK(g_map.add_edge(0, 1, compose(inverse(south), north)) == Status::kOk);
+    if (north_first) {
+      CHECK(g_map.add_edge(1, 0, compose(inverse(north), south)) == Status::kOk);
+    } else {
+      CHECK(g_map.add_edge(0, 1, compose(inverse(south), north)) == Status::kOk);
+    }
   }
   CHECK(g_map.finalize() == Status::kOk);
 }
@@ -96,9 +101,11 @@ TEST(LocalSearch, BehindTheSofaIsWhatTheLayoutNeverSaw) {
 }
 
 TEST(LocalSearch, ANeighbourThatSawBehindTheSofaCounts) {
-  build(true);
-  CHECK_TRUE(map_has_seen(g_map, 0, in_south(3000, 3000, 0)));
-  CHECK_FALSE(map_has_seen(g_map, 0, in_south(3000, 2000, 0)));  // inside the sofa: nobody saw it free
+  for (const bool north_first : {false, true}) {  // the arc either way round
+    build(true, north_first);
+    CHECK_TRUE(map_has_seen(g_map, 0, in_south(3000, 3000, 0)));
+    CHECK_FALSE(map_has_seen(g_map, 0, in_south(3000, 2000, 0)));  // inside the sofa: nobody saw it free
+  }
 }
 
 TEST(LocalSearch, FindsTheTruePoseFromAStartOneSofaDepthAway) {

@@ -189,7 +189,7 @@ TEST(Localizer, NothingRecognizedGetsTheLasersGuessAsAnAmbiguousAnswer) {
   LONGS_EQUAL(1, g_result.node);  // room 1's layout is its own
   const char* why = nullptr;
   CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
-  STRCMP_EQUAL("no object recognized: the place is the laser's best guess", why);
+  STRCMP_EQUAL("no object recognized well enough for a pose: the place is the laser's best guess", why);
   cfg.laser_guess = false;  // --fine-ablate laser_guess: no place named
   CHECK(g_localizer.localize_with_fallback(g_map, clutter, cfg, Span<ParticleSnapshot>(), &g_result,
                                            &fallback) == Status::kNoCandidates);

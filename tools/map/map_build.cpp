@@ -73,6 +73,7 @@ int build_from_recording(const std::string& path, const std::string& out_path, s
 
 int build_command(const std::vector<std::string>& args, std::FILE* out, std::FILE* err) {
   std::string world_path, builtin, recording_path, out_path, camera = "rendered", textures_dir, eigenspace;
+  bool camera_given = false;
   sim::MapBuildOptions options;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const bool has_value = i + 1 < args.size();
@@ -86,6 +87,7 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
       out_path = args[++i];
     } else if (args[i] == "--camera" && has_value) {
       camera = args[++i];
+      camera_given = true;
       if (camera != "rendered" && camera != "features") {
         std::fprintf(err, "hybridloc-map build: --camera needs rendered or features\n");
         return kMapUsage;
@@ -116,7 +118,16 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
         "FILE\n");
     return kMapUsage;
   }
-  if (!recording_path.empty()) return build_from_recording(recording_path, out_path, options.seed, out, err);
+  if (!recording_path.empty()) {
+    if (camera_given || !textures_dir.empty() || !eigenspace.empty()) {
+      std::fprintf(
+          err,
+          "hybridloc-map build: --camera, --textures and --eigenspace are for recording in the simulator; a "
+          "recording already holds its features\n");
+      return kMapUsage;
+    }
+    return build_from_recording(recording_path, out_path, options.seed, out, err);
+  }
   sim::World world;
   if (!builtin.empty()) {
     if (builtin != "home") {

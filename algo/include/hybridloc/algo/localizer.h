@@ -126,8 +126,9 @@ struct LocalizationResult {
   // localize_with_fallback(): features were seen but no object was recognized; the place is the
   // laser's best guess over all nodes, never more than ambiguous (place_answer.h).
   bool nothing_recognized = false;
-  // localize() with look_alike_check: another place whose layout fits the scan as well (its inlier
-  // fraction over the chosen node's: look_alike_ratio), and no recognized object tells them apart.
+  // localize() (and localize_laser_only()) with look_alike_check: another place whose layout fits the scan as
+  // well (its inlier fraction over the chosen node's: look_alike_ratio), and no recognized object tells them
+  // apart.
   bool look_alike = false;
   std::uint16_t look_alike_node = 0;
   Pose2 look_alike_pose;          // {R} in look_alike_node's frame
@@ -172,7 +173,7 @@ class Localizer {
  private:
   void set_object_factors(const Map& map, const LocalizerConfig& config);
   Status research_locally(const Map& map, const Observation& obs, const LocalizerConfig& config,
-                          LocalizationResult* out);
+                          Span<ParticleSnapshot> snapshots, LocalizationResult* out);
   void check_conflicts(const Map& map, LocalizationResult* out) const;
   Status check_look_alikes(const Map& map, const Observation& obs, const LocalizerConfig& config,
                            LocalizationResult* out);
