@@ -71,16 +71,15 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
   detail::ScanGraph graph;
   graph.build(rec, options.seed);
   const std::size_t n = rec.nodes.size();
+  // Every scan placed from the first node's scan (one search; consecutive scans are always linked).
+  const std::vector<algo::Pose2> scan_in_map = graph.poses_from(rec.nodes[0].scan);
   std::vector<algo::Pose2> node_in_map(n);
   std::vector<std::vector<algo::Point2>> scans(n);
   for (std::size_t i = 0; i < n; ++i) {
-    algo::Pose2 in_first;
-    (void)graph.relative_pose(rec.nodes[0].scan, rec.nodes[i].scan, &in_first);  // always linked
-    node_in_map[i] = algo::compose(rec.origin, in_first);
+    node_in_map[i] = algo::compose(rec.origin, scan_in_map[rec.nodes[i].scan]);
     scans[i] = rec.scans[rec.nodes[i].scan].points_mm;
   }
   std::vector<detail::PlacedScan> placed;
-  const std::vector<algo::Pose2> scan_in_map = graph.poses_from(rec.nodes[0].scan);
   for (std::size_t k = 0; k < rec.scans.size(); ++k) {
     placed.push_back(detail::PlacedScan{algo::compose(rec.origin, scan_in_map[k]), &rec.scans[k].points_mm});
   }
@@ -178,14 +177,15 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
   }
 
   for (std::size_t i = 0; i < n; ++i) {
+    std::vector<algo::Pose2> from_i;  // every scan in node i's scan frame, searched once when an arc needs it
     for (std::size_t j = i + 1; j < n; ++j) {
       const bool consecutive = j == i + 1;
       if (!consecutive && !drawn_regions_touch(rec.nodes[i], rec.nodes[j], options.min_shared_boundary_mm) &&
           regions.shared_mm[i][j] < options.min_shared_boundary_mm) {
         continue;
       }
-      algo::Pose2 j_in_i;
-      (void)graph.relative_pose(rec.nodes[i].scan, rec.nodes[j].scan, &j_in_i);
+      if (from_i.empty()) from_i = graph.poses_from(rec.nodes[i].scan);
+      const algo::Pose2 j_in_i = from_i[rec.nodes[j].scan];
       const Status edge = map->add_edge(static_cast<std::uint16_t>(i), static_cast<std::uint16_t>(j), j_in_i);
       if (edge != Status::kOk) {
         return failed(report, edge,

@@ -152,10 +152,4 @@ std::vector<algo::Pose2> ScanGraph::poses_from(std::size_t from) const {
   return pose;
 }
 
-bool ScanGraph::relative_pose(std::size_t from, std::size_t to, algo::Pose2* to_in_from) const {
-  if (from >= adjacent_.size() || to >= adjacent_.size()) return false;
-  *to_in_from = poses_from(from)[to];  // consecutive scans are always linked: every scan is reached
-  return true;
-}
-
 }  // namespace hybridloc::sim::detail

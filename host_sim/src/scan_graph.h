@@ -32,11 +32,9 @@ class ScanGraph {
   // odometry alone.
   void build(const Recording& rec, std::uint64_t seed);
 
-  // Pose of scan `to` in scan `from`'s frame through the fewest links (matched links preferred);
-  // false when not connected (never, for a built graph: consecutive scans are always linked).
-  bool relative_pose(std::size_t from, std::size_t to, algo::Pose2* to_in_from) const;
-
-  // Every scan's pose in scan `from`'s frame by the same rule (one search).
+  // Every scan's pose in scan `from`'s frame through the cheapest chain of links (a refused match costs
+  // as much as 8 matched ones); identity poses for an index out of range. A built graph reaches every
+  // scan: consecutive scans are always linked.
   std::vector<algo::Pose2> poses_from(std::size_t from) const;
 
   const std::vector<ScanLink>& links() const { return links_; }
