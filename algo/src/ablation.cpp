@@ -9,6 +9,8 @@ bool ablate(const char* name, LocalizerConfig* config) {
   if (name == nullptr || config == nullptr) return false;
   if (std::strcmp(name, "object_evidence") == 0) {
     config->object_evidence = 0.0f;
+  } else if (std::strcmp(name, "object_choice") == 0) {
+    config->object_choice = false;
   } else if (std::strcmp(name, "seed_handoff") == 0) {
     config->seed_handoff = false;
   } else if (std::strcmp(name, "one_place") == 0) {

@@ -45,8 +45,8 @@ bool shared_with_another_candidate(const Map& map, const RecognitionResult& rec,
 
 }  // namespace
 
-void object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds, float evidence,
-                    float* factors) {
+void unique_object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds,
+                           float evidence, float* factors) {
   for (std::size_t k = 0; k < kMaxNodes; ++k) factors[k] = 1.0f;
   for (const NodeRecognition& nr : rec.nodes) {
     if (!is_seed_node(seeds, nr.node)) continue;
@@ -57,6 +57,38 @@ void object_factors(const Map& map, const RecognitionResult& rec, Span<const Fin
       if (!shared_with_another_candidate(map, rec, seeds, nr.node, map.object(o).label.text)) ++unique;
     }
     factors[nr.node] = std::exp(evidence * static_cast<float>(unique));
+  }
+}
+
+void object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds, float evidence,
+                    float* factors) {
+  for (std::size_t k = 0; k < kMaxNodes; ++k) factors[k] = 1.0f;
+  // u(N): how many of the recognized labels node N holds. A label held by several places (a twin, or
+  // one object seen from two node points) raises each of them alike: evidence for all, never for one.
+  int held[kMaxNodes] = {};
+  int fewest = -1;
+  for (const NodeRecognition& nr : rec.nodes) {
+    if (!is_seed_node(seeds, nr.node)) continue;
+    int labels = 0;
+    for (std::size_t i = 0; i < nr.common_objects.size(); ++i) {
+      const char* label = map.object(nr.common_objects[i]).label.text;
+      bool again = false;  // the node holds two objects with this label: count the label once
+      for (std::size_t j = 0; j < i && !again; ++j)
+        again = std::strcmp(map.object(nr.common_objects[j]).label.text, label) == 0;
+      labels += again ? 0 : 1;
+    }
+    held[nr.node] = labels;
+    if (fewest < 0 || labels < fewest) fewest = labels;
+  }
+  // Seed nodes without a recognition entry hold none of the labels.
+  for (const FineSeed& sd : seeds) {
+    bool listed = false;
+    for (const NodeRecognition& nr : rec.nodes) listed = listed || nr.node == sd.node;
+    if (!listed) fewest = 0;
+  }
+  for (const NodeRecognition& nr : rec.nodes) {
+    if (!is_seed_node(seeds, nr.node)) continue;
+    factors[nr.node] = std::exp(evidence * static_cast<float>(held[nr.node] - (fewest < 0 ? 0 : fewest)));
   }
 }
 
@@ -77,6 +109,8 @@ void reset(LocalizationResult* out) {
   out->snapshots_written = 0;
   out->handed_over = false;
   out->moved_locally = false;
+  out->chosen_by_objects = false;
+  out->objects_overruled_node = 0;
   out->unseen = false;
   out->filter_node = 0;
   out->laser_only = false;
@@ -175,6 +209,12 @@ Status Localizer::fine(const Map& map, const Observation& obs, const LocalizerCo
   if (seeds_.empty()) return Status::kNoCandidates;
   FinePoseResult fine;
   HL_TRY(fine_.estimate(map, seeds_.span(), obs.scan_mm.span(), config.fine, snapshots, &fine));
+  settle(map, obs, config, fine, out);
+  return Status::kOk;
+}
+
+void Localizer::settle(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                       FinePoseResult fine, LocalizationResult* out) {
   out->filter_node = fine.node;
   out->handed_over = false;
   if (config.region_handoff) {
@@ -224,7 +264,6 @@ Status Localizer::fine(const Map& map, const Observation& obs, const LocalizerCo
   out->inlier_fraction = fine.inlier_fraction;
   out->spread_mm = fine.spread_mm;
   out->snapshots_written = fine.snapshots_written;
-  return Status::kOk;
 }
 
 void Localizer::set_object_factors(const Map& map, const LocalizerConfig& config) {
@@ -292,6 +331,9 @@ Status Localizer::localize(const Map& map, const Observation& obs, const Localiz
   if (out->status != Status::kOk) return out->status;
   set_object_factors(map, config);
   out->status = fine(map, obs, config, snapshots, out);
+  if (out->status == Status::kOk && config.object_choice && config.fine.variant == FineVariant::kDefault) {
+    choose_by_objects(map, obs, config, out);
+  }
   if (out->status != Status::kOk || !out->converged || config.fine.variant != FineVariant::kDefault) {
     return out->status;
   }
@@ -347,9 +389,51 @@ Status Localizer::research_locally(const Map& map, const Observation& obs, const
   return Status::kOk;
 }
 
+void Localizer::choose_by_objects(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                                  LocalizationResult* out) {
+  float factors[kMaxNodes];
+  unique_object_factors(map, recognition_, seeds_.span(), 1.0f, factors);
+  float answer_factor = 1.0f;
+  std::uint16_t answer_matched = 0;
+  answer_support(map, factors, *out, &answer_factor, &answer_matched);
+  // The scan share the answer explains; an unconverged answer is no better than its best sample.
+  const float answer_inliers = out->inlier_fraction;
+  float best_factor = answer_factor;
+  float best_inliers = 0.0f;
+  FinePoseResult best;
+  bool found = false;
+  for (const CandidateReport& c : out->candidates) {
+    if (!c.candidate || c.coarse_status != Status::kOk || !(factors[c.node] > answer_factor)) continue;
+    if (c.matched_points < kMinConflictMatches || 2 * c.matched_points < answer_matched) continue;
+    if (out->converged && same_place(map, out->node, out->pose, c.node, c.coarse.planar())) continue;
+    const FineSeed seed{c.node, c.coarse.planar()};
+    FinePoseResult r;
+    if (fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine,
+                       Span<ParticleSnapshot>(), &r) != Status::kOk ||
+        !r.converged) {
+      continue;
+    }
+    // The layout there must explain the scan about as well as the answer's does: the objects choose
+    // between places the laser cannot tell apart, never against the laser.
+    if (r.inlier_fraction < kLookAlikeMinRatio * answer_inliers) continue;
+    if (factors[c.node] < best_factor ||
+        (factors[c.node] == best_factor && r.inlier_fraction <= best_inliers))
+      continue;
+    best_factor = factors[c.node];
+    best_inliers = r.inlier_fraction;
+    best = r;
+    found = true;
+  }
+  if (!found) return;
+  const std::uint16_t filter_node = out->filter_node;
+  settle(map, obs, config, best, out);
+  out->chosen_by_objects = true;
+  out->objects_overruled_node = filter_node;
+}
+
 void Localizer::check_conflicts(const Map& map, LocalizationResult* out) const {
   float factors[kMaxNodes];
-  object_factors(map, recognition_, seeds_.span(), 1.0f, factors);
+  unique_object_factors(map, recognition_, seeds_.span(), 1.0f, factors);
   // The evidence against the answer must weigh as much as half the evidence for it.
   float answer_factor = 1.0f;
   std::uint16_t for_answer = 0;
@@ -367,8 +451,8 @@ void Localizer::check_conflicts(const Map& map, LocalizationResult* out) const {
 Status Localizer::check_look_alikes(const Map& map, const Observation& obs, const LocalizerConfig& config,
                                     LocalizationResult* out) {
   float factors[kMaxNodes];
-  object_factors(map, recognition_, seeds_.span(),
-                 config.object_evidence > 0.0f ? config.object_evidence : 1.0f, factors);
+  unique_object_factors(map, recognition_, seeds_.span(),
+                        config.object_evidence > 0.0f ? config.object_evidence : 1.0f, factors);
   // Every seed at another place than the answer (of any node, the chosen one too: a corridor whose
   // doors look alike) gets a fine pose of its own, once per place.
   StaticVector<FineSeed, 2 * kMaxFineSeeds>& checked = checked_places_;

@@ -384,7 +384,7 @@ void LocalizationService::localize(JsonWriter& out) {
   out.begin_object();
   out.field("status", answer_status);
   out.field("reason", reason);
-  if (s == Status::kOk) {
+  if (s == Status::kOk && answer != algo::PlaceAnswer::kNotLocalized) {  // not_localized names no place
     const algo::MapNode& node = map_.node(result_.node);
     const algo::Pose2 m = in_map(node.pose_in_map, result_.pose);
     out.field("node", node.name.text);

@@ -196,6 +196,41 @@ TEST(Localizer, NothingRecognizedGetsTheLasersGuessAsAnAmbiguousAnswer) {
   CHECK(fallback == Localizer::Fallback::kNone);
 }
 
+TEST(Localizer, ARoomNotInTheMapAnswersNotLocalized) {
+  // Unrecognizable: the camera sees only clutter and the lasers a round room of 4 m radius, which
+  // none of the map's rectangular rooms resembles.
+  static Observation unmapped;
+  test::make_synthetic_observation(g_map, 1, Pose2{-1200.0, 600.0, deg_to_rad(25.0)}, 99, 300, &unmapped);
+  const std::size_t object_features = unmapped.features.size() - 300;
+  for (std::size_t i = 0; i < 300; ++i) unmapped.features[i] = unmapped.features[object_features + i];
+  CHECK(unmapped.features.resize_down(300) == Status::kOk);
+  unmapped.scan_mm.clear();
+  for (int i = 0; i < 720; ++i) {
+    const double a = deg_to_rad(0.5 * i);
+    CHECK(unmapped.scan_mm.push_back(Point2{static_cast<float>(4000.0 * std::cos(a)),
+                                            static_cast<float>(4000.0 * std::sin(a))}) == Status::kOk);
+  }
+  LocalizerConfig cfg;
+  Localizer::Fallback fallback = Localizer::Fallback::kNone;
+  CHECK(g_localizer.localize_with_fallback(g_map, unmapped, cfg, Span<ParticleSnapshot>(), &g_result,
+                                           &fallback) == Status::kOk);
+  CHECK(fallback == Localizer::Fallback::kNothingRecognized);
+  CHECK(g_result.inlier_fraction < kMinLocalizedInlierFraction);
+  const char* why = nullptr;
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kNotLocalized);
+  STRCMP_EQUAL(
+      "no object recognized, and no layout of the map explains 40 % of the scan: the place is not in the map",
+      why);
+  // The camera down (no feature at all): the laser alone says the same.
+  unmapped.features.clear();
+  CHECK(g_localizer.localize_with_fallback(g_map, unmapped, cfg, Span<ParticleSnapshot>(), &g_result,
+                                           &fallback) == Status::kOk);
+  CHECK(fallback == Localizer::Fallback::kNoFeatures);
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kNotLocalized);
+  STRCMP_EQUAL("laser only, and no layout of the map explains 40 % of the scan: the place is not in the map",
+               why);
+}
+
 TEST(Localizer, LaserOnlyFindsARoomWhoseLayoutIsItsOwn) {
   // Room 1 (6 x 3 m) has no twin; rooms 0 and 2 share a layout.
   const Pose2 truth{-1200.0, 600.0, deg_to_rad(25.0)};

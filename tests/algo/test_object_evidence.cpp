@@ -1,5 +1,6 @@
-// Objects decide where layouts are alike (LocalizerConfig::object_evidence): the per-node factors
-// count only objects no other candidate shares (a twin counts for neither place), and in the
+// Objects decide where layouts are alike. The filter's per-node factors (object_evidence) count the
+// recognized labels each candidate holds, so a label two places hold (a twin) raises both alike; the
+// checks' factors (unique_object_factors) count only objects no other candidate shares; and in the
 // synthetic world's look-alike rooms 0 and 2 the robot is placed in the room whose objects it sees.
 #include <cmath>
 #include <cstring>
@@ -45,38 +46,57 @@ g_rec = RecognitionResult();
 }
 ;
 
-TEST(ObjectEvidence, EachUniqueObjectMultipliesItsNodesWeightAndOthersStayAtOne) {
+TEST(ObjectEvidence, EachLabelANodeHoldsMultipliesItsWeightOverTheNodeHoldingFewest) {
   add_node(0, {object_labelled("B0", 0)});
   add_node(2, {object_labelled("B2", 2), object_labelled("D2", 2)});
   const FineSeed seeds[] = {{0, Pose2{}}, {2, Pose2{}}};
   float f[kMaxNodes];
   object_factors(g_map, g_rec, Span<const FineSeed>(seeds, 2), 0.7f, f);
-  DOUBLES_EQUAL(std::exp(0.7), f[0], 1e-5);
-  DOUBLES_EQUAL(std::exp(1.4), f[2], 1e-5);
-  DOUBLES_EQUAL(1.0, f[1], 0.0);
+  DOUBLES_EQUAL(1.0, f[0], 1e-6);
+  DOUBLES_EQUAL(std::exp(0.7), f[2], 1e-5);
+  DOUBLES_EQUAL(1.0, f[1], 0.0);  // not a seed
 }
 
-TEST(ObjectEvidence, ATwinIsEvidenceForNeitherPlace) {
+TEST(ObjectEvidence, ALabelTwoPlacesHoldRaisesBothAlike) {
   // The same label recognized in both candidates (one object seen from two nodes, or two objects
-  // alike): it cannot tell them apart. D0 is node 0's own.
+  // alike) raises both: only D0, node 0's own, tells them apart.
   const std::uint16_t shared = object_labelled("B0", 0);
   add_node(0, {shared, object_labelled("D0", 0)});
   add_node(2, {shared});
   const FineSeed seeds[] = {{0, Pose2{}}, {2, Pose2{}}};
   float f[kMaxNodes];
   object_factors(g_map, g_rec, Span<const FineSeed>(seeds, 2), 0.7f, f);
-  DOUBLES_EQUAL(std::exp(0.7), f[0], 1e-5);  // D0 only
-  DOUBLES_EQUAL(1.0, f[2], 0.0);
+  DOUBLES_EQUAL(std::exp(0.7), f[0], 1e-5);
+  DOUBLES_EQUAL(1.0, f[2], 1e-6);
+  // A third place that holds none of the labels falls behind both.
+  const FineSeed three[] = {{0, Pose2{}}, {1, Pose2{}}, {2, Pose2{}}};
+  object_factors(g_map, g_rec, Span<const FineSeed>(three, 3), 0.7f, f);
+  DOUBLES_EQUAL(std::exp(1.4), f[0], 1e-4);
+  DOUBLES_EQUAL(1.0, f[1], 1e-6);
+  DOUBLES_EQUAL(std::exp(0.7), f[2], 1e-5);
 }
 
 TEST(ObjectEvidence, ANodeThatIsNotACandidateNeitherGetsNorTakesEvidence) {
   const std::uint16_t b1 = object_labelled("B1", 1);
   add_node(0, {object_labelled("B0", 0)});
   add_node(1, {b1});
-  const FineSeed seeds[] = {{0, Pose2{}}};
+  const FineSeed seeds[] = {{0, Pose2{}}, {2, Pose2{}}};
   float f[kMaxNodes];
-  object_factors(g_map, g_rec, Span<const FineSeed>(seeds, 1), 0.7f, f);
-  DOUBLES_EQUAL(std::exp(0.7), f[0], 1e-5);
+  object_factors(g_map, g_rec, Span<const FineSeed>(seeds, 2), 0.7f, f);
+  DOUBLES_EQUAL(std::exp(0.7), f[0], 1e-5);  // over seed 2, which holds nothing recognized
+  DOUBLES_EQUAL(1.0, f[1], 0.0);
+  DOUBLES_EQUAL(1.0, f[2], 1e-6);
+}
+
+TEST(ObjectEvidence, TheChecksCountOnlyObjectsNoOtherCandidateShares) {
+  const std::uint16_t shared = object_labelled("B0", 0);
+  add_node(0, {shared, object_labelled("D0", 0)});
+  add_node(2, {shared, object_labelled("B2", 2), object_labelled("D2", 2)});
+  const FineSeed seeds[] = {{0, Pose2{}}, {2, Pose2{}}};
+  float f[kMaxNodes];
+  unique_object_factors(g_map, g_rec, Span<const FineSeed>(seeds, 2), 0.7f, f);
+  DOUBLES_EQUAL(std::exp(0.7), f[0], 1e-5);  // D0
+  DOUBLES_EQUAL(std::exp(1.4), f[2], 1e-4);  // B2, D2
   DOUBLES_EQUAL(1.0, f[1], 0.0);
 }
 

@@ -1,7 +1,9 @@
 // Objects decide between look-alike places (issue 9): in a generated office floor (offices of one size,
 // twin monitors and binders in every office, a poster of its own in each), the default variant with
-// the recognition evidence finds the right office; with it switched off (--fine-ablate
-// object_evidence) the laser alone picks among look-alike offices.
+// the recognition evidence finds the right office, by the filter's per-node factors (object_evidence)
+// or by the choice after the filter (object_choice), each alone; with both switched off
+// (--fine-ablate object_evidence --fine-ablate object_choice) the laser alone picks among look-alike
+// offices.
 #include <unistd.h>
 
 #include <cstdlib>
@@ -33,12 +35,13 @@ double correct_node_rate(const std::string& dir) {
   return std::strtod(j.c_str() + at + 21, nullptr);
 }
 
-double run_experiment3(const std::string& world, const std::string& out, bool ablate) {
+double run_experiment3(const std::string& world, const std::string& out,
+                       std::initializer_list<const char*> ablate) {
   sim::ExperimentOptions opt;
   opt.world_path = world;
   opt.camera = sim::CameraMode::kFeatures;
   opt.positions = 40;
-  if (ablate) opt.ablations.push_back("object_evidence");
+  for (const char* a : ablate) opt.ablations.push_back(a);
   opt.scene_changes = false;  // the scenes as mapped: the objects' evidence alone is what differs
   opt.out_dir = out;
   std::ostringstream log;
@@ -63,14 +66,20 @@ TEST(ObjectEvidenceOffices, TheRecognizedPosterDecidesWhichLookAlikeOfficeTheRob
   CHECK_TEXT(sim::generate_world(g, &world, &error), error.c_str());
   const std::string path = base + "/office1.world";
   std::ofstream(path) << sim::format_world(world);
-  const double with = run_experiment3(path, base + "/with", false);
-  const double without = run_experiment3(path, base + "/without", true);
-  char what[96];
-  std::snprintf(what, sizeof what, "correct node: %.3f with the objects' evidence, %.3f without", with,
-                without);
+  const double with = run_experiment3(path, base + "/with", {});
+  const double factors_only = run_experiment3(path, base + "/factors", {"object_choice"});
+  const double choice_only = run_experiment3(path, base + "/choice", {"object_evidence"});
+  const double without = run_experiment3(path, base + "/without", {"object_evidence", "object_choice"});
+  char what[160];
+  std::snprintf(what, sizeof what,
+                "correct node: %.3f with the objects, %.3f by the filter's factors alone, %.3f by the choice "
+                "alone, %.3f without",
+                with, factors_only, choice_only, without);
   std::printf("\n%s\n", what);
-  // Measured (40 positions): 0.875 with, 0.325 without.
-  CHECK_TEXT(with >= 0.8, what);
-  CHECK_TEXT(without <= 0.5, what);
+  // Measured (40 positions): 0.975 with, 0.925 by either alone, 0.300 without.
+  CHECK_TEXT(with >= 0.95, what);
+  CHECK_TEXT(factors_only >= 0.9, what);
+  CHECK_TEXT(choice_only >= 0.9, what);
+  CHECK_TEXT(without <= 0.4, what);
   std::filesystem::remove_all(base);
 }

@@ -50,6 +50,15 @@ struct LocalizerConfig {
   // the objects put the robot elsewhere than the laser does, and the answer says so
   // (LocalizationResult::objects_elsewhere). Off (--fine-ablate conflict): not checked.
   bool conflict_check = true;
+  // kDefault: after the fine pose (converged or not), every candidate node with recognized objects unique
+  // to it that the answer's place lacks (unique_object_factors), a coarse pose from at least
+  // kMinConflictMatches matched points (and half as many as the answer's) and at another place, gets a
+  // fine pose of its own from that coarse pose. When it converges and explains at least
+  // kLookAlikeMinRatio of what the answer explains, it becomes the answer: the laser weighs every
+  // iteration of the filter, so a layout a few per cent better at a look-alike place outweighs any
+  // fixed object factor, and the objects decide only here (LocalizationResult::chosen_by_objects).
+  // Off (--fine-ablate object_choice): the filter's place stands.
+  bool object_choice = true;
   // kDefault: objects decide between look-alike layouts. Every candidate node's samples get, at every
   // iteration of the fine pose, a factor exp(object_evidence * u) on their weight, u being the number
   // of the node's recognized objects that no other candidate node has in common with the scene (a
@@ -88,6 +97,8 @@ inline constexpr float kLookAlikeMinRatio = 0.9f;
 // The per-node factors above (kMaxNodes entries; 1 for nodes without unique objects).
 void object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds, float evidence,
                     float* factors);
+void unique_object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds,
+                           float evidence, float* factors);
 
 struct CandidateReport {
   std::uint16_t node = 0;
@@ -115,8 +126,13 @@ struct LocalizationResult {
   float inlier_fraction = 0.0f;
   float spread_mm = 0.0f;  // the samples' spread (eq. 11) at the last iteration
   std::uint16_t snapshots_written = 0;
-  bool handed_over = false;       // the pose was handed over from the filter's node
-  bool moved_locally = false;     // local_search replaced the filter's pose by a better one nearby
+  bool handed_over = false;    // the pose was handed over from the filter's node
+  bool moved_locally = false;  // local_search replaced the filter's pose by a better one nearby
+  // object_choice: objects unique to another candidate node put the robot at a place whose layout fits
+  // the scan as well as the filter's answer; the answer is that place (the filter's node was
+  // objects_overruled_node, after its hand-over).
+  bool chosen_by_objects = false;
+  std::uint16_t objects_overruled_node = 0;
   bool unseen = false;            // unseen_check: no layout saw the answer's position
   std::uint16_t filter_node = 0;  // the node the samples converged into
   // localize_laser_only(): the best overlap of a seed at another place (of any node) over the best at
@@ -174,6 +190,10 @@ class Localizer {
   void set_object_factors(const Map& map, const LocalizerConfig& config);
   Status research_locally(const Map& map, const Observation& obs, const LocalizerConfig& config,
                           Span<ParticleSnapshot> snapshots, LocalizationResult* out);
+  void settle(const Map& map, const Observation& obs, const LocalizerConfig& config, FinePoseResult fine,
+              LocalizationResult* out);
+  void choose_by_objects(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                         LocalizationResult* out);
   void check_conflicts(const Map& map, LocalizationResult* out) const;
   Status check_look_alikes(const Map& map, const Observation& obs, const LocalizerConfig& config,
                            LocalizationResult* out);

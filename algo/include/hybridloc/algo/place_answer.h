@@ -3,7 +3,10 @@
 // too little of the scan; recognized objects unique to another place put the robot there; every
 // recognized object has a twin elsewhere; another place's layout fits as well and no object tells
 // them apart; or, with the laser alone, another place's layout fits the scan almost as well) or
-// `not_localized` (the localizer could not run: no map, no scan, invalid input, nothing recognized).
+// `not_localized` (the localizer could not run: no map, no scan, invalid input; or nothing to
+// recognize the place by: no object recognized, or the camera down, and the laser's best fit over
+// every layout explains less than kMinLocalizedInlierFraction of the scan: an unmapped place). A
+// not_localized answer names no place.
 // The firmware answers with it and the experiments report its rates, for both fine-pose variants.
 #pragma once
 

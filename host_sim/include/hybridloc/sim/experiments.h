@@ -68,7 +68,10 @@ struct Trial {
   bool observation_overflow = false;  // the scene did not fit the localizer's Observation: not localized
   algo::PlaceAnswer answer = algo::PlaceAnswer::kNotLocalized;  // what the firmware would answer
   algo::Pose2 estimate_world;                                   // the estimate put in the world
-  bool correct() const { return status == Status::kOk && estimated_node == true_node; }
+  // The answer names the true node (localized or ambiguous; a not_localized answer names no place).
+  bool correct() const {
+    return status == Status::kOk && answer != algo::PlaceAnswer::kNotLocalized && estimated_node == true_node;
+  }
   // Distance and |angle| from the estimate to the truth, in the world (meaningful when status is ok).
   double world_error_mm() const;
   double world_error_deg() const;
