@@ -139,6 +139,10 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
   const auto t1 = std::chrono::steady_clock::now();
   t.localize_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   t.recognized = static_cast<int>(result.recognized.size());
+  for (const algo::Label& l : result.recognized) {
+    if (!t.recognized_labels.empty()) t.recognized_labels += ' ';
+    t.recognized_labels += l.text;
+  }
   for (const auto& c : result.candidates) t.candidates += c.candidate ? 1 : 0;
   t.answer = algo::classify_answer(t.status, result, &t.reason);
   if (t.status == Status::kOk) {
@@ -434,10 +438,15 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     }
     const double removed_share = opt.scene_changes ? sr.uniform(0.0, 0.3) : 0.0;
     int removed = 0;
+    std::string removed_labels;
     for (std::size_t k = 0; k < world.objects.size(); ++k) {
       const bool present = world.objects[k].present && !(sr.uniform(0.0, 1.0) < removed_share);
       scene.set_object_present(k, present);
-      removed += world.objects[k].present && !present ? 1 : 0;
+      if (world.objects[k].present && !present) {
+        ++removed;
+        if (!removed_labels.empty()) removed_labels += ' ';
+        removed_labels += world.objects[k].label;
+      }
     }
     scene.set_people(people);
     rep.exp3_people += static_cast<int>(people.size());
@@ -451,6 +460,8 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     for (int v = 0; v < 2; ++v) {
       Trial t = localize_once(b, sim, p, v == 0 ? primary : other, opt.seed + static_cast<std::uint64_t>(i),
                               nullptr, false);
+      t.people = static_cast<int>(people.size());
+      t.removed_labels = removed_labels;
       if (observed != Status::kOk) {  // part of the scene was cut off: no honest pose from it
         t.status = observed;
         t.observation_overflow = true;

@@ -215,7 +215,7 @@ std::string exp3_csv(const ReportData& r) {
   std::ostringstream c;
   c << "variant,truth_x_mm,truth_y_mm,truth_theta_deg,true_node,estimated_node,status,answer,converged,"
        "node_share,inlier_fraction,spread_mm,confidence,world_error_mm,world_error_deg,wrong_place,"
-       "look_alike_ratio,reason\n";
+       "look_alike_ratio,reason,recognized,people,removed\n";
   for (int v = 0; v < 2; ++v) {
     const char* name = algo::fine_variant_name(v == 0 ? r.primary : r.other);
     for (const Trial& t : r.exp3[v]) {
@@ -226,7 +226,8 @@ std::string exp3_csv(const ReportData& r) {
         << fmt(t.spread_mm, 1) << "," << fmt(t.confidence, 4) << ","
         << (t.status == Status::kOk ? fmt(t.world_error_mm(), 1) : std::string()) << ","
         << (t.status == Status::kOk ? fmt(t.world_error_deg(), 2) : std::string()) << ","
-        << (t.wrong_place() ? 1 : 0) << "," << fmt(t.look_alike_ratio, 3) << ",\"" << t.reason << "\"\n";
+        << (t.wrong_place() ? 1 : 0) << "," << fmt(t.look_alike_ratio, 3) << ",\"" << t.reason << "\",\""
+        << t.recognized_labels << "\"," << t.people << ",\"" << t.removed_labels << "\"\n";
     }
   }
   return c.str();

@@ -17,8 +17,7 @@ struct AblationInfo {
 // Every name, in a fixed order.
 inline constexpr AblationInfo kAblations[] = {
     {"object_evidence", "the laser alone picks among the candidate nodes"},
-    {"object_choice",
-     "the filter's place stands even where unique objects put the robot at a look-alike place"},
+    {"object_choice", "the filter's place stands where unique objects put the robot at a look-alike one"},
     {"seed_handoff", "only the recognized nodes are seeded, not the node whose area holds a coarse pose"},
     {"one_place", "samples must gather in one node to converge, even at one place of the map"},
     {"look_alike", "a converged answer is localized even where another place's layout fits as well"},

@@ -64,6 +64,9 @@ struct Trial {
   const char* reason = "";        // classify_answer()'s reason for the answer
   double localize_ms = 0.0;
   int recognized = 0;
+  std::string recognized_labels;  // the labels recognized, space-separated
+  std::string removed_labels;     // experiment 3: the labels of the objects taken out of the scene
+  int people = 0;                 // experiment 3: people in the scene
   int candidates = 0;
   bool observation_overflow = false;  // the scene did not fit the localizer's Observation: not localized
   algo::PlaceAnswer answer = algo::PlaceAnswer::kNotLocalized;  // what the firmware would answer
