@@ -19,11 +19,8 @@ sim=$(build_dir release)/host_sim/hybridloc-sim
 ablations=$(sed -n 's/^ *{"\([a-z_]*\)", ".*/\1/p' algo/include/hybridloc/algo/ablation.h)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-names=(home)
-for w in "${worlds[@]}"; do
-  "$sim" generate --kind "${w%%:*}" --seed "${w##*:}" --out "$work/${w%%:*}-${w##*:}.world" >/dev/null
-  names+=("${w%%:*}-${w##*:}")
-done
+generate_worlds "$sim" "$work" "${worlds[@]}"
+names=("${world_names[@]}")
 jobs=()
 for a in default $ablations; do
   for n in "${names[@]}"; do

@@ -32,3 +32,15 @@ exp3_rate() {
   { grep -o '"experiment3": {[^}]*' "$2" 2>/dev/null || true; } | head -n 1 | { grep -o "\"$1\": [0-9.]*" || true; } |
     awk -v d="${3:-0}" '{ printf "%.*f", d, $2 * 100; found = 1 } END { if (!found) printf "n/a" }'
 }
+
+# generate_worlds SIM DIR KIND:SEED...: writes DIR/KIND-SEED.world for each with `SIM generate`, and sets
+# the array world_names to home and the KIND-SEED names, in order (the home is built in, no file).
+generate_worlds() {
+  local sim=$1 dir=$2 w
+  shift 2
+  world_names=(home)
+  for w in "$@"; do
+    "$sim" generate --kind "${w%%:*}" --seed "${w##*:}" --out "$dir/${w%%:*}-${w##*:}.world" >/dev/null
+    world_names+=("${w%%:*}-${w##*:}")
+  done
+}

@@ -53,9 +53,14 @@ def main():
     for run in sys.argv[2:]:
         rows = [r for r in csv.DictReader(open(run + '/exp3_trials.csv')) if r['variant'] == 'default']
         classes = collections.Counter()
+        bare = bare_right = 0  # positions whose true node had every own object removed
         for r in rows:
             t = int(r['true_node'])
-            if t < 0 or (r['answer'] != 'not_localized' and int(r['estimated_node']) == t):
+            right = t >= 0 and r['answer'] != 'not_localized' and int(r['estimated_node']) == t
+            if t >= 0 and own[t] and set(own[t]) <= set(r['removed'].split()):
+                bare += 1
+                bare_right += 1 if right else 0
+            if t < 0 or right:
                 continue
             recognized = set(r['recognized'].split())
             removed = set(r['removed'].split())
@@ -75,6 +80,8 @@ def main():
         print(f'{run}: {len(rows)} positions, {total} misses')
         for k, v in classes.most_common():
             print(f'  {v:3d}  {k}')
+        print(f'  positions whose true node had every own object removed: {bare}, '
+              f'{bare_right} of them still named it')
 
 
 if __name__ == '__main__':

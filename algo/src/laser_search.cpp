@@ -42,6 +42,12 @@ void offer(VectorRef<LaserSearchSeed>& pool, std::size_t first, std::size_t keep
 
 }  // namespace
 
+void subsample_for_search(Span<const Point2> scan_mm, LaserSearchSubsample* out) {
+  out->clear();
+  const std::size_t n = scan_mm.size() < kLaserSearchScanPoints ? scan_mm.size() : kLaserSearchScanPoints;
+  for (std::size_t i = 0; i < n; ++i) (void)out->push_back(scan_mm[i * scan_mm.size() / n]);
+}
+
 Status LaserGlobalSearch::search(const Map& map, Span<const Point2> scan_mm, const LaserSearchConfig& config,
                                  FinePoseEstimator& scorer, VectorRef<LaserSearchSeed>& out) {
   out.clear();
@@ -52,10 +58,7 @@ Status LaserGlobalSearch::search(const Map& map, Span<const Point2> scan_mm, con
     return Status::kInvalidArgument;
   }
   if (!map.finalized()) return Status::kMapNotFinalized;
-  // An even subsample of the scan.
-  subsample_.clear();
-  const std::size_t n = scan_mm.size() < kLaserSearchScanPoints ? scan_mm.size() : kLaserSearchScanPoints;
-  for (std::size_t i = 0; i < n; ++i) (void)subsample_.push_back(scan_mm[i * scan_mm.size() / n]);
+  subsample_for_search(scan_mm, &subsample_);
 
   const std::size_t headings = static_cast<std::size_t>(std::ceil(360.0 / config.step_deg));
   const std::size_t keep = config.seeds_per_node < pool_.capacity() / kMaxNodes

@@ -41,9 +41,7 @@ Status LocalPoseSearch::search(const Map& map, std::uint16_t node, Span<const Po
   if (scan_mm.empty()) return Status::kEmptyInput;
   if (!map.finalized()) return Status::kMapNotFinalized;
   if (node >= map.node_count()) return Status::kOutOfRange;
-  subsample_.clear();
-  const std::size_t n = scan_mm.size() < kLaserSearchScanPoints ? scan_mm.size() : kLaserSearchScanPoints;
-  for (std::size_t i = 0; i < n; ++i) (void)subsample_.push_back(scan_mm[i * scan_mm.size() / n]);
+  subsample_for_search(scan_mm, &subsample_);
   const int steps = static_cast<int>(kLocalSearchRadiusMm / kLocalSearchStepMm);
   const int turns = static_cast<int>(kLocalSearchHalfTurnDeg / kLocalSearchStepDeg);
   const double distinct2 = static_cast<double>(kLocalSearchDistinctMm) * kLocalSearchDistinctMm;

@@ -82,22 +82,14 @@ int run_record(int argc, char** argv) {
     }
   }
   const Simulator sim(world);
-  TextureSet textures;
-  std::unique_ptr<Renderer> renderer;
-  std::unique_ptr<RenderedCamera> rendered;
+  RenderedRig rig;
   if (camera == "rendered") {
     std::string error;
-    if (!load_textures(world, textures_dir, &textures, &error)) {
+    if (!make_rendered_rig(world, textures_dir, eigenspace, &rig, &error)) {
       std::cerr << "hybridloc-sim record: " << error << "\n";
       return 1;
     }
-    renderer = std::make_unique<Renderer>(world, textures);
-    rendered = std::make_unique<RenderedCamera>(*renderer);
-    if (!rendered->init(eigenspace.empty() ? default_eigenspace_path() : eigenspace, &error)) {
-      std::cerr << "hybridloc-sim record: " << error << "\n";
-      return 1;
-    }
-    walk.rendered = rendered.get();
+    walk.rendered = rig.camera.get();
   }
   Recording rec;
   MapperWalkReport report;

@@ -95,10 +95,9 @@ struct Bench {
   std::unique_ptr<algo::Observation> obs = std::make_unique<algo::Observation>();
   std::vector<algo::ParticleSnapshot> snapshots;
   std::vector<std::string> ablations;  // --fine-ablate (checked by run_experiments)
-  // The rendered camera (null with the feature-level camera).
-  TextureSet textures;
-  std::unique_ptr<Renderer> renderer;
-  std::unique_ptr<RenderedCamera> rendered;
+  // The rendered camera (rendered: null with the feature-level camera).
+  RenderedRig rig;
+  RenderedCamera* rendered = nullptr;
 
   // One observation (scene features and scan) of `sim`'s scene at p.
   Status observe(const Simulator& sim, const Pose2& p, algo::Rng& rng,
@@ -236,14 +235,9 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
   MapBuildOptions mo;
   mo.seed = opt.seed;
   if (opt.camera == CameraMode::kRendered) {
-    if (!load_textures(world, opt.textures_dir, &b.textures, error)) return false;
-    b.renderer = std::make_unique<Renderer>(world, b.textures);
-    b.rendered = std::make_unique<RenderedCamera>(*b.renderer);
-    if (!b.rendered->init(opt.eigenspace_path.empty() ? default_eigenspace_path() : opt.eigenspace_path,
-                          error)) {
-      return false;
-    }
-    mo.rendered = b.rendered.get();
+    if (!make_rendered_rig(world, opt.textures_dir, opt.eigenspace_path, &b.rig, error)) return false;
+    b.rendered = b.rig.camera.get();
+    mo.rendered = b.rendered;
   }
   MapBuildReport map_report;
   const Status ms = build_map(sim, mo, b.map.get(), &map_report);
@@ -338,7 +332,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     std::unique_ptr<Renderer> dyn_renderer;
     auto dyn_render = [&] {
       if (b.rendered == nullptr) return;
-      dyn_renderer = std::make_unique<Renderer>(dyn.world(), b.textures);
+      dyn_renderer = std::make_unique<Renderer>(dyn.world(), b.rig.textures);
       b.rendered->set_renderer(*dyn_renderer);
     };
     dyn_render();
@@ -403,7 +397,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     rep.exp2_scan.assign(b.obs->scan_mm.begin(), b.obs->scan_mm.end());
     rep.exp2[0] = localize_once(b, dyn, rep.exp1_pose, primary, opt.seed, &rep.exp2_result[0], false);
     rep.exp2[1] = localize_once(b, dyn, rep.exp1_pose, other, opt.seed, &rep.exp2_result[1], false);
-    if (b.rendered != nullptr) b.rendered->set_renderer(*b.renderer);
+    if (b.rendered != nullptr) b.rendered->set_renderer(*b.rig.renderer);
   }
   if (rep.exp2[0].has_pose()) {
     log << "experiment 2: kept object " << rep.exp2_kept << ", removed " << rep.exp2_removed.size()
@@ -452,7 +446,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     rep.exp3_people += static_cast<int>(people.size());
     rep.exp3_removed += removed;
     if (b.rendered != nullptr) {
-      scene_renderer = std::make_unique<Renderer>(scene.world(), b.textures);
+      scene_renderer = std::make_unique<Renderer>(scene.world(), b.rig.textures);
       b.rendered->set_renderer(*scene_renderer);
     }
     algo::Rng r(opt.seed * 86028121u + static_cast<std::uint64_t>(i));
@@ -471,7 +465,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     if (b.rendered != nullptr && (i + 1) % 25 == 0)
       log << "experiment 3: " << i + 1 << " positions\n" << std::flush;
   }
-  if (b.rendered != nullptr) b.rendered->set_renderer(*b.renderer);
+  if (b.rendered != nullptr) b.rendered->set_renderer(*b.rig.renderer);
   if (b.rendered != nullptr) {
     const RenderedCameraTiming& t = b.rendered->timing();
     const double dirs = std::max(1, t.images / 2);

@@ -28,6 +28,14 @@ std::string default_eigenspace_path() {
   return HYBRIDLOC_PCA_EIGENSPACE_PATH;
 }
 
+bool make_rendered_rig(const World& world, const std::string& textures_dir,
+                       const std::string& eigenspace_path, RenderedRig* rig, std::string* error) {
+  if (!load_textures(world, textures_dir, &rig->textures, error)) return false;
+  rig->renderer = std::make_unique<Renderer>(world, rig->textures);
+  rig->camera = std::make_unique<RenderedCamera>(*rig->renderer);
+  return rig->camera->init(eigenspace_path.empty() ? default_eigenspace_path() : eigenspace_path, error);
+}
+
 RenderedCamera::RenderedCamera(const Renderer& renderer, const RenderedCameraConfig& config)
     : renderer_(&renderer), config_(config) {}
 

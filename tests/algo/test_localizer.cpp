@@ -20,6 +20,14 @@ Observation g_obs;
 LocalizationResult g_result;
 ParticleSnapshot g_snapshots[4];
 const Pose2 kTruth{500.0, 300.0, deg_to_rad(40.0)};
+
+// The robot at `pose` in `node`'s room: its scan and 300 clutter features, none of an object.
+void clutter_only(int node, const Pose2& pose, Observation* obs) {
+  test::make_synthetic_observation(g_map, node, pose, 99, 300, obs);
+  const std::size_t object_features = obs->features.size() - 300;
+  for (std::size_t i = 0; i < 300; ++i) obs->features[i] = obs->features[object_features + i];
+  CHECK(obs->features.resize_down(300) == Status::kOk);
+}
 }  // namespace
 
 TEST_GROUP(Localizer){void setup() override{CHECK(test::build_synthetic_map(&g_map, 11) == Status::kOk);
@@ -164,11 +172,7 @@ TEST(Localizer, MoreFeaturesThanCapacityIsAnError) {
 
 TEST(Localizer, OnlyClutterGivesNoCandidates) {
   static Observation clutter;
-  test::make_synthetic_observation(g_map, 0, kTruth, 99, 300, &clutter);
-  // Keep the scan and the clutter, drop every object feature.
-  const std::size_t object_features = clutter.features.size() - 300;
-  for (std::size_t i = 0; i < 300; ++i) clutter.features[i] = clutter.features[object_features + i];
-  CHECK(clutter.features.resize_down(300) == Status::kOk);
+  clutter_only(0, kTruth, &clutter);
   LocalizerConfig cfg;
   CHECK(g_localizer.localize(g_map, clutter, cfg, Span<ParticleSnapshot>(), &g_result) ==
         Status::kNoCandidates);
@@ -176,10 +180,7 @@ TEST(Localizer, OnlyClutterGivesNoCandidates) {
 
 TEST(Localizer, NothingRecognizedGetsTheLasersGuessAsAnAmbiguousAnswer) {
   static Observation clutter;
-  test::make_synthetic_observation(g_map, 1, Pose2{-1200.0, 600.0, deg_to_rad(25.0)}, 99, 300, &clutter);
-  const std::size_t object_features = clutter.features.size() - 300;
-  for (std::size_t i = 0; i < 300; ++i) clutter.features[i] = clutter.features[object_features + i];
-  CHECK(clutter.features.resize_down(300) == Status::kOk);
+  clutter_only(1, Pose2{-1200.0, 600.0, deg_to_rad(25.0)}, &clutter);
   LocalizerConfig cfg;
   Localizer::Fallback fallback = Localizer::Fallback::kNone;
   CHECK(g_localizer.localize_with_fallback(g_map, clutter, cfg, Span<ParticleSnapshot>(), &g_result,
@@ -200,10 +201,7 @@ TEST(Localizer, ARoomNotInTheMapAnswersNotLocalized) {
   // Unrecognizable: the camera sees only clutter and the lasers a round room of 4 m radius, which
   // none of the map's rectangular rooms resembles.
   static Observation unmapped;
-  test::make_synthetic_observation(g_map, 1, Pose2{-1200.0, 600.0, deg_to_rad(25.0)}, 99, 300, &unmapped);
-  const std::size_t object_features = unmapped.features.size() - 300;
-  for (std::size_t i = 0; i < 300; ++i) unmapped.features[i] = unmapped.features[object_features + i];
-  CHECK(unmapped.features.resize_down(300) == Status::kOk);
+  clutter_only(1, Pose2{-1200.0, 600.0, deg_to_rad(25.0)}, &unmapped);
   unmapped.scan_mm.clear();
   for (int i = 0; i < 720; ++i) {
     const double a = deg_to_rad(0.5 * i);

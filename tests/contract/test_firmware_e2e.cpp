@@ -340,6 +340,7 @@ TEST(FirmwareEndToEnd, ACorruptMapIsReportedAndTheServiceStaysUp) {
   CHECK_TEXT(has(r.answers[0], "CRC mismatch"), r.answers[0].c_str());
   CHECK_TEXT(has(r.answers[1], "\"status\":\"not_localized\""), r.answers[1].c_str());
   CHECK_TEXT(has(r.answers[1], "map image refused"), r.answers[1].c_str());
+  CHECK_TEXT(!has(r.answers[1], "\"node\""), r.answers[1].c_str());  // not_localized names no place
   const Run missing = run_fw("/nonexistent/home.map", {kLocalize, kStop});
   LONGS_EQUAL(0, missing.exit_code);
   CHECK_TEXT(has(missing.answers[0], "No such file or directory"), missing.answers[0].c_str());

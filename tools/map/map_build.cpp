@@ -144,22 +144,14 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
     }
   }
   const sim::Simulator simulator(world);
-  sim::TextureSet textures;
-  std::unique_ptr<sim::Renderer> renderer;
-  std::unique_ptr<sim::RenderedCamera> rendered;
+  sim::RenderedRig rig;
   if (camera == "rendered") {
     std::string error;
-    if (!sim::load_textures(world, textures_dir, &textures, &error)) {
+    if (!sim::make_rendered_rig(world, textures_dir, eigenspace, &rig, &error)) {
       std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
       return kMapFileError;
     }
-    renderer = std::make_unique<sim::Renderer>(world, textures);
-    rendered = std::make_unique<sim::RenderedCamera>(*renderer);
-    if (!rendered->init(eigenspace.empty() ? sim::default_eigenspace_path() : eigenspace, &error)) {
-      std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
-      return kMapFileError;
-    }
-    options.rendered = rendered.get();
+    options.rendered = rig.camera.get();
   }
   sim::MapBuildReport report;
   const Status s = sim::build_map(simulator, options, &g_built, &report);

@@ -22,6 +22,10 @@ inline constexpr float kLaserSearchRadiusMm = 3000.0f;     // area searched arou
 inline constexpr std::size_t kLaserSearchScanPoints = 90;  // scan points scored per pose (a subsample)
 inline constexpr std::size_t kLaserSearchMaxPosesPerNode = 400000;  // grid points x headings, per node
 
+// The scan points the grid searches score: at most kLaserSearchScanPoints, evenly spread over the scan.
+using LaserSearchSubsample = StaticVector<Point2, kLaserSearchScanPoints>;
+void subsample_for_search(Span<const Point2> scan_mm, LaserSearchSubsample* out);
+
 struct LaserSearchConfig {
   float step_mm = 150.0f;          // grid step in x and y
   float step_deg = 6.0f;           // heading step
@@ -47,7 +51,7 @@ class LaserGlobalSearch {
   std::uint32_t node_best(std::size_t node) const { return node < kMaxNodes ? node_best_[node] : 0; }
 
  private:
-  StaticVector<Point2, kLaserSearchScanPoints> subsample_;
+  LaserSearchSubsample subsample_;
   StaticVector<LaserSearchSeed, kMaxFineSeeds * 4> pool_;
   std::uint32_t node_best_[kMaxNodes] = {};
 };

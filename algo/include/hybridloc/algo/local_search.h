@@ -49,7 +49,7 @@ class LocalPoseSearch {
                 FinePoseEstimator& scorer, Pose2* best, std::uint32_t* best_overlap);
 
  private:
-  StaticVector<Point2, kLaserSearchScanPoints> subsample_;
+  LaserSearchSubsample subsample_;
 };
 
 }  // namespace hybridloc::algo

@@ -37,7 +37,7 @@ struct LocalizerConfig {
   // kDefault: after the fine pose converged, every seed at another place of the map (of any node,
   // the chosen one too) gets a fine pose of its own. When one ends at another place and explains at least
   // kLookAlikeMinRatio of the scan points the chosen one explains, and no recognized object favours
-  // the chosen node over it (object_factors), the answer names it (LocalizationResult::look_alike):
+  // the chosen node over it (unique_object_factors), the answer names it (LocalizationResult::look_alike):
   // the laser alone chose between look-alike places. Off (--fine-ablate look_alike): not checked.
   bool look_alike_check = true;
   // kDefault: when every object recognized in the scene has a twin at another place of the map
@@ -61,8 +61,9 @@ struct LocalizerConfig {
   bool object_choice = true;
   // kDefault: objects decide between look-alike layouts. Every candidate node's samples get, at every
   // iteration of the fine pose, a factor exp(object_evidence * u) on their weight, u being the number
-  // of the node's recognized objects that no other candidate node has in common with the scene (a
-  // twin, the same label in two places, is evidence for both: it counts for neither). 0 turns it off.
+  // of the recognized labels the node holds, less the fewest any seeded node holds (object_factors: a
+  // twin, the same label in two places, raises both alike). 0 (--fine-ablate object_evidence) turns it
+  // off.
   float object_evidence = 0.7f;
   // kDefault: when the converged answer's layout explains less than kLocalSearchBelowInliers of the
   // scan, the window around it is searched for a distinct pose that explains more (local_search.h),
@@ -94,9 +95,14 @@ inline constexpr double kHandoverMaxShiftDeg = 5.0;
 // look_alike_check: the other place's inlier fraction over the chosen one's, at least this.
 inline constexpr float kLookAlikeMinRatio = 0.9f;
 
-// The per-node factors above (kMaxNodes entries; 1 for nodes without unique objects).
+// The filter's per-node factors (object_evidence), kMaxNodes entries: exp(evidence * u), u the number of
+// recognized labels the seeded node holds less the fewest any seeded node holds (a seed node that is
+// not in `rec` holds none); 1 for nodes that are not seeded.
 void object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds, float evidence,
                     float* factors);
+// The checks' per-node factors (conflict_check, look_alike_check, object_choice): exp(evidence * u), u the
+// number of the node's recognized objects that have no twin and whose label no other seeded node has in
+// common with the scene; 1 for nodes without such objects.
 void unique_object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds,
                            float evidence, float* factors);
 

@@ -81,4 +81,17 @@ class RenderedCamera {
 Status observe_rendered(const Simulator& sim, RenderedCamera& camera, const algo::Pose2& robot_in_world,
                         algo::Rng& rng, algo::Observation* obs, std::vector<FeatureTruth>* truth = nullptr);
 
+// A world's rendered camera with what it needs, made together by make_rendered_rig(): the world's
+// pictures, its renderer and the camera with the eigenspace read. The world must outlive it.
+struct RenderedRig {
+  TextureSet textures;
+  std::unique_ptr<Renderer> renderer;
+  std::unique_ptr<RenderedCamera> camera;
+};
+
+// textures_dir and eigenspace_path: "" for the defaults (load_textures(), default_eigenspace_path()).
+// False with *error when a picture or the eigenspace cannot be read.
+bool make_rendered_rig(const World& world, const std::string& textures_dir,
+                       const std::string& eigenspace_path, RenderedRig* rig, std::string* error);
+
 }  // namespace hybridloc::sim
