@@ -31,11 +31,12 @@ def inside(poly, x, y):
 def read_world(path):
     objects, nodes = [], []
     for line in open(path):
-        f = line.split()
+        f = line.split('#', 1)[0].split()
         if not f:
             continue
         if f[0] == 'object':
-            objects.append((f[1], float(f[3]), float(f[4])))
+            if 'absent' not in f:  # an object marked absent is in no scene
+                objects.append((f[1], float(f[3]), float(f[4])))
         elif f[0] == 'node':
             r = f.index('region') if 'region' in f else None
             v = [float(t) for t in f[r + 1:]] if r is not None else []

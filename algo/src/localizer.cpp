@@ -115,6 +115,7 @@ void reset(LocalizationResult* out) {
   out->filter_node = 0;
   out->laser_only = false;
   out->runner_up_ratio = 0.0f;
+  out->best_fit_inliers = 0.0f;
   out->nothing_recognized = false;
   out->look_alike = false;
   out->look_alike_node = 0;
@@ -332,7 +333,7 @@ Status Localizer::localize(const Map& map, const Observation& obs, const Localiz
   set_object_factors(map, config);
   out->status = fine(map, obs, config, snapshots, out);
   if (out->status == Status::kOk && config.object_choice && config.fine.variant == FineVariant::kDefault) {
-    choose_by_objects(map, obs, config, out);
+    choose_by_objects(map, obs, config, snapshots, out);
   }
   if (out->status != Status::kOk || !out->converged || config.fine.variant != FineVariant::kDefault) {
     return out->status;
@@ -390,17 +391,18 @@ Status Localizer::research_locally(const Map& map, const Observation& obs, const
 }
 
 void Localizer::choose_by_objects(const Map& map, const Observation& obs, const LocalizerConfig& config,
-                                  LocalizationResult* out) {
+                                  Span<ParticleSnapshot> snapshots, LocalizationResult* out) {
   float factors[kMaxNodes];
   unique_object_factors(map, recognition_, seeds_.span(), 1.0f, factors);
   float answer_factor = 1.0f;
   std::uint16_t answer_matched = 0;
   answer_support(map, factors, *out, &answer_factor, &answer_matched);
-  // The scan share the answer explains; an unconverged answer is no better than its best sample.
+  // The scan share the answer explains at its pose (unconverged: the mean pose of its heaviest node).
   const float answer_inliers = out->inlier_fraction;
   float best_factor = answer_factor;
   float best_inliers = 0.0f;
   FinePoseResult best;
+  FineSeed best_seed;
   bool found = false;
   for (const CandidateReport& c : out->candidates) {
     if (!c.candidate || c.coarse_status != Status::kOk || !(factors[c.node] > answer_factor)) continue;
@@ -413,6 +415,7 @@ void Localizer::choose_by_objects(const Map& map, const Observation& obs, const 
         !r.converged) {
       continue;
     }
+    if (out->converged && same_place(map, out->node, out->pose, r.node, r.pose)) continue;  // came back
     // The layout there must explain the scan about as well as the answer's does: the objects choose
     // between places the laser cannot tell apart, never against the laser.
     if (r.inlier_fraction < kLookAlikeMinRatio * answer_inliers) continue;
@@ -422,13 +425,25 @@ void Localizer::choose_by_objects(const Map& map, const Observation& obs, const 
     best_factor = factors[c.node];
     best_inliers = r.inlier_fraction;
     best = r;
+    best_seed = seed;
     found = true;
   }
   if (!found) return;
-  const std::uint16_t filter_node = out->filter_node;
+  // The samples the caller keeps (the firmware's covariance, the figures) must be the chosen pose's: the
+  // same run again (same seed, same result) with the snapshot buffer.
+  if (!snapshots.empty()) {
+    FinePoseResult again;
+    if (fine_.estimate(map, Span<const FineSeed>(&best_seed, 1), obs.scan_mm.span(), config.fine, snapshots,
+                       &again) == Status::kOk) {
+      best.snapshots_written = again.snapshots_written;
+    }
+  }
+  const std::uint16_t overruled = out->node;
+  const std::uint16_t filter_iterations = out->iterations;
   settle(map, obs, config, best, out);
+  out->iterations = static_cast<std::uint16_t>(out->iterations + filter_iterations);
   out->chosen_by_objects = true;
-  out->objects_overruled_node = filter_node;
+  out->objects_overruled_node = overruled;
 }
 
 void Localizer::check_conflicts(const Map& map, LocalizationResult* out) const {
@@ -538,6 +553,20 @@ Status Localizer::localize_laser_only(const Map& map, const Observation& obs, co
   }
   out->status = fine(map, obs, config, snapshots, out);
   if (out->status != Status::kOk) return out->status;
+  out->best_fit_inliers = out->inlier_fraction;
+  if (!out->converged) {
+    const LaserSearchSeed* top = nullptr;
+    for (const LaserSearchSeed& s : laser_seeds_) {
+      if (top == nullptr || s.overlap > top->overlap) top = &s;
+    }
+    FinePoseResult r;
+    if (top != nullptr &&
+        fine_.estimate(map, Span<const FineSeed>(&top->seed, 1), obs.scan_mm.span(), config.fine,
+                       Span<ParticleSnapshot>(), &r) == Status::kOk &&
+        r.inlier_fraction > out->best_fit_inliers) {
+      out->best_fit_inliers = r.inlier_fraction;
+    }
+  }
   if (config.unseen_check && out->converged && config.fine.variant == FineVariant::kDefault) {
     out->unseen = !map_has_seen(map, out->node, out->pose);
   }

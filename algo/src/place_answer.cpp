@@ -9,13 +9,13 @@ PlaceAnswer classify_answer(Status status, const LocalizationResult& result, con
   if (status != Status::kOk) {
     a = PlaceAnswer::kNotLocalized;
     why = status_message(status);
-  } else if (result.laser_only && result.inlier_fraction < kMinLocalizedInlierFraction) {
-    // Nothing to recognize the place by: no object, and no layout of the map fits the scan.
+  } else if (result.laser_only && result.best_fit_inliers < kUnmappedMaxInlierFraction) {
+    // Nothing to recognize the place by: no object, and no layout's best fit explains enough of the scan.
     a = PlaceAnswer::kNotLocalized;
     why = result.nothing_recognized
-              ? "no object recognized, and no layout of the map explains 40 % of the scan: the place is not "
+              ? "no object recognized, and no layout of the map explains 25 % of the scan: the place is not "
                 "in the map"
-              : "laser only, and no layout of the map explains 40 % of the scan: the place is not in the map";
+              : "laser only, and no layout of the map explains 25 % of the scan: the place is not in the map";
   } else if (result.nothing_recognized) {
     a = PlaceAnswer::kAmbiguous;
     why = "no object recognized well enough for a pose: the place is the laser's best guess";

@@ -41,7 +41,7 @@ double percentile(std::vector<double> v, double q) {
 ErrorStats error_stats(const std::vector<Trial>& trials) {
   std::vector<double> ex, ey, et;
   for (const Trial& t : trials) {
-    if (t.status != Status::kOk || t.true_node < 0) continue;
+    if (!t.has_pose()) continue;
     ex.push_back(std::fabs(t.error.x_mm));
     ey.push_back(std::fabs(t.error.y_mm));
     et.push_back(std::fabs(t.error.theta_deg));
@@ -67,6 +67,7 @@ std::string failure_cause(const Trial& t) {
   if (t.true_node < 0) return "outside every node region";
   if (t.status == Status::kEmptyInput) return "nothing observed (no scene feature or no scan point)";
   if (t.status != Status::kOk) return status_message(t.status);
+  if (t.answer == algo::PlaceAnswer::kNotLocalized) return std::string("not localized: ") + t.reason;
   return t.estimated_node == t.true_node ? std::string() : std::string("wrong node");
 }
 

@@ -70,7 +70,7 @@ double filter_correct_rate(const std::vector<Trial>& t) {
 
 int with_pose(const std::vector<Trial>& t) {
   int n = 0;
-  for (const Trial& x : t) n += (x.status == Status::kOk && x.true_node >= 0) ? 1 : 0;
+  for (const Trial& x : t) n += x.has_pose() ? 1 : 0;
   return n;
 }
 
@@ -209,6 +209,13 @@ std::string json_exp3(const std::vector<Trial>& t) {
          ", \"p95\": " + fmt(percentile(ms, 0.95), 3) + "}}";
 }
 
+// A CSV field in double quotes, its own quotes doubled (labels may hold commas and quotes).
+std::string csv_quoted(const std::string& v) {
+  std::string q = "\"";
+  for (char ch : v) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+
 // Every experiment 3 trial of both variants, one line each: what the answer classification and its
 // calibration are measured on.
 std::string exp3_csv(const ReportData& r) {
@@ -226,8 +233,9 @@ std::string exp3_csv(const ReportData& r) {
         << fmt(t.spread_mm, 1) << "," << fmt(t.confidence, 4) << ","
         << (t.status == Status::kOk ? fmt(t.world_error_mm(), 1) : std::string()) << ","
         << (t.status == Status::kOk ? fmt(t.world_error_deg(), 2) : std::string()) << ","
-        << (t.wrong_place() ? 1 : 0) << "," << fmt(t.look_alike_ratio, 3) << ",\"" << t.reason << "\",\""
-        << t.recognized_labels << "\"," << t.people << ",\"" << t.removed_labels << "\"\n";
+        << (t.wrong_place() ? 1 : 0) << "," << fmt(t.look_alike_ratio, 3) << "," << csv_quoted(t.reason)
+        << "," << csv_quoted(t.recognized_labels) << "," << t.people << "," << csv_quoted(t.removed_labels)
+        << "\n";
     }
   }
   return c.str();

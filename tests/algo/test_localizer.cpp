@@ -213,11 +213,11 @@ TEST(Localizer, ARoomNotInTheMapAnswersNotLocalized) {
   CHECK(g_localizer.localize_with_fallback(g_map, unmapped, cfg, Span<ParticleSnapshot>(), &g_result,
                                            &fallback) == Status::kOk);
   CHECK(fallback == Localizer::Fallback::kNothingRecognized);
-  CHECK(g_result.inlier_fraction < kMinLocalizedInlierFraction);
+  CHECK(g_result.best_fit_inliers < kUnmappedMaxInlierFraction);
   const char* why = nullptr;
   CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kNotLocalized);
   STRCMP_EQUAL(
-      "no object recognized, and no layout of the map explains 40 % of the scan: the place is not in the map",
+      "no object recognized, and no layout of the map explains 25 % of the scan: the place is not in the map",
       why);
   // The camera down (no feature at all): the laser alone says the same.
   unmapped.features.clear();
@@ -225,7 +225,7 @@ TEST(Localizer, ARoomNotInTheMapAnswersNotLocalized) {
                                            &fallback) == Status::kOk);
   CHECK(fallback == Localizer::Fallback::kNoFeatures);
   CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kNotLocalized);
-  STRCMP_EQUAL("laser only, and no layout of the map explains 40 % of the scan: the place is not in the map",
+  STRCMP_EQUAL("laser only, and no layout of the map explains 25 % of the scan: the place is not in the map",
                why);
 }
 

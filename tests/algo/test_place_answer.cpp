@@ -15,6 +15,7 @@ LocalizationResult g_result;
 
 TEST_GROUP(PlaceAnswer){void setup() override{g_result = LocalizationResult();
 g_result.inlier_fraction = 0.8f;  // the layout explains the scan
+g_result.best_fit_inliers = 0.8f;
 }
 }
 ;
@@ -46,6 +47,25 @@ TEST(PlaceAnswer, ALookAlikeLayoutMakesALaserOnlyAnswerAmbiguous) {
   // After localize() (not laser only) the ratio is not looked at.
   g_result.laser_only = false;
   g_result.runner_up_ratio = 1.0f;
+  CHECK(classify_answer(Status::kOk, g_result) == PlaceAnswer::kLocalized);
+}
+
+TEST(PlaceAnswer, ALaserOnlyAnswerThatNoLayoutExplainsIsNotLocalized) {
+  g_result.converged = false;
+  g_result.laser_only = true;
+  g_result.nothing_recognized = true;
+  g_result.best_fit_inliers = kUnmappedMaxInlierFraction - 0.01f;
+  const char* why = "";
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kNotLocalized);
+  CHECK(std::strstr(why, "not in the map") != nullptr);
+  g_result.best_fit_inliers = kUnmappedMaxInlierFraction + 0.01f;  // the laser's guess stands, ambiguous
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
+  STRCMP_EQUAL("no object recognized well enough for a pose: the place is the laser's best guess", why);
+  // After localize() (objects recognized) the laser-only fit is not looked at.
+  g_result.laser_only = false;
+  g_result.nothing_recognized = false;
+  g_result.converged = true;
+  g_result.best_fit_inliers = 0.0f;
   CHECK(classify_answer(Status::kOk, g_result) == PlaceAnswer::kLocalized);
 }
 

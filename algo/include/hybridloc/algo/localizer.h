@@ -135,16 +135,21 @@ struct LocalizationResult {
   bool handed_over = false;    // the pose was handed over from the filter's node
   bool moved_locally = false;  // local_search replaced the filter's pose by a better one nearby
   // object_choice: objects unique to another candidate node put the robot at a place whose layout fits
-  // the scan as well as the filter's answer; the answer is that place (the filter's node was
-  // objects_overruled_node, after its hand-over).
+  // the scan as well as the filter's answer; the answer is that place. objects_overruled_node: the
+  // filter's answer node (after its hand-over); filter_node, snapshots and covariance are then the
+  // chosen fine pose's (its seed's node, before its own hand-over).
   bool chosen_by_objects = false;
   std::uint16_t objects_overruled_node = 0;
   bool unseen = false;            // unseen_check: no layout saw the answer's position
-  std::uint16_t filter_node = 0;  // the node the samples converged into
+  std::uint16_t filter_node = 0;  // the node the samples converged into (object_choice: see above)
   // localize_laser_only(): the best overlap of a seed at another place (of any node) over the best at
   // the answer's place (0..1; near 1: the layouts of two places fit the scan alike). 0 after localize().
   bool laser_only = false;
   float runner_up_ratio = 0.0f;
+  // localize_laser_only(): the best fit of a layout found, as the fraction of the scan it explains: the
+  // answer's inlier_fraction when the samples converged; otherwise the better of that and a fine pose
+  // of its own from the grid search's best seed (the samples' mean may lie between two places).
+  float best_fit_inliers = 0.0f;
   // localize_with_fallback(): features were seen but no object was recognized; the place is the
   // laser's best guess over all nodes, never more than ambiguous (place_answer.h).
   bool nothing_recognized = false;
@@ -177,7 +182,8 @@ class Localizer {
   // When features were seen but no object was recognized (localize() says kNoCandidates), the laser
   // alone gives its best guess too, marked nothing_recognized: an ambiguous answer that names a place,
   // never a localized one (a localized laser-only answer there turned ambiguous answers into wrong
-  // places on generated office floors, office seed 3: 5 % -> 9 %; docs/decisions.md).
+  // places on generated office floors, office seed 3: 5 % -> 9 %; docs/decisions.md), or not_localized
+  // when that guess explains too little of the scan (classify_answer(): the place is not in the map).
   // *fallback (optional) says whether it fell back, and why.
   enum class Fallback : std::uint8_t { kNone, kNoFeatures, kNothingRecognized };
   Status localize_with_fallback(const Map& map, const Observation& obs, const LocalizerConfig& config,
@@ -199,7 +205,7 @@ class Localizer {
   void settle(const Map& map, const Observation& obs, const LocalizerConfig& config, FinePoseResult fine,
               LocalizationResult* out);
   void choose_by_objects(const Map& map, const Observation& obs, const LocalizerConfig& config,
-                         LocalizationResult* out);
+                         Span<ParticleSnapshot> snapshots, LocalizationResult* out);
   void check_conflicts(const Map& map, LocalizationResult* out) const;
   Status check_look_alikes(const Map& map, const Observation& obs, const LocalizerConfig& config,
                            LocalizationResult* out);

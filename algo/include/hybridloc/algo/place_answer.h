@@ -5,7 +5,7 @@
 // them apart; or, with the laser alone, another place's layout fits the scan almost as well) or
 // `not_localized` (the localizer could not run: no map, no scan, invalid input; or nothing to
 // recognize the place by: no object recognized, or the camera down, and the laser's best fit over
-// every layout explains less than kMinLocalizedInlierFraction of the scan: an unmapped place). A
+// every layout explains less than kUnmappedMaxInlierFraction of the scan: an unmapped place). A
 // not_localized answer names no place.
 // The firmware answers with it and the experiments report its rates, for both fine-pose variants.
 #pragma once
@@ -28,6 +28,13 @@ inline constexpr float kLaserOnlyMaxRunnerUpRatio = 0.9f;
 // see is not in the map there (docs/decisions.md: measured on 7 worlds, it removed 6 of 7 wrong
 // places and 2.5 % of the right answers).
 inline constexpr float kMinLocalizedInlierFraction = 0.4f;
+
+// Laser only (the camera down, or no object recognized): `not_localized`, the place not in the map, when
+// the best fit of any layout (LocalizationResult::best_fit_inliers) explains less than this fraction of
+// the scan. Measured (docs/decisions.md): the laser-only answers at mapped places of the 20 generated
+// worlds explained at least 0.38 of the scan (78 answers), a round room not in the map 0.085. The reason
+// strings of classify_answer() say "25 %".
+inline constexpr float kUnmappedMaxInlierFraction = 0.25f;
 
 // `status`: what localize() or localize_laser_only() returned. *reason (optional) gets a short
 // sentence for ambiguous answers and status_message(status) for not_localized; "" when localized.

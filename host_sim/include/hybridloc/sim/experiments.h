@@ -80,7 +80,10 @@ struct Trial {
   double world_error_deg() const;
   // Answered `localized`, but more than kWrongPlaceMm or kWrongPlaceDeg from the truth in the world.
   bool wrong_place() const;
-  bool has_pose() const { return status == Status::kOk && true_node >= 0; }
+  // A pose to measure: the answer names a place (not not_localized) and the truth is in a node region.
+  bool has_pose() const {
+    return status == Status::kOk && answer != algo::PlaceAnswer::kNotLocalized && true_node >= 0;
+  }
 };
 
 inline constexpr double kWrongPlaceMm = 500.0;
