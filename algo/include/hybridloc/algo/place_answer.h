@@ -32,7 +32,7 @@ inline constexpr float kMinLocalizedInlierFraction = 0.4f;
 // Laser only (the camera down, or no object recognized): `not_localized`, the place not in the map, when
 // the best fit of any layout (LocalizationResult::best_fit_inliers) explains less than this fraction of
 // the scan. Measured (docs/decisions.md): the laser-only answers at mapped places of the 20 generated
-// worlds explained at least 0.38 of the scan (78 answers), a round room not in the map 0.085. The reason
+// worlds explained at least 0.38 of the scan (78 answers), a round room not in the map 0.10. The reason
 // strings of classify_answer() say "25 %".
 inline constexpr float kUnmappedMaxInlierFraction = 0.25f;
 
