@@ -65,8 +65,7 @@ void object_factors(const Map& map, const RecognitionResult& rec, Span<const Fin
   for (std::size_t k = 0; k < kMaxNodes; ++k) factors[k] = 1.0f;
   // u(N): how many of the recognized labels node N holds. A label held by several places (a twin, or
   // one object seen from two node points) raises each of them alike: evidence for all, never for one.
-  int held[kMaxNodes] = {};
-  int fewest = -1;
+  int held[kMaxNodes] = {};  // a seed node without a recognition entry holds none
   for (const NodeRecognition& nr : rec.nodes) {
     if (!is_seed_node(seeds, nr.node)) continue;
     int labels = 0;
@@ -78,17 +77,14 @@ void object_factors(const Map& map, const RecognitionResult& rec, Span<const Fin
       labels += again ? 0 : 1;
     }
     held[nr.node] = labels;
-    if (fewest < 0 || labels < fewest) fewest = labels;
   }
-  // Seed nodes without a recognition entry hold none of the labels.
+  int fewest = -1;
   for (const FineSeed& sd : seeds) {
-    bool listed = false;
-    for (const NodeRecognition& nr : rec.nodes) listed = listed || nr.node == sd.node;
-    if (!listed) fewest = 0;
+    if (fewest < 0 || held[sd.node] < fewest) fewest = held[sd.node];
   }
   for (const NodeRecognition& nr : rec.nodes) {
     if (!is_seed_node(seeds, nr.node)) continue;
-    factors[nr.node] = std::exp(evidence * static_cast<float>(held[nr.node] - (fewest < 0 ? 0 : fewest)));
+    factors[nr.node] = std::exp(evidence * static_cast<float>(held[nr.node] - fewest));
   }
 }
 
@@ -349,6 +345,19 @@ Status Localizer::localize(const Map& map, const Observation& obs, const Localiz
   return out->status;
 }
 
+std::uint16_t Localizer::snapshots_of(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                                      const FineSeed& seed, Span<ParticleSnapshot> snapshots) {
+  // The samples the caller keeps (the firmware's covariance, the figures) must be those of the pose
+  // that replaced the filter's: the same single-seed run again (same seed, same result) into the buffer.
+  if (snapshots.empty()) return 0;
+  FinePoseResult again;
+  if (fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine, snapshots,
+                     &again) != Status::kOk) {
+    return 0;
+  }
+  return again.snapshots_written;
+}
+
 Status Localizer::research_locally(const Map& map, const Observation& obs, const LocalizerConfig& config,
                                    Span<ParticleSnapshot> snapshots, LocalizationResult* out) {
   // An optional look: whatever fails in it, the filter's answer stands.
@@ -368,17 +377,7 @@ Status Localizer::research_locally(const Map& map, const Observation& obs, const
       alt.inlier_fraction < out->inlier_fraction + kLocalSearchMinGain) {
     return Status::kOk;
   }
-  // The samples the caller keeps (the firmware's covariance, the figures) must be the new pose's: the
-  // same run again (same seed, same result) with the snapshot buffer.
-  if (!snapshots.empty()) {
-    FinePoseResult again;
-    if (fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine, snapshots,
-                       &again) == Status::kOk) {
-      out->snapshots_written = again.snapshots_written;
-    } else {
-      out->snapshots_written = 0;
-    }
-  }
+  out->snapshots_written = snapshots_of(map, obs, config, seed, snapshots);
   out->handed_over = false;  // the samples are in out->node now
   out->filter_node = out->node;
   out->pose = alt.pose;
@@ -429,15 +428,7 @@ void Localizer::choose_by_objects(const Map& map, const Observation& obs, const 
     found = true;
   }
   if (!found) return;
-  // The samples the caller keeps (the firmware's covariance, the figures) must be the chosen pose's: the
-  // same run again (same seed, same result) with the snapshot buffer.
-  if (!snapshots.empty()) {
-    FinePoseResult again;
-    if (fine_.estimate(map, Span<const FineSeed>(&best_seed, 1), obs.scan_mm.span(), config.fine, snapshots,
-                       &again) == Status::kOk) {
-      best.snapshots_written = again.snapshots_written;
-    }
-  }
+  best.snapshots_written = snapshots_of(map, obs, config, best_seed, snapshots);
   const std::uint16_t overruled = out->node;
   const std::uint16_t filter_iterations = out->iterations;
   settle(map, obs, config, best, out);

@@ -202,6 +202,8 @@ class Localizer {
   void set_object_factors(const Map& map, const LocalizerConfig& config);
   Status research_locally(const Map& map, const Observation& obs, const LocalizerConfig& config,
                           Span<ParticleSnapshot> snapshots, LocalizationResult* out);
+  std::uint16_t snapshots_of(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                             const FineSeed& seed, Span<ParticleSnapshot> snapshots);
   void settle(const Map& map, const Observation& obs, const LocalizerConfig& config, FinePoseResult fine,
               LocalizationResult* out);
   void choose_by_objects(const Map& map, const Observation& obs, const LocalizerConfig& config,
