@@ -21,6 +21,8 @@ bool ablate(const char* name, LocalizerConfig* config) {
     config->twin_check = false;
   } else if (std::strcmp(name, "conflict") == 0) {
     config->conflict_check = false;
+  } else if (std::strcmp(name, "object_pose") == 0) {
+    config->object_pose_check = false;
   } else if (std::strcmp(name, "region_handoff") == 0) {
     config->region_handoff = false;
   } else if (std::strcmp(name, "local_search") == 0) {

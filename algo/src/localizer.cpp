@@ -31,18 +31,6 @@ bool is_seed_node(Span<const FineSeed> seeds, std::uint16_t node) {
   return false;
 }
 
-// Whether another candidate node than `self` has an object labelled `label` in common with the scene.
-bool shared_with_another_candidate(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds,
-                                   std::uint16_t self, const char* label) {
-  for (const NodeRecognition& other : rec.nodes) {
-    if (other.node == self || !is_seed_node(seeds, other.node)) continue;
-    for (std::uint16_t o : other.common_objects) {
-      if (std::strcmp(map.object(o).label.text, label) == 0) return true;
-    }
-  }
-  return false;
-}
-
 }  // namespace
 
 void unique_object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds,
@@ -53,8 +41,8 @@ void unique_object_factors(const Map& map, const RecognitionResult& rec, Span<co
     int unique = 0;
     for (std::uint16_t o : nr.common_objects) {
       // A twin (the same label at another place of the map, candidate or not) is no evidence for one place.
-      if (map.has_twin(o)) continue;
-      if (!shared_with_another_candidate(map, rec, seeds, nr.node, map.object(o).label.text)) ++unique;
+      // Without one, the label is one object at one place, whichever nodes saw it: evidence for that place.
+      if (!map.has_twin(o)) ++unique;
     }
     factors[nr.node] = std::exp(evidence * static_cast<float>(unique));
   }
@@ -120,6 +108,8 @@ void reset(LocalizationResult* out) {
   out->only_twins = false;
   out->objects_elsewhere = false;
   out->objects_elsewhere_node = 0;
+  out->object_disagrees = false;
+  out->disagreeing_object = 0;
 }
 
 }  // namespace
@@ -340,6 +330,7 @@ Status Localizer::localize(const Map& map, const Observation& obs, const Localiz
   }
   if (config.twin_check) out->only_twins = only_twins_recognized(map, recognition_);
   if (config.conflict_check) check_conflicts(map, out);
+  if (config.object_pose_check) check_object_poses(map, obs, out);
   if (config.look_alike_check) out->status = check_look_alikes(map, obs, config, out);
   if (config.unseen_check) out->unseen = !map_has_seen(map, out->node, out->pose);
   return out->status;
@@ -407,7 +398,15 @@ void Localizer::choose_by_objects(const Map& map, const Observation& obs, const 
     if (!c.candidate || c.coarse_status != Status::kOk || !(factors[c.node] > answer_factor)) continue;
     if (c.matched_points < kMinConflictMatches || 2 * c.matched_points < answer_matched) continue;
     if (out->converged && same_place(map, out->node, out->pose, c.node, c.coarse.planar())) continue;
-    const FineSeed seed{c.node, c.coarse.planar()};
+    // Seeded in the node whose area holds the coarse pose (an object seen through a door puts the robot
+    // in the room behind it, whose layout is where its scan is).
+    FineSeed seed{c.node, c.coarse.planar()};
+    if (config.seed_handoff) {
+      std::uint16_t holder = c.node;
+      Pose2 in_holder;
+      if (map.node_holding(c.node, seed.coarse, &holder, &in_holder) == Status::kOk)
+        seed = FineSeed{holder, in_holder};
+    }
     FinePoseResult r;
     if (fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine,
                        Span<ParticleSnapshot>(), &r) != Status::kOk ||
@@ -451,6 +450,40 @@ void Localizer::check_conflicts(const Map& map, LocalizationResult* out) const {
     out->objects_elsewhere = true;
     out->objects_elsewhere_node = c.node;
     return;
+  }
+}
+
+void Localizer::check_object_poses(const Map& map, const Observation& obs, LocalizationResult* out) const {
+  const Span<const Feature> map_features = map.features();
+  const Pose2 answer_inverse = inverse(out->pose);
+  for (const NodeRecognition& nr : recognition_.nodes) {
+    Pose2 node_in_answer;
+    if (map.relative_pose(out->node, nr.node, &node_in_answer) != Status::kOk) continue;  // cannot compare
+    const Pose2 node_in_robot = compose(answer_inverse, node_in_answer);
+    for (const std::uint16_t object : nr.common_objects) {
+      if (map.has_twin(object)) continue;  // its points may be its twin's
+      // Where the robot sees the object's matched points, and where the answer puts their map points
+      // (robot frame, on the floor plane): centroids, so that no lever arm of a fitted turn enters.
+      double seen_x = 0.0, seen_y = 0.0, map_x = 0.0, map_y = 0.0;
+      std::size_t n = 0;
+      for (const FeatureMatch& m : nr.matches) {
+        if (m.object != object) continue;
+        const Point3& p = obs.features[m.scene_feature].position_mm;
+        const Point3& q = map_features[m.map_feature].position_mm;
+        seen_x += p.x_mm;
+        seen_y += p.y_mm;
+        map_x += q.x_mm;
+        map_y += q.y_mm;
+        ++n;
+      }
+      if (n < kMinObjectPoseMatches) continue;
+      const Point2 expected =
+          transform(node_in_robot, Point2{static_cast<float>(map_x / n), static_cast<float>(map_y / n)});
+      if (std::hypot(seen_x / n - expected.x_mm, seen_y / n - expected.y_mm) <= kObjectMisplacedMm) continue;
+      out->object_disagrees = true;
+      out->disagreeing_object = object;
+      return;
+    }
   }
 }
 

@@ -28,6 +28,9 @@ PlaceAnswer classify_answer(Status status, const LocalizationResult& result, con
   } else if (result.objects_elsewhere) {
     a = PlaceAnswer::kAmbiguous;
     why = "objects unique to another place were recognized, and they put the robot elsewhere";
+  } else if (result.object_disagrees) {
+    a = PlaceAnswer::kAmbiguous;
+    why = "a recognized object is seen more than 1 m from where this pose puts it: the layout may repeat";
   } else if (result.only_twins) {
     a = PlaceAnswer::kAmbiguous;
     why = "every recognized object has a twin at another place of the map: no object tells the places apart";

@@ -23,7 +23,7 @@ namespace {
 int usage(const char* why) {
   if (why != nullptr) std::cerr << "hybridloc-sim: " << why << "\n";
   std::cerr << "usage: hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] "
-               "[--fine paper|default] [--fine-ablate NAME]... [--static-scenes] [--camera "
+               "[--fine paper|default] [--fine-ablate NAME]... [--static-scenes] [--no-stations] [--camera "
                "rendered|features] "
                "[--textures DIR] [--eigenspace FILE] "
                "--out DIR\n"
@@ -32,7 +32,7 @@ int usage(const char* why) {
                "       hybridloc-sim poses [--world FILE] --count N --seed S\n"
                "       hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE\n"
                "       hybridloc-sim record (--world FILE | --builtin home) --out FILE [--seed N] [--camera "
-               "rendered|features] [--textures DIR] [--eigenspace FILE] [--no-regions]\n";
+               "rendered|features] [--textures DIR] [--eigenspace FILE] [--no-regions] [--no-stations]\n";
   return 2;
 }
 
@@ -84,6 +84,8 @@ int main(int argc, char** argv) {
         return usage("--fine needs paper or default");
     } else if (a == "--static-scenes") {
       opt.scene_changes = false;
+    } else if (a == "--no-stations") {
+      opt.stations = false;
     } else if (a == "--fine-ablate") {
       hybridloc::algo::LocalizerConfig probe;
       if (!value(&v) || !hybridloc::algo::ablate(v.c_str(), &probe)) {

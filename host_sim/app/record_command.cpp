@@ -25,7 +25,7 @@ int usage(const std::string& why) {
       << "hybridloc-sim record: " << why << "\n"
       << "usage: hybridloc-sim record (--world FILE | --builtin home) --out FILE [--seed N]\n"
          "                            [--camera rendered|features] [--textures DIR] [--eigenspace FILE]\n"
-         "                            [--no-regions]\n";
+         "                            [--no-regions] [--no-stations]\n";
   return 2;
 }
 
@@ -44,6 +44,10 @@ int run_record(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--no-regions") {
       walk.draw_regions = false;
+      continue;
+    }
+    if (a == "--no-stations") {  // the camera and a scan at the node points only
+      walk.station_reach_mm = 0.0;
       continue;
     }
     if (i + 1 >= argc) return usage("missing value after " + a);
@@ -110,10 +114,13 @@ int run_record(int argc, char** argv) {
     for (const RecordedFeature& f : n.features) labelled += f.label.empty() ? 0 : 1;
   }
   std::cout << "wrote " << out << ": world '" << world.name << "', " << camera << " camera, "
-            << rec.nodes.size() << " nodes, " << rec.scans.size() << " scans along "
-            << static_cast<long>(report.path_mm / 1000.0 + 0.5) << " m, " << features << " features ("
-            << labelled << " labelled), regions " << (walk.draw_regions ? "drawn" : "left to the map builder")
-            << "\n";
+            << rec.nodes.size() << " nodes, "
+            << (report.stations == 0
+                    ? std::string()
+                    : std::to_string(report.stations) + (report.stations == 1 ? " station, " : " stations, "))
+            << rec.scans.size() << " scans along " << static_cast<long>(report.path_mm / 1000.0 + 0.5)
+            << " m, " << features << " features (" << labelled << " labelled), regions "
+            << (walk.draw_regions ? "drawn" : "left to the map builder") << "\n";
   return 0;
 }
 

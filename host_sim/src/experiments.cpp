@@ -235,6 +235,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
   b.ablations = opt.ablations;
   MapBuildOptions mo;
   mo.seed = opt.seed;
+  mo.station_reach_mm = opt.stations ? -1.0 : 0.0;
   if (opt.camera == CameraMode::kRendered) {
     if (!make_rendered_rig(world, opt.textures_dir, opt.eigenspace_path, &b.rig, error)) return false;
     b.rendered = b.rig.camera.get();

@@ -16,6 +16,7 @@ Status build_map(const Simulator& sim, const MapBuildOptions& options, algo::Map
   walk.seed = options.seed;
   walk.rendered = options.rendered;
   walk.draw_regions = options.draw_regions;
+  walk.station_reach_mm = options.station_reach_mm;
   Recording rec;
   MapperWalkReport walked;
   const Status recorded = record_mapping(sim, walk, &rec, &walked);

@@ -1,5 +1,6 @@
 // record_mapping (mapper_walk.h): plan a free path between consecutive node points on a grid, drive it
-// with scans every waypoint_step_mm and a noisy odometry, and take the camera at each node point.
+// with scans every waypoint_step_mm and a noisy odometry, and take the camera at each node point and at
+// the node's stations (the places its region needs besides the node point to be seen from close by).
 #include "hybridloc/sim/mapper_walk.h"
 
 #include <algorithm>
@@ -97,6 +98,61 @@ std::vector<Vec2> waypoints(const Vec2& a, const std::vector<Vec2>& path, const 
   return out;
 }
 
+// The node's stations: where the mapper stands besides the node point, so that the camera sees the
+// whole of the node's region from close by. A free place of the region (planner grid, every
+// kStationTargetCells cells) needs a station when it is farther than the camera's range from the node
+// point, or hidden from it at camera height (walls, tall furniture). Greedy cover: the place (every
+// kStationCandidateCells cells) that has the most needing places within half the camera's range and in
+// sight, while it brings at least kMinStationGain of the region's places, at most kMaxStationsPerNode.
+// A station's view of a needing place within the camera's range settles it.
+constexpr int kStationCandidateCells = 3;
+constexpr int kStationTargetCells = 2;
+constexpr double kMinStationGain = 0.03;
+constexpr std::size_t kMaxStationsPerNode = 6;
+
+std::vector<Vec2> stations_of(const Simulator& sim, const Grid& g, const NodeSpec& node, double reach_mm) {
+  std::vector<Vec2> out;
+  const CameraSpec& cam = sim.world().camera;
+  if (reach_mm <= 0.0 || node.region.vertices_mm.size() < 3) return out;
+  std::vector<Vec2> targets, candidates;
+  for (int y = 0; y < g.h; ++y) {
+    for (int x = 0; x < g.w; ++x) {
+      if (!g.free[g.index(x, y)] || !node.region.contains(g.centre(x, y))) continue;
+      if (x % kStationTargetCells == 0 && y % kStationTargetCells == 0) targets.push_back(g.centre(x, y));
+      if (x % kStationCandidateCells == 0 && y % kStationCandidateCells == 0)
+        candidates.push_back(g.centre(x, y));
+    }
+  }
+  if (targets.empty()) return out;
+  auto sees = [&](const Vec2& from, const Vec2& t, double within_mm) {
+    const double dx = t.x_mm - from.x_mm, dy = t.y_mm - from.y_mm;
+    return dx * dx + dy * dy <= within_mm * within_mm && sim.in_sight(from, t, cam.height_mm);
+  };
+  std::vector<char> settled(targets.size(), 0);
+  const Vec2 point{node.pose.x_mm, node.pose.y_mm};
+  for (std::size_t t = 0; t < targets.size(); ++t)
+    settled[t] = sees(point, targets[t], cam.max_range_mm) ? 1 : 0;
+  const std::size_t min_gain =
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(kMinStationGain * targets.size())));
+  while (out.size() < kMaxStationsPerNode) {
+    std::size_t best_gain = 0, best = 0;
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      std::size_t gain = 0;
+      for (std::size_t t = 0; t < targets.size(); ++t)
+        gain += !settled[t] && sees(candidates[c], targets[t], reach_mm) ? 1 : 0;
+      if (gain > best_gain) {
+        best_gain = gain;
+        best = c;
+      }
+    }
+    if (best_gain < min_gain) break;
+    out.push_back(candidates[best]);
+    for (std::size_t t = 0; t < targets.size(); ++t)
+      settled[t] = settled[t] || sees(candidates[best], targets[t], cam.max_range_mm);
+  }
+  return out;
+}
+
 }  // namespace
 
 Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, Recording* out,
@@ -136,59 +192,98 @@ Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, Re
     out->scans.push_back(std::move(s));
   };
 
+  // Drive from where the robot is to b along a planned free path, scanning on the way (facing where
+  // it drives); false when no free path joins them.
+  Vec2 at{w.nodes[0].pose.x_mm, w.nodes[0].pose.y_mm};
+  double arrival_heading = w.nodes[0].pose.theta_rad;  // the heading of the last leg driven
+  auto drive_to = [&](const Vec2& b, std::uint64_t way_seed) {
+    const std::vector<Vec2> path = plan(grid, at, b);
+    if (path.empty() && std::hypot(at.x_mm - b.x_mm, at.y_mm - b.y_mm) > 2.0 * options.grid_mm) return false;
+    algo::Rng way_rng(way_seed);
+    Vec2 from = at;
+    for (const Vec2& p : waypoints(at, path, b, options.waypoint_step_mm)) {
+      const double heading = std::atan2(p.y_mm - from.y_mm, p.x_mm - from.x_mm);
+      take_scan(algo::Pose2{p.x_mm, p.y_mm, heading}, way_rng);
+      from = p;
+    }
+    if (std::hypot(b.x_mm - from.x_mm, b.y_mm - from.y_mm) > 1.0)
+      arrival_heading = std::atan2(b.y_mm - from.y_mm, b.x_mm - from.x_mm);
+    at = b;
+    return true;
+  };
+  const int directions = std::max(1, w.camera.directions);
+  // The camera's pan directions standing at `pose` (the scan just taken there): views and features
+  // of the node, the mapper labelling the features on objects.
+  // At a station (own_only) the mapper labels only the objects that stand in the node's region: the
+  // station is there to see the node's own far parts, and what it sees through a door belongs to the
+  // place behind the door.
+  auto take_views = [&](RecordedNode* rn, const NodeSpec& node, const algo::Pose2& pose, bool own_only,
+                        algo::Rng& rng) -> Status {
+    const std::size_t first_view = rn->views.size();
+    for (int k = 0; k < directions; ++k) {
+      rn->views.push_back(RecordedView{2.0 * algo::kPi * k / directions, 0.0, out->scans.size() - 1});
+    }
+    std::vector<FeatureTruth> truth;
+    std::vector<algo::Feature> features;
+    if (options.rendered != nullptr) {
+      HL_TRY(options.rendered->observe_features(pose, rng.next_u64(), &features, &truth));
+    } else {
+      features = sim.observe_features(pose, rng, &truth);
+    }
+    for (std::size_t i = 0; i < features.size(); ++i) {
+      RecordedFeature f;
+      f.feature = features[i];
+      f.view = first_view + static_cast<std::size_t>(std::clamp(truth[i].direction, 0, directions - 1));
+      f.strength = truth[i].strength;
+      // The mapper's label: the object the feature lies on; clutter is part of no model.
+      if (truth[i].object >= 0) {
+        const ObjectSpec& o = w.objects[static_cast<std::size_t>(truth[i].object)];
+        if (!own_only || node.region.contains(Vec2{o.x_mm, o.y_mm})) f.label = o.label;
+      }
+      rn->features.push_back(std::move(f));
+    }
+    return Status::kOk;
+  };
+
+  const double reach_mm =
+      options.station_reach_mm >= 0.0 ? options.station_reach_mm : 0.5 * w.camera.max_range_mm;
   for (std::size_t n = 0; n < w.nodes.size(); ++n) {
     const NodeSpec& node = w.nodes[n];
     algo::Rng rng(node_seed(options.seed, n));
-    if (n > 0) {
-      const NodeSpec& prev = w.nodes[n - 1];
-      const Vec2 a{prev.pose.x_mm, prev.pose.y_mm}, b{node.pose.x_mm, node.pose.y_mm};
-      const std::vector<Vec2> path = plan(grid, a, b);
-      if (path.empty() && std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm) > 2.0 * options.grid_mm) {
-        if (report != nullptr) {
-          report->failure = "no free path (clearance " +
-                            std::to_string(static_cast<int>(options.clearance_mm)) + " mm) from node '" +
-                            prev.name + "' to node '" + node.name + "'";
-        }
-        return Status::kInvalidArgument;
+    if (n > 0 &&
+        !drive_to(Vec2{node.pose.x_mm, node.pose.y_mm}, node_seed(options.seed, n) ^ 0xA5A5A5A5ull)) {
+      if (report != nullptr) {
+        report->failure = "no free path (clearance " +
+                          std::to_string(static_cast<int>(options.clearance_mm)) + " mm) to node '" +
+                          node.name + "' from where the walk was (node '" + w.nodes[n - 1].name +
+                          "' or one of its stations)";
       }
-      algo::Rng way_rng(node_seed(options.seed, n) ^ 0xA5A5A5A5ull);
-      Vec2 from = a;
-      for (const Vec2& p : waypoints(a, path, b, options.waypoint_step_mm)) {
-        // The robot faces where it drives.
-        const double heading = std::atan2(p.y_mm - from.y_mm, p.x_mm - from.x_mm);
-        take_scan(algo::Pose2{p.x_mm, p.y_mm, heading}, way_rng);
-        from = p;
-      }
+      return Status::kInvalidArgument;
     }
     // At the node point it turns to the node heading: the node frame is the robot frame there.
     take_scan(node.pose, rng);
+    arrival_heading = node.pose.theta_rad;
     RecordedNode rn;
     rn.name = node.name;
     rn.scan = out->scans.size() - 1;
-    const int directions = std::max(1, w.camera.directions);
-    for (int k = 0; k < directions; ++k) {
-      rn.views.push_back(RecordedView{2.0 * algo::kPi * k / directions, 0.0});
-    }
     if (options.draw_regions) {
       for (const Vec2& v : node.region.vertices_mm) {
         rn.region_mm.push_back(algo::Point2{static_cast<float>(v.x_mm), static_cast<float>(v.y_mm)});
       }
     }
-    std::vector<FeatureTruth> truth;
-    std::vector<algo::Feature> features;
-    if (options.rendered != nullptr) {
-      HL_TRY(options.rendered->observe_features(node.pose, rng.next_u64(), &features, &truth));
-    } else {
-      features = sim.observe_features(node.pose, rng, &truth);
-    }
-    for (std::size_t i = 0; i < features.size(); ++i) {
-      RecordedFeature f;
-      f.feature = features[i];
-      f.view = static_cast<std::size_t>(std::clamp(truth[i].direction, 0, directions - 1));
-      f.strength = truth[i].strength;
-      // The mapper's label: the object the feature lies on; clutter is part of no model.
-      if (truth[i].object >= 0) f.label = w.objects[static_cast<std::size_t>(truth[i].object)].label;
-      rn.features.push_back(std::move(f));
+    HL_TRY(take_views(&rn, node, node.pose, false, rng));
+    // Then at each station, facing the way it came (no turn on the spot: a large turn is where
+    // odometry errs most), with a stream of its own (the node point's recording does not depend on
+    // the stations).
+    const std::vector<Vec2> stations = stations_of(sim, grid, node, reach_mm);
+    for (std::size_t k = 0; k < stations.size(); ++k) {
+      const std::uint64_t station_seed = node_seed(options.seed, n) ^ (0xC2B2AE3D27D4EB4Full * (k + 1));
+      if (!drive_to(stations[k], station_seed)) continue;  // not reachable: the mapper skips it
+      const algo::Pose2 pose{stations[k].x_mm, stations[k].y_mm, arrival_heading};
+      algo::Rng station_rng(station_seed ^ 0x5157A710ull);
+      take_scan(pose, station_rng);
+      HL_TRY(take_views(&rn, node, pose, true, station_rng));
+      if (report != nullptr) ++report->stations;
     }
     out->nodes.push_back(std::move(rn));
   }

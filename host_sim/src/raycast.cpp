@@ -48,6 +48,12 @@ double Simulator::cast_ray(double ox_mm, double oy_mm, double dx, double dy, dou
   return best;
 }
 
+bool Simulator::in_sight(const Vec2& a, const Vec2& b, double height_mm) const {
+  const double len = std::hypot(b.x_mm - a.x_mm, b.y_mm - a.y_mm);
+  if (len <= 0.0) return true;
+  return cast_ray(a.x_mm, a.y_mm, (b.x_mm - a.x_mm) / len, (b.y_mm - a.y_mm) / len, height_mm) >= len;
+}
+
 bool Simulator::occluded(const double a_mm[3], const double b_mm[3], double end_margin_mm) const {
   const double dx = b_mm[0] - a_mm[0], dy = b_mm[1] - a_mm[1], dz = b_mm[2] - a_mm[2];
   const double len = std::hypot(dx, dy);

@@ -296,10 +296,22 @@ bool parse_region(Record& rec, Recording* r) {
 
 bool parse_view(Record& rec, Recording* r) {
   if (r->nodes.empty()) return rec.fail("'view' before any 'node' (a view belongs to the last node)");
-  if (!rec.need_values(2, "PAN_DEG TILT_DEG")) return false;
+  if (rec.values() != 2 && rec.values() != 3) {
+    return rec.fail("'view' needs 2 or 3 values (PAN_DEG TILT_DEG [SCAN_INDEX]), got " +
+                    std::to_string(rec.values()));
+  }
+  RecordedNode& node = r->nodes.back();
   RecordedView view;
   if (!rec.angle(1, "PAN_DEG", &view.pan_rad) || !rec.angle(2, "TILT_DEG", &view.tilt_rad)) return false;
-  r->nodes.back().views.push_back(view);
+  view.scan = node.scan;  // no SCAN_INDEX: taken standing at the node point
+  if (rec.values() == 3) {
+    if (!rec.whole(3, "SCAN_INDEX", &view.scan)) return false;
+    if (view.scan >= r->scans.size()) {
+      return rec.fail("view: scan " + rec[3] + " does not exist yet (" + count_of(r->scans.size(), "scan") +
+                      " so far; a node comes after the scans its views name)");
+    }
+  }
+  node.views.push_back(view);
   return true;
 }
 
@@ -477,6 +489,7 @@ void append_node(std::string* out, const RecordedNode& n) {
     append_angle(out, v.pan_rad);
     *out += ' ';
     append_angle(out, v.tilt_rad);
+    if (v.scan != n.scan) *out += ' ' + std::to_string(v.scan);  // taken at a station
     *out += '\n';
   }
   for (const RecordedFeature& f : n.features) {
@@ -557,6 +570,10 @@ std::string unwritable(const Recording& r) {
       if (!finite_angle(n.views[v].pan_rad) || !finite_angle(n.views[v].tilt_rad)) {
         return what + "view " + std::to_string(v) + ": the angles are not finite";
       }
+      if (n.views[v].scan >= r.scans.size()) {
+        return what + "view " + std::to_string(v) + ": scan " + std::to_string(n.views[v].scan) +
+               " is not in the recording (" + count_of(r.scans.size(), "scan") + ")";
+      }
     }
     for (std::size_t k = 0; k < n.features.size(); ++k) {
       const RecordedFeature& f = n.features[k];
@@ -594,13 +611,17 @@ std::string format_recording(const Recording& r) {
   out += '\n';
   out += "# scan X_MM Y_MM THETA_DEG N x1 y1 ... xN yN   (odometry pose; points in the robot frame)\n";
   out +=
-      "# node NAME SCAN_INDEX, then its region X1 Y1 X2 Y2 ... (map frame), view PAN_DEG TILT_DEG and\n"
+      "# node NAME SCAN_INDEX, then its region X1 Y1 X2 Y2 ... (map frame), view PAN_DEG TILT_DEG\n"
+      "# [SCAN_INDEX: where it was taken, when not at the node point] and\n"
       "# feature VIEW STRENGTH LABEL X Y Z d1..d" +
       std::to_string(algo::kDescriptorDim) + "\n";
-  // Each node right after its scan (scans and nodes both keep their order).
+  // Each node right after the last scan it names, its own or a view's (scans and nodes both keep
+  // their order).
   std::size_t scans_written = 0;
   for (const RecordedNode& n : r.nodes) {
-    while (scans_written < r.scans.size() && scans_written <= n.scan)
+    std::size_t last = n.scan;
+    for (const RecordedView& v : n.views) last = std::max(last, v.scan);
+    while (scans_written < r.scans.size() && scans_written <= last)
       append_scan(&out, r.scans[scans_written++]);
     append_node(&out, n);
   }

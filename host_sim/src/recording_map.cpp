@@ -66,6 +66,18 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
       return failed(report, Status::kOutOfRange,
                     "node '" + node.name + "': its scan is not in the recording");
     }
+    for (const RecordedView& v : node.views) {
+      if (v.scan >= rec.scans.size()) {
+        return failed(report, Status::kOutOfRange,
+                      "node '" + node.name + "': a view's scan is not in the recording");
+      }
+    }
+    for (const RecordedFeature& f : node.features) {
+      if (f.view >= node.views.size()) {
+        return failed(report, Status::kOutOfRange,
+                      "node '" + node.name + "': a feature's view is not in the recording");
+      }
+    }
   }
 
   detail::ScanGraph graph;
@@ -88,6 +100,7 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
     report->scans = rec.scans.size();
     report->steps_matched = graph.stats().steps_matched;
     report->steps_odometry = graph.stats().steps_odometry;
+    report->steps_turned = graph.stats().steps_turned;
     report->closures = graph.stats().closures;
   }
 
@@ -125,10 +138,22 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
     const Status pose_set = map->set_node_pose(index, node_in_map[i]);
     if (pose_set != Status::kOk) return failed(report, pose_set, where + ": node pose");
 
+    // Features of views taken at a station, into the node frame by the scans' matched poses.
+    std::vector<RecordedFeature> in_node = node.features;
+    for (RecordedFeature& f : in_node) {
+      const std::size_t at = node.views[f.view].scan;
+      if (at == node.scan) continue;
+      const algo::Pose2 station_in_node =
+          algo::compose(algo::inverse(scan_in_map[node.scan]), scan_in_map[at]);
+      const algo::Point2 p = algo::transform(
+          station_in_node, algo::Point2{f.feature.position_mm.x_mm, f.feature.position_mm.y_mm});
+      f.feature.position_mm.x_mm = p.x_mm;
+      f.feature.position_mm.y_mm = p.y_mm;
+    }
     // One model per label; the first view's measurement of a part seen in two views.
     std::map<std::string, std::vector<const RecordedFeature*>> by_label;
     std::vector<std::string> order;  // labels in the order first seen
-    for (const RecordedFeature& f : node.features) {
+    for (const RecordedFeature& f : in_node) {
       if (f.label.empty()) continue;
       auto& list = by_label[f.label];
       if (list.empty()) order.push_back(f.label);

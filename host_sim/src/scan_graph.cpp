@@ -4,6 +4,7 @@
 #include "scan_graph.h"
 
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <queue>
@@ -27,6 +28,10 @@ constexpr double kClosureMaxShiftDeg = 10.0;
 // Node scans are matched to walk scans at most this far away by the chained poses, and not to the
 // scans right beside them in the walk (already linked).
 constexpr double kClosureRadiusMm = 2500.0;
+// A step whose match from the odometry guess is refused is tried again from guesses turned by these
+// (degrees): turning on the spot is where odometry errs most (2 % of a U-turn is 3.6°, one σ), and a
+// heading 12° off is beyond what the match itself corrects. The best kept match wins.
+constexpr double kStepRetryTurnsDeg[] = {8.0, -8.0, 16.0, -16.0, 24.0, -24.0};
 constexpr std::size_t kClosureMinGap = 2;
 // Link costs for the shortest chain: a refused match (odometry) counts as many matched links.
 constexpr double kMatchedCost = 1.0;
@@ -91,10 +96,31 @@ void ScanGraph::build(const Recording& rec, std::uint64_t seed) {
     l.b = k;
     const algo::Pose2 odo = algo::compose(algo::inverse(rec.scans[k - 1].odometry), rec.scans[k].odometry);
     l.b_in_a = odo;
-    if (matcher.set_reference(rec.scans[k - 1].points_mm) &&
-        matcher.match(rec.scans[k].points_mm, odo, seed + k, kStepMaxShiftMm, kStepMaxShiftDeg,
-                      kStepMinInliers, &l.b_in_a, &l.inlier_fraction)) {
+    const bool reference = matcher.set_reference(rec.scans[k - 1].points_mm);
+    if (reference && matcher.match(rec.scans[k].points_mm, odo, seed + k, kStepMaxShiftMm, kStepMaxShiftDeg,
+                                   kStepMinInliers, &l.b_in_a, &l.inlier_fraction)) {
       l.matched = true;
+    }
+    if (reference && !l.matched) {
+      float best = 0.0f;  // every turn is tried: the best of them, not the first that passes
+      for (std::size_t t = 0; t < std::size(kStepRetryTurnsDeg); ++t) {
+        const algo::Pose2 turned{
+            odo.x_mm, odo.y_mm,
+            algo::wrap_angle_rad(odo.theta_rad + algo::deg_to_rad(kStepRetryTurnsDeg[t]))};
+        algo::Pose2 pose;
+        float inliers = 0.0f;
+        if (matcher.match(rec.scans[k].points_mm, turned, seed + k + 104729 * (t + 1), kStepMaxShiftMm,
+                          kStepMaxShiftDeg, kStepMinInliers, &pose, &inliers) &&
+            inliers > best) {
+          best = inliers;
+          l.b_in_a = pose;
+          l.inlier_fraction = inliers;
+          l.matched = true;
+        }
+      }
+      if (l.matched) ++stats_.steps_turned;
+    }
+    if (l.matched) {
       ++stats_.steps_matched;
     } else {
       ++stats_.steps_odometry;

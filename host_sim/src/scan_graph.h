@@ -22,6 +22,7 @@ struct ScanLink {
 struct ScanGraphStats {
   std::size_t steps_matched = 0;
   std::size_t steps_odometry = 0;  // consecutive scans whose match was refused
+  std::size_t steps_turned = 0;    // of the matched: kept only from a guess turned off the odometry's
   std::size_t closures_tried = 0;
   std::size_t closures = 0;
 };

@@ -1,4 +1,5 @@
 #include "hybridloc/algo/localizer.h"
+#include "hybridloc/algo/ablation.h"
 #include "hybridloc/algo/place_answer.h"
 
 #include <cmath>
@@ -261,4 +262,35 @@ TEST(Localizer, LaserOnlyNeedsAScan) {
   CHECK(g_localizer.localize_laser_only(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) ==
         Status::kEmptyInput);
   CHECK(g_result.laser_only);
+}
+
+TEST(Localizer, AnObjectSeenAwayFromWhereTheAnswerPutsItMakesTheAnswerAmbiguous) {
+  // The camera sees room 0's objects from kTruth, but the lasers' scan is the one 1.2 m to the west:
+  // the laser fits the scan there, and every object is seen 1.2 m from where that pose puts it (as
+  // where a layout repeats beyond a table: the laser's place is not the objects').
+  static Observation moved;
+  static Observation scan;
+  test::make_synthetic_observation(g_map, 0, kTruth, 12, 150, &moved);
+  const Pose2 west{kTruth.x_mm - 1200.0, kTruth.y_mm, kTruth.theta_rad};
+  test::make_synthetic_observation(g_map, 0, west, 13, 0, &scan);
+  CHECK(moved.scan_mm.assign(scan.scan_mm.span()) == Status::kOk);
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(g_map, moved, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
+  CHECK(g_result.converged);
+  LONGS_EQUAL(0, g_result.node);
+  DOUBLES_EQUAL(west.x_mm, g_result.pose.x_mm, 50.0);  // the laser's place
+  CHECK(g_result.object_disagrees);
+  const char* why = nullptr;
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
+  STRCMP_EQUAL(
+      "a recognized object is seen more than 1 m from where this pose puts it: the layout may repeat", why);
+  // Seen where the answer puts them (the usual case), the objects let it stand.
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
+  CHECK_FALSE(g_result.object_disagrees);
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kLocalized);
+  // Off, the laser's place is localized.
+  CHECK(ablate("object_pose", &cfg));
+  CHECK(g_localizer.localize(g_map, moved, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
+  CHECK_FALSE(g_result.object_disagrees);
+  CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kLocalized);
 }

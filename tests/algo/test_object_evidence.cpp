@@ -88,15 +88,19 @@ TEST(ObjectEvidence, ANodeThatIsNotACandidateNeitherGetsNorTakesEvidence) {
   DOUBLES_EQUAL(1.0, f[2], 1e-6);
 }
 
-TEST(ObjectEvidence, TheChecksCountOnlyObjectsNoOtherCandidateShares) {
+TEST(ObjectEvidence, TheChecksCountEveryRecognizedObjectWithoutATwin) {
+  // One object seen from two nodes (B0, as an office's poster seen from the corridor through its door)
+  // is one object at one place: evidence for both. A twin (C0 and C2, alike at two places) is for none.
   const std::uint16_t shared = object_labelled("B0", 0);
-  add_node(0, {shared, object_labelled("D0", 0)});
-  add_node(2, {shared, object_labelled("B2", 2), object_labelled("D2", 2)});
+  CHECK_TRUE(g_map.has_twin(object_labelled("C0", 0)));
+  CHECK_FALSE(g_map.has_twin(shared));
+  add_node(0, {shared, object_labelled("D0", 0), object_labelled("C0", 0)});
+  add_node(2, {shared, object_labelled("B2", 2), object_labelled("D2", 2), object_labelled("C2", 2)});
   const FineSeed seeds[] = {{0, Pose2{}}, {2, Pose2{}}};
   float f[kMaxNodes];
   unique_object_factors(g_map, g_rec, Span<const FineSeed>(seeds, 2), 0.7f, f);
-  DOUBLES_EQUAL(std::exp(0.7), f[0], 1e-5);  // D0
-  DOUBLES_EQUAL(std::exp(1.4), f[2], 1e-4);  // B2, D2
+  DOUBLES_EQUAL(std::exp(1.4), f[0], 1e-4);  // B0, D0
+  DOUBLES_EQUAL(std::exp(2.1), f[2], 1e-4);  // B0, B2, D2
   DOUBLES_EQUAL(1.0, f[1], 0.0);
 }
 

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -102,7 +103,8 @@ TEST(MapFromRecording, HomeArcsComeFromScanMatchingWithinCentimetresOfTheTruth) 
   MapBuildReport report;
   Recording rec;
   CHECK(build_map(home, MapBuildOptions{}, &g_map, &report, &rec) == Status::kOk);
-  // 31 scans along a 15 m walk, every step matched; node scans matched to walk scans near them.
+  // 31 scans along a 15 m walk (the home needs no station), every step matched; node scans matched to
+  // walk scans near them.
   LONGS_EQUAL(31, report.scans);
   LONGS_EQUAL(30, report.steps_matched);
   LONGS_EQUAL(0, report.steps_odometry);
@@ -123,12 +125,13 @@ TEST(MapFromRecording, HomeArcsComeFromScanMatchingWithinCentimetresOfTheTruth) 
 }
 
 TEST(MapFromRecording, GeneratedWorldsArcsStayWithinTheirMeasuredError) {
-  // Measured: apartment 1 worst arc 30.0 mm / 0.45 deg, office 1 148.9 mm / 1.18 deg (its 19 m
-  // corridor, where matching slides along the walls).
+  // Measured: apartment 1 worst arc 30.0 mm / 0.45 deg, office 1 43.6 mm / 1.18 deg (its 17.6 m
+  // corridor, where matching slides along the walls: 148.9 mm before the corridor's stations added
+  // scans along it).
   struct Case {
     WorldKind kind;
     double mm, deg;
-  } cases[] = {{WorldKind::kApartment, 40.0, 0.6}, {WorldKind::kOffice, 180.0, 1.5}};
+  } cases[] = {{WorldKind::kApartment, 40.0, 0.6}, {WorldKind::kOffice, 60.0, 1.5}};
   for (const Case& c : cases) {
     const World w = generated(c.kind, 1);
     const Simulator sim(w);
@@ -161,6 +164,96 @@ TEST(MapFromRecording, ComputedRegionsFollowTheRoomsWhereNoneIsDrawn) {
     const algo::MapNode& n = g_map.node(i);
     CHECK_TRUE(algo::polygon_contains(n.region_mm.data(), n.region_mm.size(), algo::Point2{0.0f, 0.0f}));
   }
+}
+
+namespace {
+
+// Labels of the objects the map keeps at the node named `name`.
+std::vector<std::string> labels_at(const algo::Map& m, const std::string& name) {
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < m.node_count(); ++i) {
+    if (name != m.node(i).name.text) continue;
+    for (std::uint16_t o : m.node(i).objects) out.push_back(m.object(o).label.text);
+  }
+  return out;
+}
+
+bool holds(const std::vector<std::string>& labels, const char* label) {
+  for (const std::string& l : labels) {
+    if (l == label) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST(MapFromRecording, StationsBringTheEndsOfALongCorridorIntoItsObjects) {
+  // Office seed 1: a 17.6 m corridor mapped from its middle; the posters on its end walls are 8.7 m
+  // from the node point, beyond the camera's 6 m. Half the camera's range is the stations' reach.
+  const World w = generated(WorldKind::kOffice, 1);
+  const Simulator sim(w);
+  Recording rec;
+  MapperWalkReport walk;
+  CHECK(record_mapping(sim, MapperWalkOptions{}, &rec, &walk) == Status::kOk);
+  std::size_t corridor = rec.nodes.size();
+  for (std::size_t i = 0; i < rec.nodes.size(); ++i) {
+    std::size_t away = 0;
+    for (const RecordedView& v : rec.nodes[i].views) away += v.scan != rec.nodes[i].scan ? 1 : 0;
+    if (rec.nodes[i].name == "corridor") {
+      corridor = i;
+      // Measured: two stations, 8 pan directions each.
+      LONGS_EQUAL(16, away);
+    } else if (rec.nodes[i].name.rfind("office", 0) == 0) {
+      LONGS_EQUAL(0, away);  // the camera at a 3.3 x 4 m office's node point sees all of it
+    }
+  }
+  CHECK(corridor < rec.nodes.size());
+  RecordingMapReport report;
+  CHECK_TEXT(build_map_from_recording(rec, RecordingMapOptions{}, &g_map, &report) == Status::kOk,
+             report.failure.c_str());
+  const std::vector<std::string> with = labels_at(g_map, "corridor");
+  CHECK_TRUE(holds(with, "sign_cor"));    // east end wall
+  CHECK_TRUE(holds(with, "notice_cor"));  // west end wall
+  // Their features, put in the world by the corridor's true pose, lie where the objects' surface
+  // features are: stereo noise and the station scans' matched poses. Measured: median 31.4 mm,
+  // worst 116 mm.
+  std::vector<double> err;
+  for (std::size_t i = 0; i < g_map.node_count(); ++i) {
+    if (std::string("corridor") != g_map.node(i).name.text) continue;
+    for (std::uint16_t o : g_map.node(i).objects) {
+      const std::string label = g_map.object(o).label.text;
+      if (label != "sign_cor" && label != "notice_cor") continue;
+      std::size_t k = 0;
+      while (w.objects[k].label != label) ++k;
+      for (const algo::Feature& f : g_map.features_of(o)) {
+        const algo::Point2 q =
+            algo::transform(w.nodes[corridor].pose, algo::Point2{f.position_mm.x_mm, f.position_mm.y_mm});
+        double best = 1e18;
+        for (int j = 0; j < w.objects[k].feature_count; ++j) {
+          double pos[3], normal[3];
+          sim.object_feature(k, j, pos, normal);
+          best = std::min(
+              best, std::hypot(std::hypot(pos[0] - q.x_mm, pos[1] - q.y_mm), pos[2] - f.position_mm.z_mm));
+        }
+        err.push_back(best);
+      }
+    }
+  }
+  CHECK(err.size() >= 40);
+  std::sort(err.begin(), err.end());
+  const double median = err[err.size() / 2];
+  const std::string got =
+      "median " + std::to_string(median) + " mm, worst " + std::to_string(err.back()) + " mm";
+  CHECK_TEXT(median < 40.0, got.c_str());
+  CHECK_TEXT(err.back() < 145.0, got.c_str());
+  // Without stations neither end's poster is in the map.
+  MapperWalkOptions none;
+  none.station_reach_mm = 0.0;
+  CHECK(record_mapping(sim, none, &rec) == Status::kOk);
+  CHECK(build_map_from_recording(rec, RecordingMapOptions{}, &g_other, &report) == Status::kOk);
+  const std::vector<std::string> without = labels_at(g_other, "corridor");
+  CHECK_FALSE(holds(without, "sign_cor"));
+  CHECK_FALSE(holds(without, "notice_cor"));
 }
 
 TEST(MapFromRecording, ARecordingWrittenAndReadBackGivesTheSameMap) {

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
@@ -76,7 +77,7 @@ std::string first_difference(const Recording& a, const Recording& b) {
     if (na.views.size() != nb.views.size()) return what + " view count";
     for (std::size_t v = 0; v < na.views.size(); ++v) {
       if (!same_bits(na.views[v].pan_rad, nb.views[v].pan_rad) ||
-          !same_bits(na.views[v].tilt_rad, nb.views[v].tilt_rad)) {
+          !same_bits(na.views[v].tilt_rad, nb.views[v].tilt_rad) || na.views[v].scan != nb.views[v].scan) {
         return what + " view " + std::to_string(v);
       }
     }
@@ -116,7 +117,8 @@ RecordedFeature feature(std::size_t view, float strength, const char* label, std
   return f;
 }
 
-// 2 scans, 2 nodes (the second standing at the first scan), views and features with and without labels.
+// 2 scans, 2 nodes (the second standing at the first scan), views (one of them taken at a station, the
+// first scan) and features with and without labels.
 Recording small_recording() {
   Recording r;
   r.source = "home  (rendered camera)";
@@ -133,14 +135,15 @@ Recording small_recording() {
   RecordedNode a;
   a.name = "kitchen";
   a.scan = 1;
-  a.views = {RecordedView{0.0, -0.0}, RecordedView{algo::deg_to_rad(45.0), 0.3}, RecordedView{-1.1, 0.2}};
+  a.views = {RecordedView{0.0, -0.0, 1}, RecordedView{algo::deg_to_rad(45.0), 0.3, 1},
+             RecordedView{-1.1, 0.2, 0}};
   a.features = {feature(0, 12.5f, "chair-2", 0), feature(2, 0.0f, "", 5), feature(1, 1.0f / 3.0f, "A", 9)};
   a.region_mm = {algo::Point2{awkward_float(1), 0.0f}, algo::Point2{5000.5f, -0.0f},
                  algo::Point2{4000.0f, 1.0f / 3.0f}};
   RecordedNode b;
   b.name = "hall_15_bytes__";
   b.scan = 0;
-  b.views = {RecordedView{algo::kPi, -algo::kPi / 2}};
+  b.views = {RecordedView{algo::kPi, -algo::kPi / 2, 0}};
   b.features = {feature(0, 3.0f, "", 2)};
   r.nodes = {a, b};
   return r;
@@ -197,6 +200,21 @@ TEST(RecordingFile, RoundTripIsBitExact) {
   CHECK(text.find(" - ") != std::string::npos);
   CHECK(text.find("chair-2") != std::string::npos);
   CHECK(text.rfind("scan ") < text.find("node kitchen 1"));
+  // A view taken at a station names its scan; a view at the node point does not.
+  const std::size_t station_view = text.find("\nview -63.");
+  CHECK(station_view != std::string::npos);
+  const std::string line =
+      text.substr(station_view + 1, text.find('\n', station_view + 1) - station_view - 1);
+  STRCMP_EQUAL(" 0", line.substr(line.size() - 2).c_str());
+  LONGS_EQUAL(3, std::count(line.begin(), line.end(), ' '));
+  CHECK(text.find("\nview 0 -0\n") != std::string::npos);
+  // Read: no SCAN_INDEX is the node's scan.
+  CHECK_TEXT(
+      parse_recording(std::string(kHeader) + "scan 0 0 0 0\nscan 0 0 0 0\nnode a 1\nview 0 0\nview 9 0 0\n",
+                      &back, &error),
+      error.c_str());
+  LONGS_EQUAL(1, back.nodes[0].views[0].scan);
+  LONGS_EQUAL(0, back.nodes[0].views[1].scan);
 }
 
 TEST(RecordingFile, EveryAngleComesBackExactly) {
@@ -329,8 +347,14 @@ TEST(RecordingFile, EachMalformedLineNamesItsLineAndProblem) {
        "line 3: node name 'abcdefghijklmnop' is 16 bytes long; a node name is at most 15 bytes"},
       // view
       {h + scan + view, "line 3: 'view' before any 'node' (a view belongs to the last node)"},
-      {h + scan + node + "view 10\n", "line 4: 'view' needs 2 values (PAN_DEG TILT_DEG), got 1"},
-      {h + scan + node + "view 10 20 30\n", "line 4: 'view' needs 2 values (PAN_DEG TILT_DEG), got 3"},
+      {h + scan + node + "view 10\n",
+       "line 4: 'view' needs 2 or 3 values (PAN_DEG TILT_DEG [SCAN_INDEX]), got 1"},
+      {h + scan + node + "view 10 20 30 40\n",
+       "line 4: 'view' needs 2 or 3 values (PAN_DEG TILT_DEG [SCAN_INDEX]), got 4"},
+      {h + scan + node + "view 10 20 1\n",
+       "line 4: view: scan 1 does not exist yet (1 scan so far; a node comes after the scans its views "
+       "name)"},
+      {h + scan + node + "view 10 20 -1\n", "line 4: SCAN_INDEX: '-1' is not a whole number"},
       {h + scan + node + "view 10 nan\n", "line 4: TILT_DEG: 'nan' is not a finite number"},
       // feature
       {h + scan + feature_line("-"),
@@ -479,6 +503,8 @@ TEST(RecordingFile, WriteRefusesWhatWouldNotReadBack) {
        "node 'kitchen': scan 2 is not in the recording (2 scans)"},
       {[](Recording* r) { r->nodes[0].views[1].tilt_rad = 1e307; },
        "node 'kitchen': view 1: the angles are not finite"},
+      {[](Recording* r) { r->nodes[0].views[2].scan = 2; },
+       "node 'kitchen': view 2: scan 2 is not in the recording (2 scans)"},
       {[](Recording* r) { r->nodes[0].features[2].view = 3; },
        "node 'kitchen': feature 2: view 3 is out of range (3 views)"},
       {[](Recording* r) { r->nodes[1].features[0].label = "-"; },

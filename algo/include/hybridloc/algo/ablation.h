@@ -23,6 +23,7 @@ inline constexpr AblationInfo kAblations[] = {
     {"look_alike", "a converged answer is localized even where another place's layout fits as well"},
     {"twins", "a converged answer is localized even when every recognized object has a twin elsewhere"},
     {"conflict", "a converged answer is localized even when unique objects put the robot elsewhere"},
+    {"object_pose", "a converged answer is localized even when a recognized object puts the robot elsewhere"},
     {"region_handoff", "the node is where the samples converged, not the node whose area holds the pose"},
     {"local_search", "a converged pose that explains little of the scan stands, without a look around it"},
     {"laser_guess", "no place is named when no object is recognized, instead of the laser's guess"},

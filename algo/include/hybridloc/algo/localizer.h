@@ -50,6 +50,14 @@ struct LocalizerConfig {
   // the objects put the robot elsewhere than the laser does, and the answer says so
   // (LocalizationResult::objects_elsewhere). Off (--fine-ablate conflict): not checked.
   bool conflict_check = true;
+  // kDefault: every recognized object without a twin (Map::has_twin), with at least
+  // kMinObjectPoseMatches matched points, must be seen where the answer puts it: the centroid of its
+  // matched map points, put in the robot frame by the answer (through the arcs, whatever node holds
+  // the object), within kObjectMisplacedMm of the centroid of the points the camera saw, on the floor
+  // plane. Farther, the laser fitted the scan at another place than the object is seen from (a room
+  // whose layout repeats beyond a table, a corridor turned around), and the answer says so
+  // (LocalizationResult::object_disagrees). Off (--fine-ablate object_pose): not checked.
+  bool object_pose_check = true;
   // kDefault: after the fine pose (converged or not), every candidate node with recognized objects unique
   // to it that the answer's place lacks (unique_object_factors), a coarse pose from at least
   // kMinConflictMatches matched points (and half as many as the answer's) and at another place, gets a
@@ -86,6 +94,10 @@ struct LocalizerConfig {
 inline constexpr std::uint16_t kMinConflictMatches = 20;
 inline constexpr double kConflictMm = 1500.0;
 inline constexpr double kConflictDeg = 45.0;
+// object_pose_check: an object counts with this many matched points (fewer: a false recognition of 9 to
+// 15 points in the rendered home was seen 6.4 m off), and is misplaced this far off.
+inline constexpr std::uint16_t kMinObjectPoseMatches = 20;
+inline constexpr double kObjectMisplacedMm = 1000.0;
 
 // region_handoff: the holder's own fine pose may refine the handed-over pose by this much; farther,
 // its layout pulls the pose to another place and the converged pose is carried over instead.
@@ -101,8 +113,9 @@ inline constexpr float kLookAlikeMinRatio = 0.9f;
 void object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds, float evidence,
                     float* factors);
 // The checks' per-node factors (conflict_check, look_alike_check, object_choice): exp(evidence * u), u the
-// number of the node's recognized objects that have no twin and whose label no other seeded node has in
-// common with the scene; 1 for nodes without such objects.
+// number of the seeded node's recognized objects that have no twin (Map::has_twin): one object at one
+// place, whichever nodes saw it (an office's poster seen from the corridor through its door counts for
+// both); 1 for nodes without such objects.
 void unique_object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds,
                            float evidence, float* factors);
 
@@ -165,6 +178,10 @@ struct LocalizationResult {
   // localize() with conflict_check: objects unique to this node put the robot elsewhere.
   bool objects_elsewhere = false;
   std::uint16_t objects_elsewhere_node = 0;
+  // localize() with object_pose_check: a recognized object without a twin is seen farther than
+  // kObjectMisplacedMm from where the answer puts it (disagreeing_object: its index in the map).
+  bool object_disagrees = false;
+  std::uint16_t disagreeing_object = 0;
 };
 
 class Localizer {
@@ -209,6 +226,7 @@ class Localizer {
   void choose_by_objects(const Map& map, const Observation& obs, const LocalizerConfig& config,
                          Span<ParticleSnapshot> snapshots, LocalizationResult* out);
   void check_conflicts(const Map& map, LocalizationResult* out) const;
+  void check_object_poses(const Map& map, const Observation& obs, LocalizationResult* out) const;
   Status check_look_alikes(const Map& map, const Observation& obs, const LocalizerConfig& config,
                            LocalizationResult* out);
 

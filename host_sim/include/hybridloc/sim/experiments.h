@@ -34,6 +34,7 @@ struct ExperimentOptions {
   // --fine-ablate NAME (repeatable): the default variant's changes switched off (algo/ablation.h).
   std::vector<std::string> ablations;
   bool scene_changes = true;  // experiment 3: people and removed objects (off: --static-scenes)
+  bool stations = true;       // the mapper's stations (mapper_walk.h; off: --no-stations)
   std::string out_dir;
 };
 

@@ -35,6 +35,8 @@ struct MapBuildOptions {
   RenderedCamera* rendered = nullptr;
   // The mapper draws the node regions (the world's, mapper_walk.h); false: the builder computes them.
   bool draw_regions = true;
+  // MapperWalkOptions::station_reach_mm: negative, half the camera's range; 0, the node points only.
+  double station_reach_mm = -1.0;
 };
 
 // Clears *map, records the mapper's walk and builds the map from it. recording_out (optional) gets

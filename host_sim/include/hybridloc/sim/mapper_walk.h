@@ -1,7 +1,8 @@
 // The mapper's walk in the simulator: the robot drives from node point to node point of a world (the
 // places the mapper chose, in the order of its `node` records) along a free path, scanning every
 // waypoint_step_mm, and records what its sensors give: scans with a drifting odometry pose, and at
-// each node point the camera's pan directions. The mapper labels the features of objects in those
+// each node point, and at the node's stations where its region reaches beyond the node point's close
+// sight, the camera's pan directions. The mapper labels the features of objects in those
 // views (here from the simulation's object at each feature, as a human picks model views in the
 // paper); clutter stays unlabelled. The mapper also marks where the first node point is on its floor
 // plan (the world's frame is the floor plan) and, with draw_regions, outlines each node's area on it
@@ -29,6 +30,10 @@ struct MapperWalkOptions {
   double waypoint_step_mm = 500.0;  // a scan at least this often along the path
   double clearance_mm = 300.0;      // the robot's radius and a margin, for the path
   double grid_mm = 100.0;           // cell of the path planner's grid
+  // Stations: where the node point's camera does not see part of the node's region (beyond its range,
+  // or hidden at camera height), the mapper also stands, camera and laser, within this of that part
+  // (docs/decisions.md, "Stations"). Negative: half the camera's range; 0: the node point only.
+  double station_reach_mm = -1.0;
   // Odometry noise of one step of d mm turning by a rad: sigma_xy = d * trans_per_mm + 2 mm each,
   // sigma_theta = rot_rad + d * rot_per_mm + |a| * rot_per_rad.
   double odometry_trans_per_mm = 0.02;
@@ -39,8 +44,9 @@ struct MapperWalkOptions {
 
 struct MapperWalkReport {
   std::size_t scans = 0;
-  double path_mm = 0.0;  // length driven
-  std::string failure;   // when record_mapping fails: which node and why
+  std::size_t stations = 0;  // places stood at besides the node points
+  double path_mm = 0.0;      // length driven
+  std::string failure;       // when record_mapping fails: which node and why
 };
 
 // Fills *out (cleared first). kNoNodes for a world without nodes, kInvalidArgument when no free path joins

@@ -25,10 +25,13 @@ struct RecordedScan {
 struct RecordedView {
   double pan_rad = 0.0;  // the pan/tilt mount's angles when the view was taken
   double tilt_rad = 0.0;
+  // Index into Recording::scans: the scan taken where the robot stood for this view, the node's own
+  // scan or one of the node's stations (a place the mapper also stood at for this node).
+  std::size_t scan = 0;
 };
 
 struct RecordedFeature {
-  algo::Feature feature;  // descriptor and 3D position in the robot frame at the node point
+  algo::Feature feature;  // descriptor and 3D position in the robot frame where its view was taken
   std::size_t view = 0;   // index into RecordedNode::views
   float strength = 0.0f;  // the keypoint's detector response (0 when the camera gives none)
   std::string label;      // the mapper's label of the object it lies on; empty: not labelled

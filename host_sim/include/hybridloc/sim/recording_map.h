@@ -43,6 +43,7 @@ struct RecordingMapReport {
   std::size_t scans = 0;
   std::size_t steps_matched = 0;   // consecutive scans joined by a match
   std::size_t steps_odometry = 0;  // ... by odometry alone (the match was refused)
+  std::size_t steps_turned = 0;    // of the matched: only from a guess turned off the odometry's
   std::size_t closures = 0;        // node scans matched to walk scans near them
   std::size_t duplicates_dropped = 0;
   std::size_t computed_regions = 0;  // nodes the mapper drew no region for

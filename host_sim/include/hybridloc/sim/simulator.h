@@ -49,6 +49,9 @@ class Simulator {
   // True when a disc of radius clearance_mm at p is inside the bounds and hits no
   // obstacle or person.
   bool is_free(const Vec2& p, double clearance_mm) const;
+  // True when nothing taller than height_mm (walls, tall furniture, people) stands between a and b on
+  // the floor plan: the straight line at that height is clear.
+  bool in_sight(const Vec2& a, const Vec2& b, double height_mm) const;
   // Index of the first node whose region contains p, or -1.
   int region_of(const Vec2& p) const;
 
