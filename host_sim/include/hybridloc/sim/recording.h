@@ -1,7 +1,8 @@
 // What the mapper recorded: the robot's own sensor data along a mapping walk, and nothing of the
 // world's truth. The robot drives from node point to node point; every scan it takes on the way is
-// kept with its odometry pose; at each node point (a place the mapper chose) it also takes the camera's
-// pan directions, and the mapper labels the objects it wants as landmarks in those views.
+// kept with its odometry pose; at each node point (a place the mapper chose), and at the node's stations
+// (other places it stood at for that node), it also takes the camera's pan directions, and the mapper
+// labels the objects it wants as landmarks in those views.
 // The map builder (recording_map.h) makes the map from this alone. Written and read by
 // recording_file.h (docs/recording-format.md); made in the simulator by mapper_walk.h.
 #pragma once
