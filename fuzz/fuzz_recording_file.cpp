@@ -25,6 +25,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::require(n.region_mm.empty() ||
                   (n.region_mm.size() >= 3 && n.region_mm.size() <= algo::kMaxRegionVertices));
     for (const sim::RecordedFeature& f : n.features) fuzz::require(f.view < n.views.size());
+    for (const sim::RecordedView& v : n.views) fuzz::require(sim::scan_of(n, v) < r.scans.size());
   }
   const std::string once = sim::format_recording(r);
   sim::Recording again;

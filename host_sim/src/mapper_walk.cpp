@@ -221,7 +221,8 @@ Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, Re
                         algo::Rng& rng) -> Status {
     const std::size_t first_view = rn->views.size();
     for (int k = 0; k < directions; ++k) {
-      rn->views.push_back(RecordedView{2.0 * algo::kPi * k / directions, 0.0, out->scans.size() - 1});
+      rn->views.push_back(RecordedView{2.0 * algo::kPi * k / directions, 0.0,
+                                       own_only ? out->scans.size() - 1 : RecordedView::kAtNodePoint});
     }
     std::vector<FeatureTruth> truth;
     std::vector<algo::Feature> features;
@@ -245,8 +246,10 @@ Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, Re
     return Status::kOk;
   };
 
+  // At most the camera's range: a station settles what it sees within that range.
   const double reach_mm =
-      options.station_reach_mm >= 0.0 ? options.station_reach_mm : 0.5 * w.camera.max_range_mm;
+      std::min(w.camera.max_range_mm,
+               options.station_reach_mm >= 0.0 ? options.station_reach_mm : 0.5 * w.camera.max_range_mm);
   for (std::size_t n = 0; n < w.nodes.size(); ++n) {
     const NodeSpec& node = w.nodes[n];
     algo::Rng rng(node_seed(options.seed, n));

@@ -303,7 +303,7 @@ bool parse_view(Record& rec, Recording* r) {
   RecordedNode& node = r->nodes.back();
   RecordedView view;
   if (!rec.angle(1, "PAN_DEG", &view.pan_rad) || !rec.angle(2, "TILT_DEG", &view.tilt_rad)) return false;
-  view.scan = node.scan;  // no SCAN_INDEX: taken standing at the node point
+  // Without SCAN_INDEX the view was taken standing at the node point (RecordedView::kAtNodePoint).
   if (rec.values() == 3) {
     if (!rec.whole(3, "SCAN_INDEX", &view.scan)) return false;
     if (view.scan >= r->scans.size()) {
@@ -489,7 +489,7 @@ void append_node(std::string* out, const RecordedNode& n) {
     append_angle(out, v.pan_rad);
     *out += ' ';
     append_angle(out, v.tilt_rad);
-    if (v.scan != n.scan) *out += ' ' + std::to_string(v.scan);  // taken at a station
+    if (v.scan != RecordedView::kAtNodePoint) *out += ' ' + std::to_string(v.scan);  // taken at a station
     *out += '\n';
   }
   for (const RecordedFeature& f : n.features) {
@@ -570,7 +570,7 @@ std::string unwritable(const Recording& r) {
       if (!finite_angle(n.views[v].pan_rad) || !finite_angle(n.views[v].tilt_rad)) {
         return what + "view " + std::to_string(v) + ": the angles are not finite";
       }
-      if (n.views[v].scan >= r.scans.size()) {
+      if (n.views[v].scan != RecordedView::kAtNodePoint && n.views[v].scan >= r.scans.size()) {
         return what + "view " + std::to_string(v) + ": scan " + std::to_string(n.views[v].scan) +
                " is not in the recording (" + count_of(r.scans.size(), "scan") + ")";
       }
@@ -620,7 +620,7 @@ std::string format_recording(const Recording& r) {
   std::size_t scans_written = 0;
   for (const RecordedNode& n : r.nodes) {
     std::size_t last = n.scan;
-    for (const RecordedView& v : n.views) last = std::max(last, v.scan);
+    for (const RecordedView& v : n.views) last = std::max(last, scan_of(n, v));
     while (scans_written < r.scans.size() && scans_written <= last)
       append_scan(&out, r.scans[scans_written++]);
     append_node(&out, n);

@@ -67,7 +67,7 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
                     "node '" + node.name + "': its scan is not in the recording");
     }
     for (const RecordedView& v : node.views) {
-      if (v.scan >= rec.scans.size()) {
+      if (scan_of(node, v) >= rec.scans.size()) {
         return failed(report, Status::kOutOfRange,
                       "node '" + node.name + "': a view's scan is not in the recording");
       }
@@ -141,7 +141,7 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
     // Features of views taken at a station, into the node frame by the scans' matched poses.
     std::vector<RecordedFeature> in_node = node.features;
     for (RecordedFeature& f : in_node) {
-      const std::size_t at = node.views[f.view].scan;
+      const std::size_t at = scan_of(node, node.views[f.view]);
       if (at == node.scan) continue;
       const algo::Pose2 station_in_node =
           algo::compose(algo::inverse(scan_in_map[node.scan]), scan_in_map[at]);

@@ -198,7 +198,8 @@ TEST(MapFromRecording, StationsBringTheEndsOfALongCorridorIntoItsObjects) {
   std::size_t corridor = rec.nodes.size();
   for (std::size_t i = 0; i < rec.nodes.size(); ++i) {
     std::size_t away = 0;
-    for (const RecordedView& v : rec.nodes[i].views) away += v.scan != rec.nodes[i].scan ? 1 : 0;
+    for (const RecordedView& v : rec.nodes[i].views)
+      away += scan_of(rec.nodes[i], v) != rec.nodes[i].scan ? 1 : 0;
     if (rec.nodes[i].name == "corridor") {
       corridor = i;
       // Measured: two stations, 8 pan directions each.
@@ -224,7 +225,8 @@ TEST(MapFromRecording, StationsBringTheEndsOfALongCorridorIntoItsObjects) {
       const std::string label = g_map.object(o).label.text;
       if (label != "sign_cor" && label != "notice_cor") continue;
       std::size_t k = 0;
-      while (w.objects[k].label != label) ++k;
+      while (k < w.objects.size() && w.objects[k].label != label) ++k;
+      CHECK(k < w.objects.size());
       for (const algo::Feature& f : g_map.features_of(o)) {
         const algo::Point2 q =
             algo::transform(w.nodes[corridor].pose, algo::Point2{f.position_mm.x_mm, f.position_mm.y_mm});

@@ -135,15 +135,14 @@ Recording small_recording() {
   RecordedNode a;
   a.name = "kitchen";
   a.scan = 1;
-  a.views = {RecordedView{0.0, -0.0, 1}, RecordedView{algo::deg_to_rad(45.0), 0.3, 1},
-             RecordedView{-1.1, 0.2, 0}};
+  a.views = {RecordedView{0.0, -0.0}, RecordedView{algo::deg_to_rad(45.0), 0.3}, RecordedView{-1.1, 0.2, 0}};
   a.features = {feature(0, 12.5f, "chair-2", 0), feature(2, 0.0f, "", 5), feature(1, 1.0f / 3.0f, "A", 9)};
   a.region_mm = {algo::Point2{awkward_float(1), 0.0f}, algo::Point2{5000.5f, -0.0f},
                  algo::Point2{4000.0f, 1.0f / 3.0f}};
   RecordedNode b;
   b.name = "hall_15_bytes__";
   b.scan = 0;
-  b.views = {RecordedView{algo::kPi, -algo::kPi / 2, 0}};
+  b.views = {RecordedView{algo::kPi, -algo::kPi / 2}};
   b.features = {feature(0, 3.0f, "", 2)};
   r.nodes = {a, b};
   return r;
@@ -213,7 +212,8 @@ TEST(RecordingFile, RoundTripIsBitExact) {
       parse_recording(std::string(kHeader) + "scan 0 0 0 0\nscan 0 0 0 0\nnode a 1\nview 0 0\nview 9 0 0\n",
                       &back, &error),
       error.c_str());
-  LONGS_EQUAL(1, back.nodes[0].views[0].scan);
+  CHECK(back.nodes[0].views[0].scan == RecordedView::kAtNodePoint);
+  LONGS_EQUAL(1, scan_of(back.nodes[0], back.nodes[0].views[0]));
   LONGS_EQUAL(0, back.nodes[0].views[1].scan);
 }
 

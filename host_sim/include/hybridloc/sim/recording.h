@@ -24,11 +24,13 @@ struct RecordedScan {
 };
 
 struct RecordedView {
+  // `scan` of a view taken standing at the node point (the node's own scan).
+  static constexpr std::size_t kAtNodePoint = static_cast<std::size_t>(-1);
   double pan_rad = 0.0;  // the pan/tilt mount's angles when the view was taken
   double tilt_rad = 0.0;
-  // Index into Recording::scans: the scan taken where the robot stood for this view, the node's own
-  // scan or one of the node's stations (a place the mapper also stood at for this node).
-  std::size_t scan = 0;
+  // Where the robot stood for this view: kAtNodePoint, or an index into Recording::scans, the scan
+  // taken at one of the node's stations (a place the mapper also stood at for this node).
+  std::size_t scan = kAtNodePoint;
 };
 
 struct RecordedFeature {
@@ -47,6 +49,11 @@ struct RecordedNode {
   // frame. Empty: the map builder computes it from the node points and scans.
   std::vector<algo::Point2> region_mm;
 };
+
+// The index into Recording::scans of the scan taken where `view` (a view of `node`) was taken.
+inline std::size_t scan_of(const RecordedNode& node, const RecordedView& view) {
+  return view.scan == RecordedView::kAtNodePoint ? node.scan : view.scan;
+}
 
 struct Recording {
   std::string source;  // free text: what was mapped (a world's name)
