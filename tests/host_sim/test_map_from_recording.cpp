@@ -276,6 +276,29 @@ TEST(MapFromRecording, ARecordingWrittenAndReadBackGivesTheSameMap) {
   rmdir(dir);
 }
 
+TEST(MapFromRecording, AStepWhoseOdometryTurnedFifteenDegreesWrongIsStillMatched) {
+  // Odometry errs most turning on the spot. One step of the home's walk gets 15 degrees more turn than
+  // the robot made (every later odometry pose turned with it): more than a match corrects from that
+  // guess (10 degrees), so the step is matched again from turned guesses; the arcs stay as good.
+  const Simulator home(builtin_home());
+  Recording rec;
+  CHECK(record_mapping(home, MapperWalkOptions{}, &rec) == Status::kOk);
+  const std::size_t k = rec.nodes[1].scan + 2;  // a walk scan between the hall and the living room
+  const algo::Pose2 before = rec.scans[k - 1].odometry;
+  const algo::Pose2 turn = algo::compose(algo::compose(before, algo::Pose2{0.0, 0.0, algo::deg_to_rad(15.0)}),
+                                         algo::inverse(before));
+  for (std::size_t i = k; i < rec.scans.size(); ++i)
+    rec.scans[i].odometry = algo::compose(turn, rec.scans[i].odometry);
+  RecordingMapReport report;
+  CHECK_TEXT(build_map_from_recording(rec, RecordingMapOptions{}, &g_map, &report) == Status::kOk,
+             report.failure.c_str());
+  LONGS_EQUAL(0, report.steps_odometry);
+  LONGS_EQUAL(1, report.steps_turned);
+  const PoseErrors e = arc_errors(home.world(), g_map);
+  CHECK_TEXT(e.worst_mm < 45.0, std::to_string(e.worst_mm).c_str());
+  CHECK_TEXT(e.worst_deg < 0.8, std::to_string(e.worst_deg).c_str());
+}
+
 TEST(MapFromRecording, ABadRecordingIsRefusedWithTheReason) {
   Recording rec;
   RecordingMapReport report;
