@@ -24,6 +24,14 @@ Status validate(const Map& map, const Observation& obs) {
   return Status::kOk;
 }
 
+// The seed in the node whose area holds its pose (seed_handoff); the seed itself when no area holds it.
+FineSeed seed_in_holder(const Map& map, const FineSeed& seed) {
+  std::uint16_t holder = seed.node;
+  Pose2 pose;
+  if (map.node_holding(seed.node, seed.coarse, &holder, &pose) != Status::kOk) return seed;
+  return FineSeed{holder, pose};
+}
+
 bool is_seed_node(Span<const FineSeed> seeds, std::uint16_t node) {
   for (const FineSeed& s : seeds) {
     if (s.node == node) return true;
@@ -180,11 +188,8 @@ Status Localizer::coarse(const Map& map, const Observation& obs, const Localizer
   if (config.seed_handoff && config.fine.variant == FineVariant::kDefault) {
     const std::size_t coarse_count = seeds_.size();
     for (std::size_t i = 0; i < coarse_count && !seeds_.full(); ++i) {
-      std::uint16_t holder = seeds_[i].node;
-      Pose2 in_holder;
-      if (map.node_holding(seeds_[i].node, seeds_[i].coarse, &holder, &in_holder) != Status::kOk) continue;
-      if (holder == seeds_[i].node) continue;
-      (void)seeds_.push_back(FineSeed{holder, in_holder});
+      const FineSeed handed = seed_in_holder(map, seeds_[i]);
+      if (handed.node != seeds_[i].node) (void)seeds_.push_back(handed);
     }
   }
   return seeds_.empty() ? Status::kNoCandidates : Status::kOk;
@@ -400,13 +405,8 @@ void Localizer::choose_by_objects(const Map& map, const Observation& obs, const 
     if (out->converged && same_place(map, out->node, out->pose, c.node, c.coarse.planar())) continue;
     // Seeded in the node whose area holds the coarse pose (an object seen through a door puts the robot
     // in the room behind it, whose layout is where its scan is).
-    FineSeed seed{c.node, c.coarse.planar()};
-    if (config.seed_handoff) {
-      std::uint16_t holder = c.node;
-      Pose2 in_holder;
-      if (map.node_holding(c.node, seed.coarse, &holder, &in_holder) == Status::kOk)
-        seed = FineSeed{holder, in_holder};
-    }
+    const FineSeed coarse_seed{c.node, c.coarse.planar()};
+    const FineSeed seed = config.seed_handoff ? seed_in_holder(map, coarse_seed) : coarse_seed;
     FinePoseResult r;
     if (fine_.estimate(map, Span<const FineSeed>(&seed, 1), obs.scan_mm.span(), config.fine,
                        Span<ParticleSnapshot>(), &r) != Status::kOk ||

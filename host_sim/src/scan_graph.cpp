@@ -28,11 +28,11 @@ constexpr double kClosureMaxShiftDeg = 10.0;
 // Node scans are matched to walk scans at most this far away by the chained poses, and not to the
 // scans right beside them in the walk (already linked).
 constexpr double kClosureRadiusMm = 2500.0;
+constexpr std::size_t kClosureMinGap = 2;
 // A step whose match from the odometry guess is refused is tried again from guesses turned by these
 // (degrees): turning on the spot is where odometry errs most (2 % of a U-turn is 3.6°, one σ), and a
 // heading 12° off is beyond what the match itself corrects. The best kept match wins.
 constexpr double kStepRetryTurnsDeg[] = {8.0, -8.0, 16.0, -16.0, 24.0, -24.0};
-constexpr std::size_t kClosureMinGap = 2;
 // Link costs for the shortest chain: a refused match (odometry) counts as many matched links.
 constexpr double kMatchedCost = 1.0;
 constexpr double kOdometryCost = 8.0;
