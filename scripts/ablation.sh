@@ -2,7 +2,7 @@
 # The ablation table of docs/fine_pose.md: experiment 3 (feature-level camera, 100 positions, seed 1,
 # with people and removed objects) on the home and on generated worlds, with the default variant and
 # with each of its changes switched off in turn (`hybridloc-sim experiments --fine-ablate NAME`,
-# names in algo/include/hybridloc/algo/ablation.h). Prints the table; with --write, also puts it into
+# names from `hybridloc-sim ablations`: the post-filter table, algo/src/post_filter_steps.cpp). Prints the table; with --write, also puts it into
 # docs/fine_pose.md between its ablation-table markers.
 # Usage: scripts/ablation.sh [--write] [WORLD_KIND:SEED ...]
 #   (default: apartment:1 apartment:4 apartment:8 office:1 office:5 office:8)
@@ -16,7 +16,7 @@ if [[ ${1:-} == --write ]]; then write=1; shift; fi
 worlds=("$@")
 [[ ${#worlds[@]} -gt 0 ]] || worlds=(apartment:1 apartment:4 apartment:8 office:1 office:5 office:8)
 sim=$(build_dir release)/host_sim/hybridloc-sim
-ablations=$(sed -n 's/^ *{"\([a-z_]*\)", ".*/\1/p' algo/include/hybridloc/algo/ablation.h)
+ablations=$("$sim" ablations | cut -f1)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 generate_worlds "$sim" "$work" "${worlds[@]}"

@@ -6,39 +6,11 @@
 #include <cstring>
 
 #include "hybridloc/algo/eigen.h"
+#include "hybridloc/algo/tuning.h"
 
 namespace hybridloc::algo {
 
 namespace {
-
-// Seeds farther than this from their node are refused (keeps every cell computation in range).
-constexpr double kMaxSeedOffsetMm = 1.0e6;
-// Robot points farther than this from the robot are dropped (no laser reaches them).
-constexpr float kMaxRobotRangeMm = 1.0e5f;
-
-// kDefault likelihood kernel (truncated quadratic, mm): its radius shrinks with the sample spread.
-constexpr float kKernelMaxMm = 300.0f;
-constexpr float kKernelMinMm = 40.0f;
-constexpr float kKernelPerSpread = 2.0f;   // kernel radius = this x sample spread (eq. 11 measure)
-constexpr float kCoarseKernelMm = 150.0f;  // above it, the filter scores half of its points
-// kDefault annealed proposal: noise = this x the node's weighted sample std, within [floor, B].
-constexpr float kProposalPerStd = 0.7f;
-constexpr float kProposalFloorMm = 5.0f;
-constexpr float kProposalFloorRad = 0.002f;
-// kDefault stops (not converged) when the eq. 11 spread has not shrunk below kStallShrink x its best
-// value for kStallIterations iterations.
-constexpr double kStallShrink = 0.95;
-constexpr std::uint16_t kStallIterations = 8;
-// kDefault estimate: weighted mean of the chosen node's samples around its heaviest sample.
-constexpr double kModeRadiusMm = 100.0;
-constexpr double kModeRadiusRad = 5.0 * kPi / 180.0;
-// kDefault refinement: inlier radius schedule and stopping rule.
-constexpr float kRefineInlierMinMm = 50.0f;
-constexpr float kRefineInlierDecay = 0.7f;
-constexpr double kRefineStopMm = 0.05;
-constexpr double kRefineStopRad = 1.0e-5;
-constexpr double kRefineMaxStepMm = 100.0;
-constexpr double kRefineMaxStepRad = 0.05;
 
 float squared(float v) {
   return v * v;

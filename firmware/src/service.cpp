@@ -448,10 +448,8 @@ void LocalizationService::localize(JsonWriter& out) {
     // The other place an `ambiguous` answer could not rule out (look-alike layout, or unique objects
     // that put the robot there), null when there is none.
     out.key("other_place");
-    if (result_.look_alike || result_.objects_elsewhere) {
-      out.string(
-          map_.node(result_.objects_elsewhere ? result_.objects_elsewhere_node : result_.look_alike_node)
-              .name.text);
+    if (result_.has_other_place) {
+      out.string(map_.node(result_.other_place).name.text);
     } else {
       out.null();
     }

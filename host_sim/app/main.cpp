@@ -30,6 +30,7 @@ int usage(const char* why) {
                "       hybridloc-sim render [--world FILE] [--textures DIR] --x-mm X --y-mm Y --theta-deg T "
                "[--direction K] [--seed N] --left OUT.png [--right OUT.png]\n"
                "       hybridloc-sim poses [--world FILE] --count N --seed S\n"
+               "       hybridloc-sim ablations   (the --fine-ablate names, with what each switches off)\n"
                "       hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE\n"
                "       hybridloc-sim record (--world FILE | --builtin home) --out FILE [--seed N] [--camera "
                "rendered|features] [--textures DIR] [--eigenspace FILE] [--no-regions] [--no-stations]\n";
@@ -55,6 +56,13 @@ int main(int argc, char** argv) {
   if (cmd == "poses") return hybridloc::sim::run_poses(argc - 2, argv + 2);
   if (cmd == "generate") return hybridloc::sim::run_generate(argc - 2, argv + 2);
   if (cmd == "record") return hybridloc::sim::run_record(argc - 2, argv + 2);
+  if (cmd == "ablations") {  // the --fine-ablate names, one a line, with what switching each off leaves
+    for (std::size_t k = 0; k < hybridloc::algo::ablation_count(); ++k) {
+      const hybridloc::algo::AblationInfo info = hybridloc::algo::ablation_at(k);
+      std::cout << info.name << "\t" << info.what << "\n";
+    }
+    return 0;
+  }
   if (cmd != "experiments") return usage(("unknown command '" + cmd + "'").c_str());
   hybridloc::sim::ExperimentOptions opt;
   for (int i = 2; i < argc; ++i) {
@@ -90,8 +98,8 @@ int main(int argc, char** argv) {
       hybridloc::algo::LocalizerConfig probe;
       if (!value(&v) || !hybridloc::algo::ablate(v.c_str(), &probe)) {
         std::string names;
-        for (const auto& info : hybridloc::algo::kAblations)
-          names += std::string(names.empty() ? "" : ", ") + info.name;
+        for (std::size_t k = 0; k < hybridloc::algo::ablation_count(); ++k)
+          names += std::string(names.empty() ? "" : ", ") + hybridloc::algo::ablation_at(k).name;
         return usage(("--fine-ablate needs one of " + names).c_str());
       }
       opt.ablations.push_back(v);

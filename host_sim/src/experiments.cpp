@@ -113,8 +113,9 @@ algo::LocalizerConfig config_for(algo::FineVariant v, std::uint64_t seed,
   algo::LocalizerConfig c;
   c.fine.variant = v;
   c.fine.seed = seed;
-  c.region_handoff = v == algo::FineVariant::kDefault;  // the paper variant stays as printed
-  c.laser_guess = v == algo::FineVariant::kDefault;
+  // The paper variant stays as printed.
+  (void)algo::set_step(&c, "region_handoff", v == algo::FineVariant::kDefault);
+  (void)algo::set_step(&c, "laser_guess", v == algo::FineVariant::kDefault);
   for (const std::string& a : ablations) (void)algo::ablate(a.c_str(), &c);
   return c;
 }
@@ -155,7 +156,7 @@ Trial localize_once(Bench& b, const Simulator& sim, const Pose2& truth_world, al
     t.node_share = result.node_share;
     t.inlier_fraction = result.inlier_fraction;
     t.spread_mm = result.spread_mm;
-    t.look_alike_ratio = result.look_alike_ratio;
+    t.look_alike_ratio = result.measured_by("look_alike");
     t.estimate_world = algo::compose(w.nodes[result.node].pose, result.pose);
     if (t.true_node >= 0) {
       const Pose2 est_world = t.estimate_world;

@@ -431,7 +431,8 @@ bool write_report(const ReportData& r, std::string* error) {
      << (r.camera_note.empty() ? std::string() : " (" + r.camera_note + ")") << ". Run time "
      << fmt(r.run_s, 1) << " s.\n\n";
   for (const std::string& a : r.options.ablations) {
-    for (const algo::AblationInfo& info : algo::kAblations) {
+    for (std::size_t i = 0; i < algo::ablation_count(); ++i) {
+      const algo::AblationInfo info = algo::ablation_at(i);
       if (a == info.name)
         md << "Ablation: **" << a << " off** (`--fine-ablate " << a << "`): " << info.what << ".\n\n";
     }

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <vector>
 
+#include "hybridloc/algo/localizer.h"
 #include "hybridloc/algo/map_model.h"
+#include "hybridloc/algo/post_filter.h"
 #include "support/heap_guard.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
@@ -20,6 +22,11 @@ namespace {
 Map g_map;  // megabytes: static storage
 FinePoseEstimator g_scorer;
 LocalPoseSearch g_search;
+Localizer g_localizer;
+Observation g_obs;
+RecognitionResult g_rec;
+StaticVector<FineSeed, 2 * kMaxFineSeeds> g_places;
+LocalizerConfig g_cfg;
 
 struct Segment {
   double ax, ay, bx, by;
@@ -138,4 +145,52 @@ TEST(LocalSearch, BadInputsAreErrors) {
         Status::kOutOfRange);
   CHECK(g_search.search(g_map, 0, Span<const Point2>(&p, 1), Pose2{}, g_scorer, nullptr, &overlap) ==
         Status::kInvalidArgument);
+}
+
+// The post-filter steps that use this room, called on their own (post_filter.h).
+namespace {
+StepContext room_context(const std::vector<Point2>& scan) {
+  g_obs.features.clear();
+  CHECK(g_obs.scan_mm.assign(Span<const Point2>(scan.data(), scan.size())) == Status::kOk);
+  return StepContext{
+      g_map,    g_obs,    g_cfg,       g_rec,   Span<const FineSeed>(), Span<ParticleSnapshot>(),
+      g_scorer, g_search, g_localizer, g_places};
+}
+}  // namespace
+
+TEST(LocalSearch, TheLocalSearchStepMovesAWeakAnswerOneSofaDepthAwayToTheTruePose) {
+  build(false);
+  const Pose2 truth_world{1500.0, 1200.0, deg_to_rad(30.0)};
+  const std::vector<Point2> scan = scan_from(truth_world);
+  const Pose2 truth = in_south(truth_world.x_mm, truth_world.y_mm, 30.0);
+  StepContext ctx = room_context(scan);
+  LocalizationResult answer;
+  answer.converged = true;
+  answer.pose = Pose2{truth.x_mm + 650.0, truth.y_mm - 200.0, truth.theta_rad + deg_to_rad(6.0)};
+  answer.inlier_fraction = 0.3f;  // a weak answer
+  answer.iterations = 10;
+  CHECK_TRUE(search_locally(ctx, &answer));
+  DOUBLES_EQUAL(truth.x_mm, answer.pose.x_mm, 20.0);
+  DOUBLES_EQUAL(truth.y_mm, answer.pose.y_mm, 20.0);
+  DOUBLES_EQUAL(0.0, rad_to_deg(wrap_angle_rad(answer.pose.theta_rad - truth.theta_rad)), 0.5);
+  DOUBLES_EQUAL(0.769, answer.inlier_fraction, 0.02);  // measured: 0.769 (the sofa hides part of the room)
+  CHECK(answer.iterations > 10);                       // the look's own iterations count
+  // An answer that explains enough of the scan is not looked around.
+  LocalizationResult good;
+  good.converged = true;
+  good.pose = truth;
+  good.inlier_fraction = kLocalSearchBelowInliers;
+  CHECK_FALSE(search_locally(ctx, &good));
+  DOUBLES_EQUAL(truth.x_mm, good.pose.x_mm, 0.0);
+}
+
+TEST(LocalSearch, TheUnseenVetoFiresBehindTheSofaOnly) {
+  build(false);
+  StepContext ctx = room_context(scan_from(Pose2{3000.0, 1300.0, 0.0}));
+  LocalizationResult answer;
+  VetoFinding f;
+  answer.pose = in_south(3000, 3000, 0);  // behind the sofa
+  CHECK_TRUE(veto_unseen(ctx, answer, &f));
+  answer.pose = in_south(3000, 1300, 0);  // between the node point and the sofa
+  CHECK_FALSE(veto_unseen(ctx, answer, &f));
 }

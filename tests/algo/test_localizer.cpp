@@ -101,10 +101,13 @@ TEST(Localizer, AResultReusedForAFailedCallKeepsNothingOfThePreviousAnswer) {
   g_result.handed_over = true;
   g_result.filter_node = 3;
   // ... and had been ambiguous for every reason there is.
-  g_result.look_alike = true;
-  g_result.look_alike_ratio = 0.95f;
-  g_result.only_twins = true;
-  g_result.objects_elsewhere = true;
+  g_result.ambiguity = AmbiguityReason::kLookAlike;
+  g_result.answer = PlaceAnswer::kAmbiguous;
+  g_result.decided_by = &kPostFilterSteps[0];
+  g_result.reason = "a reason";
+  g_result.has_other_place = true;
+  g_result.other_place = 2;
+  CHECK(g_result.trace.push_back(StepTrace{}) == Status::kOk);
   g_obs.scan_mm.clear();
   CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kEmptyInput);
   CHECK_FALSE(g_result.handed_over);
@@ -113,10 +116,13 @@ TEST(Localizer, AResultReusedForAFailedCallKeepsNothingOfThePreviousAnswer) {
   LONGS_EQUAL(0, g_result.recognized.size());
   CHECK_FALSE(g_result.converged);
   DOUBLES_EQUAL(0.0, g_result.confidence, 0.0);
-  CHECK_FALSE(g_result.look_alike);
-  DOUBLES_EQUAL(0.0, g_result.look_alike_ratio, 0.0);
-  CHECK_FALSE(g_result.only_twins);
-  CHECK_FALSE(g_result.objects_elsewhere);
+  CHECK(g_result.ambiguity == AmbiguityReason::kNone);
+  CHECK(g_result.answer == PlaceAnswer::kLocalized);
+  CHECK(g_result.decided_by == nullptr);
+  STRCMP_EQUAL("", g_result.reason);
+  CHECK_FALSE(g_result.has_other_place);
+  LONGS_EQUAL(0, g_result.trace.size());
+  DOUBLES_EQUAL(0.0, g_result.measured_by("look_alike"), 0.0);
 }
 
 TEST(Localizer, EmptyMapIsAnError) {
@@ -187,12 +193,14 @@ TEST(Localizer, NothingRecognizedGetsTheLasersGuessAsAnAmbiguousAnswer) {
   CHECK(g_localizer.localize_with_fallback(g_map, clutter, cfg, Span<ParticleSnapshot>(), &g_result,
                                            &fallback) == Status::kOk);
   CHECK(fallback == Localizer::Fallback::kNothingRecognized);
-  CHECK_TRUE(g_result.nothing_recognized);
+  CHECK(g_result.fallback == Fallback::kNothingRecognized);
+  CHECK(g_result.replaced_by("laser_guess"));
+  CHECK(g_result.ambiguity == AmbiguityReason::kNothingRecognized);
   LONGS_EQUAL(1, g_result.node);  // room 1's layout is its own
   const char* why = nullptr;
   CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
   STRCMP_EQUAL("no object recognized well enough for a pose: the place is the laser's best guess", why);
-  cfg.laser_guess = false;  // --fine-ablate laser_guess: no place named
+  CHECK(ablate("laser_guess", &cfg));  // no place named
   CHECK(g_localizer.localize_with_fallback(g_map, clutter, cfg, Span<ParticleSnapshot>(), &g_result,
                                            &fallback) == Status::kNoCandidates);
   CHECK(fallback == Localizer::Fallback::kNone);
@@ -279,18 +287,19 @@ TEST(Localizer, AnObjectSeenAwayFromWhereTheAnswerPutsItMakesTheAnswerAmbiguous)
   CHECK(g_result.converged);
   LONGS_EQUAL(0, g_result.node);
   DOUBLES_EQUAL(west.x_mm, g_result.pose.x_mm, 50.0);  // the laser's place
-  CHECK(g_result.object_disagrees);
+  CHECK(g_result.flagged_by("object_pose"));
+  CHECK(g_result.ambiguity == AmbiguityReason::kObjectMisplaced);
   const char* why = nullptr;
   CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
   STRCMP_EQUAL(
       "a recognized object is seen more than 1 m from where this pose puts it: the layout may repeat", why);
   // Seen where the answer puts them (the usual case), the objects let it stand.
   CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
-  CHECK_FALSE(g_result.object_disagrees);
+  CHECK_FALSE(g_result.flagged_by("object_pose"));
   CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kLocalized);
   // Off, the laser's place is localized.
   CHECK(ablate("object_pose", &cfg));
   CHECK(g_localizer.localize(g_map, moved, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
-  CHECK_FALSE(g_result.object_disagrees);
+  CHECK_FALSE(g_result.flagged_by("object_pose"));
   CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kLocalized);
 }

@@ -136,14 +136,15 @@ TEST(ObjectEvidence, TwinsAreFoundByTheirLookAndOnlyTwinsAnswerAmbiguous) {
   CHECK(g_obs.features.resize_down(30) == Status::kOk);
   LocalizerConfig cfg;
   CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
-  CHECK(g_result.only_twins);
+  CHECK(g_result.flagged_by("twins"));
+  CHECK(g_result.ambiguity == AmbiguityReason::kOnlyTwins);
   const char* why = "";
   CHECK(classify_answer(Status::kOk, g_result, &why) == PlaceAnswer::kAmbiguous);
   CHECK(std::strstr(why, "twin") != nullptr);
   // Seeing all of room 2's objects, the same place is localized in room 2.
   test::make_synthetic_observation(g_map, 2, pose, 7, 0, &g_obs);
   CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
-  CHECK(!g_result.only_twins);
+  CHECK(!g_result.flagged_by("twins"));
   CHECK(classify_answer(Status::kOk, g_result) == PlaceAnswer::kLocalized);
   LONGS_EQUAL(2, g_result.node);
   // Twins off (--fine-ablate twins): here the twin stands elsewhere in its look-alike room, so the
@@ -153,9 +154,9 @@ TEST(ObjectEvidence, TwinsAreFoundByTheirLookAndOnlyTwinsAnswerAmbiguous) {
   test::make_synthetic_observation(g_map, 2, pose, 7, 0, &g_obs);
   CHECK(g_obs.features.resize_down(30) == Status::kOk);
   CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
-  CHECK(!g_result.only_twins);
-  CHECK(!g_result.look_alike);
-  CHECK(g_result.look_alike_ratio > 0.0f && g_result.look_alike_ratio < 0.5f);
+  CHECK(!g_result.flagged_by("twins"));
+  CHECK(!g_result.flagged_by("look_alike"));
+  CHECK(g_result.measured_by("look_alike") > 0.0f && g_result.measured_by("look_alike") < 0.5f);
   CHECK(classify_answer(Status::kOk, g_result) == PlaceAnswer::kLocalized);
   LONGS_EQUAL(2, g_result.node);
 }

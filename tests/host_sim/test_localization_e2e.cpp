@@ -84,7 +84,7 @@ TEST(LocalizationE2E, PaperVariantLandsNearTheTruthInSomeNode) {
   Rng pick(77);
   LocalizerConfig cfg;
   cfg.fine.variant = FineVariant::kPaper;
-  cfg.region_handoff = false;
+  CHECK(set_step(&cfg, "region_handoff", false));
   int near = 0;
   for (int i = 0; i < 6; ++i) {
     const Pose2 truth = random_free(s, pick);

@@ -74,6 +74,7 @@ int run_localize(int argc, char** argv) {
   auto obs = std::make_unique<algo::Observation>();
   auto rr = std::make_unique<algo::RecognitionResult>();
   auto result = std::make_unique<algo::LocalizationResult>();
+  auto seeds = std::make_unique<StaticVector<algo::FineSeed, algo::kMaxFineSeeds>>();
   sim::MapBuildOptions mo;
   mo.seed = seed;
   if (sim::build_map(simulator, mo, map.get()) != Status::kOk) {
@@ -105,7 +106,7 @@ int run_localize(int argc, char** argv) {
   for (algo::FineVariant v : {algo::FineVariant::kDefault, algo::FineVariant::kPaper}) {
     algo::LocalizerConfig cfg;
     cfg.fine.variant = v;
-    cfg.region_handoff = v == algo::FineVariant::kDefault;
+    (void)algo::set_step(&cfg, "region_handoff", v == algo::FineVariant::kDefault);
     std::vector<double> t_rec, t_coarse, t_fine, t_all;
     for (int i = 0; i < reps; ++i) {
       cfg.fine.seed = seed + static_cast<std::uint64_t>(i);
@@ -113,10 +114,11 @@ int run_localize(int argc, char** argv) {
       const Status s1 = localizer->recognize(*map, *obs, cfg, rr.get());
       t_rec.push_back(ms_since(t0));
       t0 = Clock::now();
-      const Status s2 = localizer->coarse(*map, *obs, cfg, *rr, result.get());
+      const Status s2 = localizer->coarse(*map, *obs, cfg, *rr, result.get(), *seeds);
       t_coarse.push_back(ms_since(t0));
       t0 = Clock::now();
-      const Status s3 = localizer->fine(*map, *obs, cfg, Span<algo::ParticleSnapshot>(), result.get());
+      const Status s3 =
+          localizer->fine(*map, *obs, cfg, seeds->span(), Span<algo::ParticleSnapshot>(), result.get());
       t_fine.push_back(ms_since(t0));
       t0 = Clock::now();
       const Status s4 = localizer->localize(*map, *obs, cfg, Span<algo::ParticleSnapshot>(), result.get());

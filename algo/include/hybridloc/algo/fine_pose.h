@@ -20,6 +20,7 @@
 #include "hybridloc/algo/grid_image.h"
 #include "hybridloc/algo/map_model.h"
 #include "hybridloc/algo/rng.h"
+#include "hybridloc/algo/tuning.h"
 #include "hybridloc/base/result.h"
 #include "hybridloc/base/span.h"
 #include "hybridloc/base/status.h"
@@ -86,9 +87,6 @@ struct FinePoseResult {
   float inlier_fraction = 0.0f;    // robot points within kConfidenceInlierMm of the layout at `pose`
   float spread_mm = 0.0f;          // the samples' eq. 11 spread at the last iteration
 };
-
-// Robot points within this distance of the node's layout count as inliers (confidence).
-inline constexpr float kConfidenceInlierMm = 50.0f;
 
 // Eq. 8: from the overlap counts N of all samples, ω = N / ΣN, G = K / ω_max,
 // π = exp(-G (ω_max - ω)) / Σ exp(...). All counts zero gives uniform weights.

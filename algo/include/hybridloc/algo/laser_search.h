@@ -12,15 +12,12 @@
 #include "hybridloc/algo/fine_pose.h"
 #include "hybridloc/algo/geometry.h"
 #include "hybridloc/algo/map_model.h"
+#include "hybridloc/algo/tuning.h"
 #include "hybridloc/base/span.h"
 #include "hybridloc/base/static_vector.h"
 #include "hybridloc/base/status.h"
 
 namespace hybridloc::algo {
-
-inline constexpr float kLaserSearchRadiusMm = 3000.0f;     // area searched around a node without a region
-inline constexpr std::size_t kLaserSearchScanPoints = 90;  // scan points scored per pose (a subsample)
-inline constexpr std::size_t kLaserSearchMaxPosesPerNode = 400000;  // grid points x headings, per node
 
 // The scan points the grid searches score: at most kLaserSearchScanPoints, evenly spread over the scan.
 using LaserSearchSubsample = StaticVector<Point2, kLaserSearchScanPoints>;

@@ -11,26 +11,12 @@
 #include "hybridloc/algo/geometry.h"
 #include "hybridloc/algo/laser_search.h"
 #include "hybridloc/algo/map_model.h"
+#include "hybridloc/algo/tuning.h"
 #include "hybridloc/base/span.h"
 #include "hybridloc/base/static_vector.h"
 #include "hybridloc/base/status.h"
 
 namespace hybridloc::algo {
-
-// The re-search runs when the answer's layout explains less than this share of the scan points
-// (every wrong place of the generated worlds' experiment 3 was below 0.55; docs/decisions.md).
-inline constexpr float kLocalSearchBelowInliers = 0.6f;
-inline constexpr float kLocalSearchRadiusMm = 1200.0f;  // window half-width in x and y
-inline constexpr float kLocalSearchStepMm = 100.0f;
-inline constexpr float kLocalSearchHalfTurnDeg = 12.0f;  // window half-width in heading
-inline constexpr float kLocalSearchStepDeg = 3.0f;
-inline constexpr float kLocalSearchDistinctMm = 300.0f;  // an alternative lies at least this far away
-// The alternative replaces the answer when its fine pose explains this much more of the scan.
-inline constexpr float kLocalSearchMinGain = 0.05f;
-// unseen_check: the beams of a layout within this bearing of the answer's position must reach this far
-// past it (the robot's body stands in free space).
-inline constexpr double kSeenBearingDeg = 2.0;
-inline constexpr double kSeenMarginMm = 200.0;
 
 // Whether a beam of node n's scan within kSeenBearingDeg of p's bearing (node frame) reaches
 // kSeenMarginMm past p, or none returned near that bearing: the robot at p stands in free space the
