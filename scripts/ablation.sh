@@ -4,7 +4,7 @@
 # with each of its changes switched off in turn (`hybridloc-sim experiments --fine-ablate NAME`,
 # names from `hybridloc-sim ablations`: the post-filter table, algo/src/post_filter_steps.cpp). Prints the table; with --write, also puts it into
 # docs/fine_pose.md between its ablation-table markers.
-# Usage: scripts/ablation.sh [--write] [WORLD_KIND:SEED ...]
+# Usage: scripts/ablation.sh [--write] [WORLD_KIND:SEED ...]   (--steps-only: the post-filter table alone)
 #   (default: apartment:1 apartment:4 apartment:8 office:1 office:5 office:8)
 # Uses build/release (scripts/experiments.sh builds it).
 set -euo pipefail
@@ -13,6 +13,18 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 cd "$HYBRIDLOC_ROOT"
 write=0
 if [[ ${1:-} == --write ]]; then write=1; shift; fi
+# --steps-only: only the post-filter table (`hybridloc-sim steps`) into docs/fine_pose.md.
+if [[ ${1:-} == --steps-only ]]; then
+  steps=$(mktemp)
+  "$(build_dir release)/host_sim/hybridloc-sim" steps >"$steps"
+  awk -v table="$steps" '
+    /<!-- post-filter-steps:begin -->/ { print; while ((getline line < table) > 0) print line; skip = 1; next }
+    /<!-- post-filter-steps:end -->/ { skip = 0 }
+    !skip' docs/fine_pose.md >"$steps.md"
+  cp "$steps.md" docs/fine_pose.md
+  rm -f "$steps" "$steps.md"
+  exit 0
+fi
 worlds=("$@")
 [[ ${#worlds[@]} -gt 0 ]] || worlds=(apartment:1 apartment:4 apartment:8 office:1 office:5 office:8)
 sim=$(build_dir release)/host_sim/hybridloc-sim
@@ -57,5 +69,6 @@ if [[ $write -eq 1 ]]; then
     /<!-- ablation-table:end -->/ { skip = 0 }
     !skip' docs/fine_pose.md >"$work/fine_pose.md"
   cp "$work/fine_pose.md" docs/fine_pose.md
+  scripts/ablation.sh --steps-only
   echo "ablation.sh: docs/fine_pose.md updated"
 fi

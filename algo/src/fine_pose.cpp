@@ -545,23 +545,19 @@ Pose2 FinePoseEstimator::refine(const NodeGridView& v, const Pose2& start, float
   return pose;
 }
 
-Status FinePoseEstimator::set_node_factors(Span<const float> factors) {
-  has_node_factors_ = false;
-  if (factors.size() > kMaxNodes) return Status::kInvalidArgument;
-  for (float f : factors) {
-    if (!(f > 0.0f) || !std::isfinite(f)) return Status::kInvalidArgument;
-  }
-  for (std::size_t k = 0; k < kMaxNodes; ++k) node_factor_[k] = k < factors.size() ? factors[k] : 1.0f;
-  has_node_factors_ = !factors.empty();
-  return Status::kOk;
-}
-
 Status FinePoseEstimator::estimate(const Map& map, Span<const FineSeed> seeds,
                                    Span<const Point2> robot_scan_mm, const FinePoseConfig& config,
-                                   Span<ParticleSnapshot> snapshots, FinePoseResult* out) {
-  factors_active_ = has_node_factors_;  // set_node_factors() holds for this call only
-  has_node_factors_ = false;
+                                   Span<ParticleSnapshot> snapshots, FinePoseResult* out,
+                                   Span<const float> node_factors) {
+  factors_active_ = false;
   if (out == nullptr) return Status::kInvalidArgument;
+  if (node_factors.size() > kMaxNodes) return Status::kInvalidArgument;
+  for (float f : node_factors) {
+    if (!(f > 0.0f) || !std::isfinite(f)) return Status::kInvalidArgument;
+  }
+  for (std::size_t k = 0; k < kMaxNodes; ++k)
+    node_factor_[k] = k < node_factors.size() ? node_factors[k] : 1.0f;
+  factors_active_ = !node_factors.empty();
   HL_TRY(validate(map, seeds, robot_scan_mm, config));
   *out = FinePoseResult();
   const bool paper = config.variant == FineVariant::kPaper;

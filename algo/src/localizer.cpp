@@ -122,12 +122,19 @@ Status Localizer::coarse(const Map& map, const Observation& obs, const Localizer
 }
 
 Status Localizer::fine(const Map& map, const Observation& obs, const LocalizerConfig& config,
-                       Span<const FineSeed> seeds, Span<ParticleSnapshot> snapshots,
-                       LocalizationResult* out) {
+                       Span<const FineSeed> seeds, Span<ParticleSnapshot> snapshots, LocalizationResult* out,
+                       const RecognitionResult* recognition) {
   if (out == nullptr) return Status::kInvalidArgument;
   if (seeds.empty()) return Status::kNoCandidates;
+  float factors[kMaxNodes];
+  Span<const float> node_factors;
+  if (recognition != nullptr && config.object_evidence > 0.0f &&
+      config.fine.variant == FineVariant::kDefault) {
+    object_factors(map, *recognition, seeds, config.object_evidence, factors);
+    node_factors = Span<const float>(factors, map.node_count());
+  }
   FinePoseResult fine;
-  HL_TRY(fine_.estimate(map, seeds, obs.scan_mm.span(), config.fine, snapshots, &fine));
+  HL_TRY(fine_.estimate(map, seeds, obs.scan_mm.span(), config.fine, snapshots, &fine, node_factors));
   take_fine_pose(fine, out);
   return Status::kOk;
 }
@@ -149,12 +156,7 @@ Status Localizer::localize(const Map& map, const Observation& obs, const Localiz
   if (out->status != Status::kOk) return out->status;
   out->status = coarse(map, obs, config, recognition_, out, seeds_);
   if (out->status != Status::kOk) return out->status;
-  if (config.object_evidence > 0.0f && config.fine.variant == FineVariant::kDefault) {
-    float factors[kMaxNodes];
-    object_factors(map, recognition_, seeds_.span(), config.object_evidence, factors);
-    (void)fine_.set_node_factors(Span<const float>(factors, map.node_count()));
-  }
-  out->status = fine(map, obs, config, seeds_.span(), snapshots, out);
+  out->status = fine(map, obs, config, seeds_.span(), snapshots, out, &recognition_);
   if (out->status != Status::kOk) return out->status;
   StepContext ctx = context(map, obs, config, recognition_, snapshots);
   run_refiners(ctx, kScopeObjects, out);
@@ -218,13 +220,13 @@ Status Localizer::laser_only(const Map& map, const Observation& obs, const Local
   no_recognition_.recognized_labels.clear();
   StepContext ctx = context(map, obs, config, no_recognition_, snapshots);
   run_refiners(ctx, kScopeLaserOnly, out);
-  measure_laser_only(map, obs, config, out);
+  measure_laser_only(ctx, out);
   run_vetoes(ctx, kScopeLaserOnly, out);
   return out->status;
 }
 
-void Localizer::measure_laser_only(const Map& map, const Observation& obs, const LocalizerConfig& config,
-                                   LocalizationResult* out) {
+void Localizer::measure_laser_only(StepContext& ctx, LocalizationResult* out) {
+  const Map& map = ctx.map;
   out->best_fit_inliers = out->inlier_fraction;
   if (!out->converged) {
     const LaserSearchSeed* top = nullptr;
@@ -232,9 +234,7 @@ void Localizer::measure_laser_only(const Map& map, const Observation& obs, const
       if (top == nullptr || s.overlap > top->overlap) top = &s;
     }
     FinePoseResult r;
-    if (top != nullptr &&
-        fine_.estimate(map, Span<const FineSeed>(&top->seed, 1), obs.scan_mm.span(), config.fine,
-                       Span<ParticleSnapshot>(), &r) == Status::kOk &&
+    if (top != nullptr && fine_from_seed(ctx, top->seed, &r) == Status::kOk &&
         r.inlier_fraction > out->best_fit_inliers) {
       out->best_fit_inliers = r.inlier_fraction;
     }

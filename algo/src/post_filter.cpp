@@ -125,6 +125,11 @@ float LocalizationResult::measured_by(const char* name) const {
   return t != nullptr ? t->measure : 0.0f;
 }
 
+Status fine_from_seed(StepContext& ctx, const FineSeed& seed, FinePoseResult* out) {
+  return ctx.fine.estimate(ctx.map, Span<const FineSeed>(&seed, 1), ctx.obs.scan_mm.span(), ctx.config.fine,
+                           Span<ParticleSnapshot>(), out);
+}
+
 FineSeed seed_in_holder(const Map& map, const FineSeed& seed) {
   std::uint16_t holder = seed.node;
   Pose2 pose;

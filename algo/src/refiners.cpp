@@ -9,12 +9,6 @@ namespace hybridloc::algo {
 
 namespace {
 
-// A single-seed fine pose from `seed`, without samples kept.
-Status fine_from(StepContext& ctx, const FineSeed& seed, FinePoseResult* out) {
-  return ctx.fine.estimate(ctx.map, Span<const FineSeed>(&seed, 1), ctx.obs.scan_mm.span(), ctx.config.fine,
-                           Span<ParticleSnapshot>(), out);
-}
-
 // The samples the caller keeps (the firmware's covariance, the figures) must be those of the pose that
 // replaced the filter's: the same single-seed run again (same seed, same result) into the buffer.
 std::uint16_t snapshots_of(StepContext& ctx, const FineSeed& seed) {
@@ -37,7 +31,7 @@ bool hand_over_region(StepContext& ctx, LocalizationResult* a) {
   if (ctx.map.node_holding(a->node, a->pose, &holder, &in_holder) != Status::kOk || holder == a->node)
     return false;
   FinePoseResult refined;
-  if (fine_from(ctx, FineSeed{holder, in_holder}, &refined) != Status::kOk || refined.node != holder)
+  if (fine_from_seed(ctx, FineSeed{holder, in_holder}, &refined) != Status::kOk || refined.node != holder)
     return false;
   const bool moved = std::hypot(refined.pose.x_mm - in_holder.x_mm, refined.pose.y_mm - in_holder.y_mm) >
                          kHandoverMaxShiftMm ||
@@ -90,7 +84,7 @@ bool choose_by_objects(StepContext& ctx, LocalizationResult* a) {
     const FineSeed coarse_seed{c.node, c.coarse.planar()};
     const FineSeed seed = ctx.config.seed_handoff ? seed_in_holder(ctx.map, coarse_seed) : coarse_seed;
     FinePoseResult r;
-    if (fine_from(ctx, seed, &r) != Status::kOk || !r.converged) continue;
+    if (fine_from_seed(ctx, seed, &r) != Status::kOk || !r.converged) continue;
     if (a->converged && same_place(ctx.map, a->node, a->pose, r.node, r.pose)) continue;  // came back
     // The layout there must explain the scan about as well as the answer's does: the objects choose
     // between places the laser cannot tell apart, never against the laser.
@@ -124,7 +118,7 @@ bool search_locally(StepContext& ctx, LocalizationResult* a) {
   }
   const FineSeed seed{a->node, best};
   FinePoseResult alt;
-  const Status e = fine_from(ctx, seed, &alt);
+  const Status e = fine_from_seed(ctx, seed, &alt);
   if (e != Status::kOk && e != Status::kNotConverged) return false;
   a->iterations = static_cast<std::uint16_t>(a->iterations + alt.iterations);
   if (!alt.converged || alt.node != a->node || alt.inlier_fraction < a->inlier_fraction + kLocalSearchMinGain)

@@ -127,10 +127,7 @@ bool veto_look_alike(StepContext& ctx, const LocalizationResult& a, VetoFinding*
       seen = seen || same_place(ctx.map, c.node, c.coarse, seed.node, seed.coarse);
     if (seen) continue;
     FinePoseResult r;
-    if (ctx.fine.estimate(ctx.map, Span<const FineSeed>(&seed, 1), ctx.obs.scan_mm.span(), ctx.config.fine,
-                          Span<ParticleSnapshot>(), &r) != Status::kOk) {
-      continue;
-    }
+    if (fine_from_seed(ctx, seed, &r) != Status::kOk) continue;
     (void)ctx.places.push_back(FineSeed{r.node, r.pose});
     (void)ctx.places.push_back(seed);
     if (same_place(ctx.map, a.node, a.pose, r.node, r.pose)) continue;  // it came back to the answer

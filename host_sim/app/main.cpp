@@ -12,6 +12,7 @@
 #include <string>
 
 #include "hybridloc/algo/ablation.h"
+#include "hybridloc/algo/place_answer.h"
 #include "hybridloc/sim/experiments.h"
 #include "poses_command.h"
 #include "generate_command.h"
@@ -31,6 +32,7 @@ int usage(const char* why) {
                "[--direction K] [--seed N] --left OUT.png [--right OUT.png]\n"
                "       hybridloc-sim poses [--world FILE] --count N --seed S\n"
                "       hybridloc-sim ablations   (the --fine-ablate names, with what each switches off)\n"
+               "       hybridloc-sim steps       (the post-filter table, as docs/fine_pose.md shows it)\n"
                "       hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE\n"
                "       hybridloc-sim record (--world FILE | --builtin home) --out FILE [--seed N] [--camera "
                "rendered|features] [--textures DIR] [--eigenspace FILE] [--no-regions] [--no-stations]\n";
@@ -41,6 +43,36 @@ bool parse_u64(const std::string& s, std::uint64_t* v) {
   if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 18) return false;
   *v = std::stoull(s);
   return true;
+}
+
+// The post-filter table (algo/post_filter.h) as the Markdown table of docs/fine_pose.md.
+int print_post_filter_steps() {
+  using namespace hybridloc::algo;
+  std::cout << "| step | kind | default | looks at | when it fires / off |\n|---|---|---|---|---|\n";
+  static const LocalizationResult laser_alone = [] {
+    LocalizationResult r;
+    r.fallback = Fallback::kNoFeatures;
+    return r;
+  }();
+  for (const PostFilterStep& s : kPostFilterSteps) {
+    const bool veto = s.kind == StepKind::kVeto;
+    std::string scope;
+    if (s.scope & kScopeObjects) scope += "objects' answers";
+    if (s.scope & kScopeLaserOnly) scope += std::string(scope.empty() ? "" : ", ") + "laser-only answers";
+    if (s.scope & kScopeNoCandidates) scope += "nothing recognized";
+    if (s.scope & kScopeConverged) scope += "; converged";
+    if (s.scope & kScopeDefaultVariant) scope += "; default variant";
+    const char* by_default = s.by_default == StepDefault::kAlways ? "always"
+                             : s.by_default == StepDefault::kOn   ? "on"
+                                                                  : "off";
+    std::cout << "| `" << s.name << "` | " << (veto ? "veto" : "refiner") << " | " << by_default << " | "
+              << scope << " | ";
+    if (veto) std::cout << place_answer_name(s.answer) << ": " << s.reason_text(laser_alone);
+    if (veto && s.by_default != StepDefault::kAlways) std::cout << "; off: ";
+    if (!veto || s.by_default != StepDefault::kAlways) std::cout << s.when_off;
+    std::cout << " |\n";
+  }
+  return 0;
 }
 
 }  // namespace
@@ -56,6 +88,7 @@ int main(int argc, char** argv) {
   if (cmd == "poses") return hybridloc::sim::run_poses(argc - 2, argv + 2);
   if (cmd == "generate") return hybridloc::sim::run_generate(argc - 2, argv + 2);
   if (cmd == "record") return hybridloc::sim::run_record(argc - 2, argv + 2);
+  if (cmd == "steps") return print_post_filter_steps();
   if (cmd == "ablations") {  // the --fine-ablate names, one a line, with what switching each off leaves
     for (std::size_t k = 0; k < hybridloc::algo::ablation_count(); ++k) {
       const hybridloc::algo::AblationInfo info = hybridloc::algo::ablation_at(k);

@@ -98,14 +98,13 @@ class FinePoseEstimator {
  public:
   // `snapshots` may be empty. When it is shorter than the number of iterations,
   // the first ones are kept and the last slot always holds the final iteration.
+  // `node_factors`, kDefault only: per map node, a factor on every sample's weight at every iteration
+  // (the recognition evidence that tells look-alike layouts apart; object_factors() in post_filter.h).
+  // Empty (the default) or all ones: the laser alone. kInvalidArgument for more than kMaxNodes factors
+  // or one that is not finite and positive.
   Status estimate(const Map& map, Span<const FineSeed> seeds, Span<const Point2> robot_scan_mm,
-                  const FinePoseConfig& config, Span<ParticleSnapshot> snapshots, FinePoseResult* out);
-
-  // kDefault only: per map node, a factor on every sample's weight at every iteration of the next
-  // estimate() (the recognition evidence that tells look-alike layouts apart; localizer.h). Empty
-  // (the default) or all ones: the laser alone. Used once, then cleared. kInvalidArgument for more
-  // than kMaxNodes factors or one that is not finite and positive.
-  Status set_node_factors(Span<const float> factors);
+                  const FinePoseConfig& config, Span<ParticleSnapshot> snapshots, FinePoseResult* out,
+                  Span<const float> node_factors = Span<const float>());
 
   // Eq. 9 overlap N: occupied cells of `node`'s grid image that contain at least one
   // point of `robot_scan_mm` placed at `pose` ({R} in {N}); each cell counted once.
@@ -144,9 +143,8 @@ class FinePoseEstimator {
   // kDefault: each seeded node's frame in the first seed's node frame (through the map's arcs), so
   // that samples of several nodes at one place count as converged (place_spread_mm).
   Pose2 node_in_reference_[kMaxNodes];
-  bool related_ = false;  // every seeded node is connected to the first one
-  bool has_node_factors_ = false;
-  bool factors_active_ = false;
+  bool related_ = false;               // every seeded node is connected to the first one
+  bool factors_active_ = false;        // this estimate() has node factors
   Point2 scan_[kMaxScanPoints];        // robot scan, {R}, mm
   Point2 scan_cells_[kMaxScanPoints];  // the same in grid cells (kPaper overlap)
   std::uint32_t scan_count_ = 0;

@@ -143,15 +143,18 @@ class Localizer {
   // Stage 2: a coarse pose per candidate, into out->candidates; the fine pose's seeds into *seeds.
   Status coarse(const Map& map, const Observation& obs, const LocalizerConfig& config,
                 const RecognitionResult& recognition, LocalizationResult* out, VectorRef<FineSeed>& seeds);
-  // Stage 3: the fine pose from those seeds into the answer, before any post-filter step.
+  // Stage 3: the fine pose from those seeds into the answer, before any post-filter step. With
+  // `recognition` (kDefault, object_evidence > 0), the recognized objects weigh the samples of the
+  // nodes that hold them (object_factors()).
   Status fine(const Map& map, const Observation& obs, const LocalizerConfig& config,
-              Span<const FineSeed> seeds, Span<ParticleSnapshot> snapshots, LocalizationResult* out);
+              Span<const FineSeed> seeds, Span<ParticleSnapshot> snapshots, LocalizationResult* out,
+              const RecognitionResult* recognition = nullptr);
 
  private:
   StepContext context(const Map& map, const Observation& obs, const LocalizerConfig& config,
                       const RecognitionResult& recognition, Span<ParticleSnapshot> snapshots);
-  void measure_laser_only(const Map& map, const Observation& obs, const LocalizerConfig& config,
-                          LocalizationResult* out);
+  // The laser alone: the best fit of a layout found, and the runner-up's ratio.
+  void measure_laser_only(StepContext& ctx, LocalizationResult* out);
 
   Recognizer recognizer_;
   FinePoseEstimator fine_;

@@ -172,6 +172,9 @@ void object_factors(const Map& map, const RecognitionResult& rec, Span<const Fin
 void unique_object_factors(const Map& map, const RecognitionResult& rec, Span<const FineSeed> seeds,
                            float evidence, float* factors);
 
+// A fine pose of its own from one seed, for a step: no object factors, no samples kept.
+Status fine_from_seed(StepContext& ctx, const FineSeed& seed, FinePoseResult* out);
+
 // The seed in the node whose area holds its pose (seed_handoff); the seed itself when no area holds it.
 FineSeed seed_in_holder(const Map& map, const FineSeed& seed);
 // The fine pose's result becomes the answer (its node is the filter's node; not handed over).
