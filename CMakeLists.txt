@@ -37,6 +37,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hal/CMakeLists.txt)
   add_subdirectory(hal)
 endif()
 if(HYBRIDLOC_BUILD_HOST OR HYBRIDLOC_BUILD_SIM)
+  # mapping: recordings and the map builder (host code, no simulator); host_sim records into it.
+  add_subdirectory(mapping)
   add_subdirectory(host_sim)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists.txt AND TARGET hybridloc_hal_core)

@@ -1,5 +1,5 @@
 # libFuzzer targets for the hal decoders, the algo map image decoder and the host text formats (world
-# files, CARMEN logs and relations). Needs clang (-fsanitize=fuzzer,address,undefined).
+# files, CARMEN logs and relations, the mapping layer's recording files). Needs clang (-fsanitize=fuzzer,address,undefined).
 #
 # Two ways in:
 #   - standalone (what scripts/fuzz.sh does):  cmake -S fuzz -B build/fuzz -DCMAKE_CXX_COMPILER=clang++-14
@@ -62,7 +62,6 @@ set(HYBRIDLOC_FUZZ_TARGETS
 add_library(hybridloc_text_fuzz STATIC
   ${HYBRIDLOC_FUZZ_ROOT}/host_sim/src/world_file.cpp
   ${HYBRIDLOC_FUZZ_ROOT}/host_sim/src/world.cpp
-  ${HYBRIDLOC_FUZZ_ROOT}/host_sim/src/recording_file.cpp
   ${HYBRIDLOC_FUZZ_ROOT}/tools/carmen/src/text_fields.cpp
   ${HYBRIDLOC_FUZZ_ROOT}/tools/carmen/src/log_reader.cpp
   ${HYBRIDLOC_FUZZ_ROOT}/tools/carmen/src/relations.cpp
@@ -73,6 +72,12 @@ target_include_directories(hybridloc_text_fuzz PUBLIC ${HYBRIDLOC_FUZZ_ROOT}/hos
 target_compile_options(hybridloc_text_fuzz PRIVATE ${HYBRIDLOC_FUZZ_FLAGS}
                                                    -fsanitize=fuzzer-no-link,address,undefined)
 list(APPEND HYBRIDLOC_FUZZ_TARGETS fuzz_world_file fuzz_carmen_log fuzz_carmen_relations fuzz_recording_file)
+# The mapping layer's recording file reader (host code; header-only algo parts, no simulator).
+add_library(hybridloc_mapping_fuzz STATIC ${HYBRIDLOC_FUZZ_ROOT}/mapping/src/recording_file.cpp)
+target_include_directories(hybridloc_mapping_fuzz PUBLIC ${HYBRIDLOC_FUZZ_ROOT}/mapping/include
+  ${HYBRIDLOC_FUZZ_ROOT}/algo/include ${HYBRIDLOC_FUZZ_ROOT}/base/include)
+target_compile_options(hybridloc_mapping_fuzz PRIVATE ${HYBRIDLOC_FUZZ_FLAGS}
+                                                      -fsanitize=fuzzer-no-link,address,undefined)
 
 foreach(t IN LISTS HYBRIDLOC_FUZZ_TARGETS)
   add_executable(${t} ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)
@@ -82,3 +87,4 @@ foreach(t IN LISTS HYBRIDLOC_FUZZ_TARGETS)
   target_link_libraries(${t} PRIVATE hybridloc_hal_fuzz hybridloc_text_fuzz)
 endforeach()
 target_link_libraries(fuzz_map_image PRIVATE hybridloc_algo_map_fuzz)
+target_link_libraries(fuzz_recording_file PRIVATE hybridloc_mapping_fuzz)

@@ -1,9 +1,9 @@
-# host_sim: the simulated world, its sensors, the map builder and the paper's
-# experiments. Host program code: the standard library is allowed.
+# host_sim: the simulated world, its sensors, the mapper's walk (it produces the mapping layer's
+# recordings) and the paper's experiments. Host program code: the standard library is allowed.
 file(GLOB HOST_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(hybridloc_host_sim STATIC ${HOST_SIM_SOURCES})
 target_include_directories(hybridloc_host_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hybridloc_host_sim PUBLIC hybridloc_algo PRIVATE hybridloc_warnings)
+target_link_libraries(hybridloc_host_sim PUBLIC hybridloc_algo hybridloc_mapping PRIVATE hybridloc_warnings)
 # Picture files (textures, the vision tool's inputs): Debian's libstb (stb_image, stb_image_write).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)

@@ -20,7 +20,7 @@ esac
 command -v clang-format >/dev/null 2>&1 || scripts/deps.sh format
 
 dirs=()
-for d in base algo hal firmware host_sim tools tests fuzz; do
+for d in base algo hal firmware mapping host_sim tools tests fuzz; do
   [[ -d $d ]] && dirs+=("$d")
 done
 mapfile -t files < <(find "${dirs[@]}" -type f \( -name '*.h' -o -name '*.cpp' \) | sort)

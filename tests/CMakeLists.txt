@@ -36,6 +36,15 @@ if(TARGET hybridloc_firmware)
   endif()
 endif()
 
+# The mapping layer (recordings, the map builder): no simulator needed, so also where only host_sim's
+# library is built (the aarch64 preset).
+if(TARGET hybridloc_mapping)
+  file(GLOB MAPPING_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mapping/*.cpp)
+  add_executable(hybridloc_mapping_tests main.cpp ${MAPPING_TEST_SOURCES})
+  target_link_libraries(hybridloc_mapping_tests PRIVATE hybridloc_test_support hybridloc_mapping hybridloc_warnings)
+  add_test(NAME mapping COMMAND hybridloc_mapping_tests)
+endif()
+
 if(HYBRIDLOC_BUILD_HOST)
   file(GLOB SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host_sim/*.cpp)
   if(SIM_TEST_SOURCES)

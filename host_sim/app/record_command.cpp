@@ -9,8 +9,8 @@
 #include <memory>
 #include <string>
 
+#include "hybridloc/mapping/recording_file.h"
 #include "hybridloc/sim/mapper_walk.h"
-#include "hybridloc/sim/recording_file.h"
 #include "hybridloc/sim/rendered_camera.h"
 #include "hybridloc/sim/renderer.h"
 #include "hybridloc/sim/simulator.h"
@@ -95,7 +95,7 @@ int run_record(int argc, char** argv) {
     }
     walk.rendered = rig.camera.get();
   }
-  Recording rec;
+  mapping::Recording rec;
   MapperWalkReport report;
   const Status s = record_mapping(sim, walk, &rec, &report);
   if (s != Status::kOk) {
@@ -104,14 +104,14 @@ int run_record(int argc, char** argv) {
     return 1;
   }
   std::string error;
-  if (!write_recording(out, rec, &error)) {
+  if (!mapping::write_recording(out, rec, &error)) {
     std::cerr << "hybridloc-sim record: " << error << "\n";
     return 1;
   }
   std::size_t features = 0, labelled = 0;
-  for (const RecordedNode& n : rec.nodes) {
+  for (const mapping::RecordedNode& n : rec.nodes) {
     features += n.features.size();
-    for (const RecordedFeature& f : n.features) labelled += f.label.empty() ? 0 : 1;
+    for (const mapping::RecordedFeature& f : n.features) labelled += f.label.empty() ? 0 : 1;
   }
   std::cout << "wrote " << out << ": world '" << world.name << "', " << camera << " camera, "
             << rec.nodes.size() << " nodes, "

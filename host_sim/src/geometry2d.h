@@ -1,5 +1,5 @@
 // Private 2D geometry helpers of host_sim (world frame, millimetres): polygon
-// area and edges, segment intersection, point-to-segment distance. Not part of
+// area, point-to-segment distance, distance to a polygon's boundary. Not part of
 // the public API; included only by host_sim/src/*.cpp.
 #pragma once
 
@@ -21,9 +21,5 @@ double distance_to_segment_mm(const Vec2& p, const Vec2& a, const Vec2& b);
 
 // Smallest distance from p to the polygon's boundary, mm.
 double distance_to_boundary_mm(const Polygon& poly, const Vec2& p);
-
-// True when the two polygons share a piece of boundary longer than min_shared_mm
-// or overlap (a vertex of one strictly inside the other, or crossing edges).
-bool polygons_touch(const Polygon& a, const Polygon& b, double min_shared_mm);
 
 }  // namespace hybridloc::sim::detail

@@ -11,6 +11,14 @@
 #include "hybridloc/sim/rendered_camera.h"
 
 namespace hybridloc::sim {
+
+// What the walk records: the mapping layer's recording.
+using mapping::RecordedFeature;
+using mapping::RecordedNode;
+using mapping::RecordedScan;
+using mapping::RecordedView;
+using mapping::Recording;
+
 namespace {
 
 // Each node gets its own random stream so that editing one node leaves the others' recordings

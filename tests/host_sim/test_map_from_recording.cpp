@@ -10,10 +10,10 @@
 #include <vector>
 
 #include "hybridloc/algo/map_model.h"
+#include "hybridloc/mapping/recording_file.h"
+#include "hybridloc/mapping/recording_map.h"
 #include "hybridloc/sim/map_builder.h"
 #include "hybridloc/sim/mapper_walk.h"
-#include "hybridloc/sim/recording_file.h"
-#include "hybridloc/sim/recording_map.h"
 #include "hybridloc/sim/simulator.h"
 #include "hybridloc/sim/world_generator.h"
 #include "support/map_compare.h"
@@ -22,6 +22,7 @@
 #include <CppUTest/TestHarness.h>
 
 using namespace hybridloc;
+using namespace hybridloc::mapping;
 using namespace hybridloc::sim;
 
 namespace {

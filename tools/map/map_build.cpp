@@ -1,6 +1,6 @@
 // `hybridloc-map build`: makes a map and writes its image.
 // --recording FILE: from a mapper's recording (docs/recording-format.md; made on the robot or by
-// `hybridloc-sim record`), by host_sim's build_map_from_recording.
+// `hybridloc-sim record`), by the mapping layer's build_map_from_recording (no simulator).
 // --world FILE / --builtin home: records the mapper's walk in the simulator first (host_sim's
 // build_map). --camera rendered (the default) renders the camera's images and takes PCA-SIFT features
 // from them, as the firmware does with its camera; --camera features uses the feature-level camera
@@ -10,9 +10,9 @@
 
 #include <memory>
 
+#include "hybridloc/mapping/recording_file.h"
+#include "hybridloc/mapping/recording_map.h"
 #include "hybridloc/sim/map_builder.h"
-#include "hybridloc/sim/recording_file.h"
-#include "hybridloc/sim/recording_map.h"
 #include "hybridloc/sim/rendered_camera.h"
 #include "hybridloc/sim/renderer.h"
 #include "hybridloc/sim/simulator.h"
@@ -42,16 +42,16 @@ int write_image(const std::string& out_path, std::FILE* err) {
 
 int build_from_recording(const std::string& path, const std::string& out_path, std::uint64_t seed,
                          std::FILE* out, std::FILE* err) {
-  sim::Recording rec;
+  mapping::Recording rec;
   std::string error;
-  if (!sim::load_recording(path, &rec, &error)) {
+  if (!mapping::load_recording(path, &rec, &error)) {
     std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
     return kMapFileError;
   }
-  sim::RecordingMapOptions options;
+  mapping::RecordingMapOptions options;
   options.seed = seed;
-  sim::RecordingMapReport report;
-  const Status s = sim::build_map_from_recording(rec, options, &g_built, &report);
+  mapping::RecordingMapReport report;
+  const Status s = mapping::build_map_from_recording(rec, options, &g_built, &report);
   if (s != Status::kOk) {
     std::fprintf(err, "hybridloc-map build: the map of recording '%s' cannot be built: %s\n", path.c_str(),
                  report.failure.empty() ? status_message(s) : report.failure.c_str());

@@ -2,10 +2,10 @@
 // records scans on the way and the camera's pan directions at each node point, with the same noisy
 // sensors (feature-level or rendered camera); the mapper labels the objects in those views (here from
 // the simulation's object at each feature, as a human picks model views in the paper). The map is
-// then built from that recording alone (recording_map.h): node poses and arcs by scan matching, node
-// regions computed from the node points and their scans, one landmark per labelled object seen at a
-// node with more than 10 features. The world's truth is used only to score. Called by the
-// experiments and tests.
+// then built from that recording alone (the mapping layer, hybridloc/mapping/recording_map.h): node poses and
+// arcs by scan matching, node regions computed from the node points and their scans, one landmark per
+// labelled object seen at a node with more than 10 features. The world's truth is used only to score. Called
+// by the experiments and tests.
 #pragma once
 
 #include <cstdint>
@@ -14,13 +14,13 @@
 
 #include "hybridloc/algo/map_model.h"
 #include "hybridloc/base/status.h"
-#include "hybridloc/sim/recording.h"
-#include "hybridloc/sim/recording_map.h"
+#include "hybridloc/mapping/recording.h"
+#include "hybridloc/mapping/recording_map.h"
 #include "hybridloc/sim/simulator.h"
 
 namespace hybridloc::sim {
 
-struct MapBuildReport : RecordingMapReport {
+struct MapBuildReport : mapping::RecordingMapReport {
   double path_mm = 0.0;  // length of the mapper's walk
 };
 
@@ -42,6 +42,6 @@ struct MapBuildOptions {
 // Clears *map, records the mapper's walk and builds the map from it. recording_out (optional) gets
 // the recording.
 Status build_map(const Simulator& sim, const MapBuildOptions& options, algo::Map* map,
-                 MapBuildReport* report = nullptr, Recording* recording_out = nullptr);
+                 MapBuildReport* report = nullptr, mapping::Recording* recording_out = nullptr);
 
 }  // namespace hybridloc::sim

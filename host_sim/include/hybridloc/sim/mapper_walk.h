@@ -15,7 +15,7 @@
 
 #include "hybridloc/algo/geometry.h"
 #include "hybridloc/base/status.h"
-#include "hybridloc/sim/recording.h"
+#include "hybridloc/mapping/recording.h"
 #include "hybridloc/sim/simulator.h"
 
 namespace hybridloc::sim {
@@ -51,7 +51,7 @@ struct MapperWalkReport {
 
 // Fills *out (cleared first). kNoNodes for a world without nodes, kInvalidArgument when no free path joins
 // two consecutive node points (the failure names them), or the rendered camera's error.
-Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, Recording* out,
+Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, mapping::Recording* out,
                       MapperWalkReport* report = nullptr);
 
 }  // namespace hybridloc::sim

@@ -1,16 +1,16 @@
 // The scans of a recording joined by scan matching: each scan matched to the one before it (the
 // odometry step as the first guess), and node scans matched to every scan the walk took near them
 // (loop closures). Relative poses of any two scans come from the shortest chain of links between them.
-// Private to host_sim; used by recording_map.cpp.
+// Private to the mapping layer; used by recording_map.cpp.
 #pragma once
 
 #include <cstddef>
 #include <vector>
 
 #include "hybridloc/algo/geometry.h"
-#include "hybridloc/sim/recording.h"
+#include "hybridloc/mapping/recording.h"
 
-namespace hybridloc::sim::detail {
+namespace hybridloc::mapping::detail {
 
 struct ScanLink {
   std::size_t a = 0, b = 0;
@@ -47,4 +47,4 @@ class ScanGraph {
   ScanGraphStats stats_;
 };
 
-}  // namespace hybridloc::sim::detail
+}  // namespace hybridloc::mapping::detail

@@ -13,7 +13,7 @@
 #include "hybridloc/algo/fine_pose.h"
 #include "hybridloc/algo/map_model.h"
 
-namespace hybridloc::sim::detail {
+namespace hybridloc::mapping::detail {
 namespace {
 
 // A match is kept when this share of the scan lies on the reference layout ...
@@ -178,4 +178,4 @@ std::vector<algo::Pose2> ScanGraph::poses_from(std::size_t from) const {
   return pose;
 }
 
-}  // namespace hybridloc::sim::detail
+}  // namespace hybridloc::mapping::detail

@@ -1,7 +1,7 @@
 // The recording file (recording_file.h, docs/recording-format.md): one record a line, read front to back
 // with every reference checked against what came before; the first problem ends the parse as
 // "line N: message".
-#include "hybridloc/sim/recording_file.h"
+#include "hybridloc/mapping/recording_file.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -20,7 +20,7 @@
 #include "hybridloc/algo/config.h"
 #include "hybridloc/algo/geometry.h"
 
-namespace hybridloc::sim {
+namespace hybridloc::mapping {
 namespace {
 
 constexpr const char* kHeaderWord = "hybridloc-recording";
@@ -728,4 +728,4 @@ bool load_recording(const std::string& path, Recording* out, std::string* error)
   return true;
 }
 
-}  // namespace hybridloc::sim
+}  // namespace hybridloc::mapping

@@ -11,9 +11,9 @@
 #include <cstddef>
 #include <string>
 
-#include "hybridloc/sim/recording.h"
+#include "hybridloc/mapping/recording.h"
 
-namespace hybridloc::sim {
+namespace hybridloc::mapping {
 
 // The longest node name in a recording (RecordedNode::name), in bytes.
 inline constexpr std::size_t kMaxRecordedNameBytes = 15;
@@ -34,4 +34,4 @@ bool parse_recording(const std::string& text, Recording* out, std::string* error
 // "PATH: line N: what is wrong" for the text.
 bool load_recording(const std::string& path, Recording* out, std::string* error);
 
-}  // namespace hybridloc::sim
+}  // namespace hybridloc::mapping

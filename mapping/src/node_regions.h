@@ -7,7 +7,7 @@
 // shared between them by distance. A node's region is the star-shaped polygon of its own places
 // around its node point: kRegionRays rays out to its last own place before another node's.
 // docs/decisions.md, "Maps from the mapper's recordings".
-// Private to host_sim; used by recording_map.cpp.
+// Private to the mapping layer; used by recording_map.cpp.
 #pragma once
 
 #include <cstddef>
@@ -15,7 +15,7 @@
 
 #include "hybridloc/algo/geometry.h"
 
-namespace hybridloc::sim::detail {
+namespace hybridloc::mapping::detail {
 
 struct NodeRegions {
   std::vector<std::vector<algo::Point2>> region_mm;  // per node, node frame; >= 3 vertices
@@ -37,4 +37,4 @@ struct PlacedScan {
 NodeRegions compute_node_regions(const std::vector<algo::Pose2>& node_in_map,
                                  const std::vector<PlacedScan>& scans);
 
-}  // namespace hybridloc::sim::detail
+}  // namespace hybridloc::mapping::detail

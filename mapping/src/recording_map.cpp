@@ -1,15 +1,15 @@
 // build_map_from_recording (recording_map.h).
-#include "hybridloc/sim/recording_map.h"
+#include "hybridloc/mapping/recording_map.h"
 
 #include <algorithm>
 #include <map>
 #include <utility>
 
-#include "geometry2d.h"
+#include "drawn_regions.h"
 #include "node_regions.h"
 #include "scan_graph.h"
 
-namespace hybridloc::sim {
+namespace hybridloc::mapping {
 namespace {
 
 // Two features of one label seen in two views of a node are one part of the object when they lie
@@ -38,15 +38,6 @@ bool same_part(const RecordedFeature& a, const RecordedFeature& b) {
     d2 += e * e;
   }
   return d2 < kSamePartDescriptor * kSamePartDescriptor;
-}
-
-// Drawn regions (map frame) that share more than min_shared_mm of boundary.
-bool drawn_regions_touch(const RecordedNode& a, const RecordedNode& b, double min_shared_mm) {
-  if (a.region_mm.size() < 3 || b.region_mm.size() < 3) return false;
-  Polygon pa, pb;
-  for (const algo::Point2& v : a.region_mm) pa.vertices_mm.push_back(Vec2{v.x_mm, v.y_mm});
-  for (const algo::Point2& v : b.region_mm) pb.vertices_mm.push_back(Vec2{v.x_mm, v.y_mm});
-  return detail::polygons_touch(pa, pb, min_shared_mm);
 }
 
 }  // namespace
@@ -205,7 +196,9 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
     std::vector<algo::Pose2> from_i;  // every scan in node i's scan frame, searched once when an arc needs it
     for (std::size_t j = i + 1; j < n; ++j) {
       const bool consecutive = j == i + 1;
-      if (!consecutive && !drawn_regions_touch(rec.nodes[i], rec.nodes[j], options.min_shared_boundary_mm) &&
+      if (!consecutive &&
+          !detail::drawn_regions_touch(rec.nodes[i].region_mm, rec.nodes[j].region_mm,
+                                       options.min_shared_boundary_mm) &&
           regions.shared_mm[i][j] < options.min_shared_boundary_mm) {
         continue;
       }
@@ -234,4 +227,4 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
   return Status::kOk;
 }
 
-}  // namespace hybridloc::sim
+}  // namespace hybridloc::mapping

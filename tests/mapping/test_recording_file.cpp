@@ -1,8 +1,8 @@
-// The recording file (host_sim/src/recording_file.cpp, docs/recording-format.md): a recording reads back
+// The recording file (mapping/src/recording_file.cpp, docs/recording-format.md): a recording reads back
 // bit-exactly (floats, doubles and the radians behind the degrees), every kind of malformed line is
 // reported as "line N: message", edited texts never crash the reader, and files round-trip through a
 // scratch directory with the path in every file error.
-#include "hybridloc/sim/recording_file.h"
+#include "hybridloc/mapping/recording_file.h"
 
 #include <stdlib.h>
 #include <sys/stat.h>
@@ -27,7 +27,7 @@
 #include <CppUTest/TestHarness.h>
 
 using namespace hybridloc;
-using namespace hybridloc::sim;
+using namespace hybridloc::mapping;
 
 namespace {
 

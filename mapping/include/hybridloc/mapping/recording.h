@@ -4,7 +4,7 @@
 // (other places it stood at for that node), it also takes the camera's pan directions, and the mapper
 // labels the objects it wants as landmarks in those views.
 // The map builder (recording_map.h) makes the map from this alone. Written and read by
-// recording_file.h (docs/recording-format.md); made in the simulator by mapper_walk.h.
+// recording_file.h (docs/recording-format.md); made in the simulator by host_sim (sim/mapper_walk.h).
 #pragma once
 
 #include <cstddef>
@@ -14,7 +14,7 @@
 #include "hybridloc/algo/features.h"
 #include "hybridloc/algo/geometry.h"
 
-namespace hybridloc::sim {
+namespace hybridloc::mapping {
 
 struct RecordedScan {
   // The robot pose by odometry when the scan was taken (the odometry frame: where odometry started).
@@ -65,4 +65,4 @@ struct Recording {
   std::vector<RecordedNode> nodes;  // in the order visited
 };
 
-}  // namespace hybridloc::sim
+}  // namespace hybridloc::mapping

@@ -7,7 +7,8 @@
 //   one computed from the node points and the scans (node_regions.h).
 // - Landmarks: the features the mapper labelled at a node, one model per label; a part of an object
 //   seen in two adjacent views enters once; an object's strongest algo::kMaxFeaturesPerObject are kept.
-// docs/decisions.md, "Maps from the mapper's recordings". Called by build_map and `hybridloc-map build`.
+// docs/decisions.md, "Maps from the mapper's recordings". Called by host_sim's build_map and
+// `hybridloc-map build --recording`.
 #pragma once
 
 #include <cstdint>
@@ -16,9 +17,9 @@
 
 #include "hybridloc/algo/map_model.h"
 #include "hybridloc/base/status.h"
-#include "hybridloc/sim/recording.h"
+#include "hybridloc/mapping/recording.h"
 
-namespace hybridloc::sim {
+namespace hybridloc::mapping {
 
 struct RecordingMapOptions {
   std::uint64_t seed = 1;  // the scan matcher's filter
@@ -55,4 +56,4 @@ struct RecordingMapReport {
 Status build_map_from_recording(const Recording& rec, const RecordingMapOptions& options, algo::Map* map,
                                 RecordingMapReport* report = nullptr);
 
-}  // namespace hybridloc::sim
+}  // namespace hybridloc::mapping

@@ -10,7 +10,7 @@
 #include <queue>
 #include <utility>
 
-namespace hybridloc::sim::detail {
+namespace hybridloc::mapping::detail {
 namespace {
 
 struct Raster {
@@ -201,4 +201,4 @@ NodeRegions compute_node_regions(const std::vector<algo::Pose2>& node_in_map,
   return out;
 }
 
-}  // namespace hybridloc::sim::detail
+}  // namespace hybridloc::mapping::detail
