@@ -5,11 +5,13 @@
 
 #include <cmath>
 
+#include "hybridloc/base/math.h"
+
 namespace hybridloc::algo::detail {
 
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
+constexpr float kPi = static_cast<float>(::hybridloc::kPi);
 constexpr float kTwoPi = 6.28318530717959f;
 constexpr int kMaxWindowRadiusPx = 96;
 

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <new>
 
+#include "hybridloc/base/math.h"
 #include "hybridloc/firmware/board.h"
 #include "hybridloc/firmware/board_registry.h"
 #include "hybridloc/firmware/robot_config.h"
@@ -26,8 +27,6 @@
 
 namespace hybridloc::firmware {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double deg_to_rad(double deg) {
   return deg * kPi / 180.0;

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "hybridloc/base/math.h"
 #include "hybridloc/firmware/allocation_counter.h"
 #include "hybridloc/firmware/board.h"
 #include "hybridloc/firmware/board_registry.h"
@@ -48,7 +49,6 @@
 namespace hybridloc::firmware {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint8_t kPanNode = 5;
 constexpr std::uint8_t kTiltNode = 6;
 constexpr int kUnits = 2;

@@ -5,10 +5,11 @@
 #include <cmath>
 #include <cstdio>
 
+#include "hybridloc/base/math.h"
+
 namespace hybridloc::firmware {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Rectified principal points may differ by this much (OpenCV's CALIB_ZERO_DISPARITY makes them equal).
 constexpr double kMaxPrincipalPointGapPx = 0.5;
 

@@ -7,11 +7,10 @@
 
 #include "hybridloc/algo/geometry.h"
 #include "hybridloc/algo/place_answer.h"
+#include "hybridloc/base/math.h"
 
 namespace hybridloc::firmware {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 void copy_text(char* dst, std::size_t capacity, const char* src) {
   if (capacity == 0) return;

@@ -1,12 +1,12 @@
 #include "hybridloc/hal/lms2xx_scanner.h"
 
+#include "hybridloc/base/math.h"
 #include "hybridloc/hal/deadline.h"
 
 namespace hybridloc::hal {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadPerCdeg = kPi / 18000.0;
 
 lms2xx::Mode baud_mode(std::uint32_t baud) {

@@ -23,6 +23,7 @@
 #include "hybridloc/algo/map_image.h"
 #include "hybridloc/algo/map_model.h"
 #include "hybridloc/algo/rng.h"
+#include "hybridloc/base/math.h"
 #include "hybridloc/sim/experiments.h"
 #include "hybridloc/sim/map_builder.h"
 #include "hybridloc/sim/rendered_camera.h"
@@ -37,8 +38,6 @@
 using namespace hybridloc;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 algo::Map g_map;
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "hybridloc/base/math.h"
 #include "hybridloc/hal/clock.h"
 #include "hybridloc/hal/lms2xx_scanner.h"
 #include "hybridloc/hal/scan_merger.h"
@@ -22,7 +23,6 @@ using namespace hybridloc::hal;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint32_t kScanTimeoutMs = 1000;  // "must arrive": generous
 constexpr std::uint32_t kQuietMs = 150;         // "must not arrive": the sim streams every 2 ms
 

@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "hybridloc/algo/pca_sift.h"
+#include "hybridloc/base/math.h"
 #include "hybridloc/firmware/camera_pipeline.h"
 #include "hybridloc/hal/image.h"
 #include "hybridloc/hal/stereo_calibration.h"
@@ -24,7 +25,6 @@ using firmware::CameraSetup;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kFocalPx = 500.0;
 constexpr double kBaselineMm = 120.0;
 constexpr double kDisparityPx = 20.0;  // Z = 500 * 120 / 20 = 3000 mm

@@ -1,5 +1,6 @@
 #include <cmath>
 
+#include "hybridloc/base/math.h"
 #include "hybridloc/hal/scan_merger.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
@@ -10,7 +11,6 @@ using namespace hybridloc::hal;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kHalfDegRad = kPi / 360.0;
 
 LaserScan g_front;  // scans and merged scans are kilobytes: static storage

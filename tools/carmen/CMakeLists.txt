@@ -46,9 +46,10 @@ else()
   target_link_libraries(hybridloc_carmen_peer PRIVATE hybridloc_warnings)
   message(STATUS "hybridloc-carmen: PCL not found, the ICP peer is reported as unavailable")
 endif()
-# Only header-only parts of algo (geometry.h) are used by the peer: include path, no link.
+# Only header-only parts of algo (geometry.h, with base's math.h) are used by the peer: include path,
+# no link.
 target_include_directories(hybridloc_carmen_peer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${PROJECT_SOURCE_DIR}/algo/include)
+  PRIVATE ${PROJECT_SOURCE_DIR}/algo/include ${PROJECT_SOURCE_DIR}/base/include)
 target_link_libraries(hybridloc_carmen PUBLIC hybridloc_carmen_peer)
 
 add_executable(hybridloc-carmen app/main.cpp)

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "hybridloc/base/math.h"
 #include "hybridloc/hal/canopen_pan_tilt.h"
 #include "hybridloc/hal/socketcan_bus.h"
 #include "hybridloc/sim/sim_cia402_drive.h"
@@ -21,7 +22,6 @@ namespace hybridloc::tools {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint32_t kCommandTimeoutMs = 15000;
 constexpr double kPositionToleranceRad = 0.1 * kPi / 180.0;        // read-back vs target after a move
 constexpr std::uint64_t kSimEpochUs = 1700000000ull * 1000000ull;  // stamps of simulated traces

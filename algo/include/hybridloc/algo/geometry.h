@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstddef>
 
+#include "hybridloc/base/math.h"
+
 namespace hybridloc::algo {
 
-inline constexpr double kPi = 3.14159265358979323846;
+using ::hybridloc::kPi;  // base/math.h
 
 constexpr double deg_to_rad(double deg) {
   return deg * kPi / 180.0;
