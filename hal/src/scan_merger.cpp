@@ -10,48 +10,64 @@ bool finite_mount(const LaserMount& m) {
   return std::isfinite(m.x_mm) && std::isfinite(m.y_mm) && std::isfinite(m.theta_rad);
 }
 
-bool valid_scan(const LaserScan& s) {
-  return s.count <= kLaserMaxBeams && std::isfinite(s.first_angle_rad) && std::isfinite(s.step_rad) &&
-         s.step_rad > 0.0;
+bool valid_scan(const LaserScan* s) {
+  return s != nullptr && s->count <= kLaserMaxBeams && std::isfinite(s->first_angle_rad) &&
+         std::isfinite(s->step_rad) && s->step_rad > 0.0;
 }
 
 }  // namespace
 
 ScanMerger::ScanMerger(const ScanMergerConfig& config) : config_(config) {}
 
-Status ScanMerger::merge(const LaserScan& first, const LaserScan& second, MergedScan* out) {
+bool ScanMerger::valid_config() const {
+  if (config_.count < 1 || config_.count > kMaxLasers) return false;
+  for (std::size_t u = 0; u < config_.count; ++u) {
+    if (!finite_mount(config_.mounts[u])) return false;
+  }
+  return true;
+}
+
+Status ScanMerger::merge(Span<const LaserScan* const> scans, MergedScan* out) {
   if (out == nullptr) {
     ++counters_.invalid_input;
     return Status::kInvalidArgument;
   }
   out->points.clear();
   out->stamp_us = 0;
-  if (!finite_mount(config_.mounts[0]) || !finite_mount(config_.mounts[1]) || !valid_scan(first) ||
-      !valid_scan(second)) {
+  bool valid = valid_config() && scans.size() == config_.count;
+  for (std::size_t u = 0; valid && u < scans.size(); ++u) valid = valid_scan(scans[u]);
+  if (!valid) {
     ++counters_.invalid_input;
     return Status::kInvalidArgument;
   }
-  const std::uint64_t skew_us =
-      first.stamp_us > second.stamp_us ? first.stamp_us - second.stamp_us : second.stamp_us - first.stamp_us;
-  if (skew_us > config_.max_skew_us) {
+  std::uint64_t earliest_us = scans[0]->stamp_us, latest_us = scans[0]->stamp_us;
+  for (const LaserScan* s : scans) {
+    if (s->stamp_us < earliest_us) earliest_us = s->stamp_us;
+    if (s->stamp_us > latest_us) latest_us = s->stamp_us;
+  }
+  if (latest_us - earliest_us > config_.max_skew_us) {
     ++counters_.skew_rejected;
     return Status::kOutOfRange;
   }
-  HL_TRY(append(first, 0, out));
-  HL_TRY(append(second, 1, out));
-  out->stamp_us = first.stamp_us > second.stamp_us ? first.stamp_us : second.stamp_us;
+  for (std::size_t u = 0; u < scans.size(); ++u) HL_TRY(append(*scans[u], static_cast<std::uint8_t>(u), out));
+  out->stamp_us = latest_us;
   ++counters_.merged;
   return Status::kOk;
 }
 
+Status ScanMerger::merge(const LaserScan& first, const LaserScan& second, MergedScan* out) {
+  const LaserScan* const both[2] = {&first, &second};
+  return merge(Span<const LaserScan* const>(both), out);
+}
+
 Status ScanMerger::single(const LaserScan& scan, std::uint8_t unit, MergedScan* out) {
-  if (out == nullptr || unit > 1) {
+  if (out == nullptr || unit >= config_.count || unit >= kMaxLasers) {
     ++counters_.invalid_input;
     return Status::kInvalidArgument;
   }
   out->points.clear();
   out->stamp_us = 0;
-  if (!finite_mount(config_.mounts[unit]) || !valid_scan(scan)) {
+  if (!finite_mount(config_.mounts[unit]) || !valid_scan(&scan)) {
     ++counters_.invalid_input;
     return Status::kInvalidArgument;
   }
@@ -78,7 +94,8 @@ Status ScanMerger::append(const LaserScan& scan, std::uint8_t unit, MergedScan* 
     p.y_mm = static_cast<float>(m.y_mm + s * lx + c * ly);
     p.unit = unit;
     p.beam = i;
-    // Capacity is 2 x kLaserMaxBeams and each scan has at most kLaserMaxBeams beams: cannot overflow.
+    // Capacity is kMaxLasers x kLaserMaxBeams and each scan has at most kLaserMaxBeams beams: cannot
+    // overflow.
     HL_TRY(out->points.push_back(p));
   }
   return Status::kOk;

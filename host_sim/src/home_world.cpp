@@ -33,6 +33,7 @@
 #include <string>
 #include <utility>
 
+#include "hybridloc/hal/scan_merger.h"
 #include "hybridloc/sim/world.h"
 
 namespace hybridloc::sim {
@@ -76,9 +77,9 @@ NodeSpec node(const char* name, double x_mm, double y_mm, double theta_deg, Poly
   return n;
 }
 
-LaserSpec laser(double x_mm, double theta_deg) {
+LaserSpec laser(const hal::LaserMount& m) {
   LaserSpec l;
-  l.mount = algo::Pose2{x_mm, 0.0, algo::deg_to_rad(theta_deg)};
+  l.mount = algo::Pose2{m.x_mm, m.y_mm, m.theta_rad};
   l.height_mm = 300.0;
   l.fov_deg = 180.0;
   l.step_deg = 0.5;
@@ -183,7 +184,7 @@ World builtin_home() {
     }
   }
 
-  w.lasers = {laser(150.0, 0.0), laser(-150.0, 180.0)};
+  w.lasers = {laser(hal::kRobotLaserMounts[0]), laser(hal::kRobotLaserMounts[1])};  // the robot's
   return w;
 }
 

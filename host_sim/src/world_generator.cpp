@@ -12,6 +12,7 @@
 
 #include "generator_plan.h"
 #include "hybridloc/algo/rng.h"
+#include "hybridloc/hal/scan_merger.h"
 
 namespace hybridloc::sim {
 namespace {
@@ -64,9 +65,9 @@ Obstacle furniture_obstacle(const RoomPlan& r, const LocalBox& b) {
   return o;
 }
 
-LaserSpec home_laser(double x_mm, double theta_deg) {  // as builtin_home()'s
+LaserSpec home_laser(const hal::LaserMount& m) {  // as builtin_home()'s: the robot's
   LaserSpec l;
-  l.mount = algo::Pose2{x_mm, 0.0, algo::deg_to_rad(theta_deg)};
+  l.mount = algo::Pose2{m.x_mm, m.y_mm, m.theta_rad};
   return l;
 }
 
@@ -125,7 +126,7 @@ bool generate_world(const GeneratorOptions& opt, World* out, std::string* error)
   w.width_mm = plan.width_mm;
   w.height_mm = plan.height_mm;
   w.clutter_seed = static_cast<std::uint32_t>(rng.next_u64() >> 32);
-  w.lasers = {home_laser(150.0, 0.0), home_laser(-150.0, 180.0)};
+  w.lasers = {home_laser(hal::kRobotLaserMounts[0]), home_laser(hal::kRobotLaserMounts[1])};
   w.obstacles = gen::build_walls(plan.rooms);
 
   gen::Catalog catalog(rng);

@@ -170,3 +170,50 @@ TEST(ScanMerger, OneUnitAloneGivesItsHalfScanInTheRobotFrame) {
   CHECK(merger.single(g_back, 1, &g_merged) == Status::kInvalidArgument);
   LONGS_EQUAL(2, merger.counters().invalid_input);
 }
+
+TEST(ScanMerger, TheRobotsTwoMountsAreTheDefault) {
+  const ScanMergerConfig c;
+  LONGS_EQUAL(2, c.count);
+  DOUBLES_EQUAL(150.0, c.mounts[0].x_mm, 0.0);
+  DOUBLES_EQUAL(0.0, c.mounts[0].theta_rad, 0.0);
+  DOUBLES_EQUAL(-150.0, c.mounts[1].x_mm, 0.0);
+  DOUBLES_EQUAL(kPi, c.mounts[1].theta_rad, 0.0);
+}
+
+TEST(ScanMerger, ThreeUnitsMergeInUnitOrder) {
+  static LaserScan side;  // a third unit on the robot's left, looking left
+  make_empty_361(side, 1020000);
+  set_beam(side, 180, 1000);  // straight ahead of the side unit = the robot's left
+  set_beam(g_back, 180, 1000);
+  set_beam(g_front, 180, 1000);
+  ScanMergerConfig c;
+  c.count = 3;
+  c.mounts[2] = LaserMount{0.0, 200.0, kPi / 2.0};
+  ScanMerger merger(c);
+  const LaserScan* scans[3] = {&g_front, &g_back, &side};
+  LONGS_EQUAL(static_cast<int>(Status::kOk),
+              static_cast<int>(merger.merge(Span<const LaserScan* const>(scans), &g_merged)));
+  LONGS_EQUAL(3, g_merged.points.size());
+  for (std::size_t i = 0; i < 3; ++i) LONGS_EQUAL(i, g_merged.points[i].unit);
+  DOUBLES_EQUAL(0.0, g_merged.points[2].x_mm, 0.01);
+  DOUBLES_EQUAL(1200.0, g_merged.points[2].y_mm, 0.01);
+  CHECK(g_merged.stamp_us == side.stamp_us);  // the latest
+  CHECK(merger.single(side, 2, &g_merged) == Status::kOk);
+  // The earliest and the latest of the three decide the skew: 1000000 .. 1060000 is 60 ms.
+  side.stamp_us = 1060000;
+  CHECK(merger.merge(Span<const LaserScan* const>(scans), &g_merged) == Status::kOutOfRange);
+  // As many scans as units, no fewer: two scans for three units are refused.
+  CHECK(merger.merge(g_front, g_back, &g_merged) == Status::kInvalidArgument);
+}
+
+TEST(ScanMerger, UnitCountsOutsideTheCapacityAreRefused) {
+  ScanMergerConfig c;
+  c.count = 0;
+  ScanMerger none(c);
+  CHECK(none.merge(Span<const LaserScan* const>(), &g_merged) == Status::kInvalidArgument);
+  c.count = static_cast<std::uint8_t>(kMaxLasers + 1);
+  ScanMerger too_many(c);
+  CHECK(too_many.merge(g_front, g_back, &g_merged) == Status::kInvalidArgument);
+  CHECK(too_many.single(g_front, static_cast<std::uint8_t>(kMaxLasers), &g_merged) ==
+        Status::kInvalidArgument);
+}

@@ -7,8 +7,10 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "hybridloc/algo/geometry.h"
 #include "hybridloc/base/span.h"
 #include "hybridloc/base/status.h"
+#include "hybridloc/hal/scan_merger.h"
 
 namespace hybridloc::firmware {
 
@@ -20,6 +22,12 @@ struct MountPose {
   double y_mm = 0.0;
   double theta_deg = 0.0;
 };
+
+// The mount of the robot's laser `unit` as built (hal::kRobotLaserMounts), in degrees.
+constexpr MountPose robot_laser_mount(std::size_t unit) {
+  return MountPose{hal::kRobotLaserMounts[unit].x_mm, hal::kRobotLaserMounts[unit].y_mm,
+                   algo::rad_to_deg(hal::kRobotLaserMounts[unit].theta_rad)};
+}
 
 struct RobotConfig {
   char can_interface[kConfigPathCapacity] = "can0";
@@ -34,8 +42,8 @@ struct RobotConfig {
   char laser_front[kConfigPathCapacity] = "/dev/ttyUSB0";
   char laser_back[kConfigPathCapacity] = "/dev/ttyUSB1";
   std::uint32_t laser_baud = 500000;
-  MountPose laser_front_mount{150.0, 0.0, 0.0};
-  MountPose laser_back_mount{-150.0, 0.0, 180.0};
+  MountPose laser_front_mount = robot_laser_mount(0);
+  MountPose laser_back_mount = robot_laser_mount(1);
   char camera[kConfigPathCapacity] = "/dev/video0";
   std::uint32_t camera_width_px = 1280;  // the side-by-side frame (both eyes)
   std::uint32_t camera_height_px = 480;
