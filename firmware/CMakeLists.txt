@@ -17,9 +17,13 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boards/robot_board.cpp)
                         PRIVATE hybridloc_warnings hybridloc_firmware_flags)
 endif()
 if(TARGET hybridloc_host_sim)
+  # The simulated pan/tilt's wiring: the sim board's and `hybridloc-ptu --sim`'s (tools/ptu).
+  add_library(hybridloc_sim_pan_tilt STATIC boards/sim_pan_tilt.cpp)
+  target_include_directories(hybridloc_sim_pan_tilt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/boards)
+  target_link_libraries(hybridloc_sim_pan_tilt PUBLIC hybridloc_host_sim hybridloc_hal PRIVATE hybridloc_warnings)
   add_library(hybridloc_board_sim OBJECT boards/sim_board.cpp)
   target_link_libraries(hybridloc_board_sim PUBLIC hybridloc_firmware hybridloc_host_sim hybridloc_hal
-                        PRIVATE hybridloc_warnings)
+                        hybridloc_sim_pan_tilt PRIVATE hybridloc_warnings)
 endif()
 
 # hybridloc-fw: the service with every board this build has. The allocation counter interposes

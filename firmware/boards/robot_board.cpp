@@ -13,7 +13,7 @@
 #include <cstring>
 #include <new>
 
-#include "hybridloc/base/math.h"
+#include "hybridloc/algo/geometry.h"
 #include "hybridloc/firmware/board.h"
 #include "hybridloc/firmware/board_registry.h"
 #include "hybridloc/firmware/robot_config.h"
@@ -28,9 +28,7 @@
 namespace hybridloc::firmware {
 namespace {
 
-double deg_to_rad(double deg) {
-  return deg * kPi / 180.0;
-}
+using algo::deg_to_rad;
 
 class RobotBoard final : public Board {
  public:
@@ -59,11 +57,12 @@ class RobotBoard final : public Board {
         return Status::kParseError;
       }
     }
-    geometry_.lasers.mounts[0] =
-        hal::LaserMount{config_.laser_front_mount.x_mm, config_.laser_front_mount.y_mm,
-                        deg_to_rad(config_.laser_front_mount.theta_deg)};
-    geometry_.lasers.mounts[1] = hal::LaserMount{config_.laser_back_mount.x_mm, config_.laser_back_mount.y_mm,
-                                                 deg_to_rad(config_.laser_back_mount.theta_deg)};
+    const MountPose* mounts[hal::kRobotLasers] = {&config_.laser_front_mount, &config_.laser_back_mount};
+    geometry_.lasers.count = hal::kRobotLasers;
+    for (std::size_t u = 0; u < hal::kRobotLasers; ++u) {
+      geometry_.lasers.mounts[u] =
+          hal::LaserMount{mounts[u]->x_mm, mounts[u]->y_mm, deg_to_rad(mounts[u]->theta_deg)};
+    }
     geometry_.directions = config_.directions;
     geometry_.tilt_rad = deg_to_rad(config_.tilt_deg);
     geometry_.camera.mount.height_mm = config_.camera_height_mm;
@@ -91,8 +90,8 @@ class RobotBoard final : public Board {
     new (pan_tilt_storage_) hal::CanopenPanTilt(bus_, clock_, pt);
     pan_tilt_ = reinterpret_cast<hal::CanopenPanTilt*>(pan_tilt_storage_);
     // Lasers: the scanners open their ports in start() (the service calls it).
-    const char* paths[2] = {config_.laser_front, config_.laser_back};
-    for (int u = 0; u < 2; ++u) {
+    const char* paths[hal::kRobotLasers] = {config_.laser_front, config_.laser_back};
+    for (std::size_t u = 0; u < hal::kRobotLasers; ++u) {
       hal::Lms2xxConfig lc;
       lc.path = paths[u];
       lc.target_baud = config_.laser_baud;
@@ -109,7 +108,9 @@ class RobotBoard final : public Board {
   }
 
   hal::PanTilt* pan_tilt() override { return bus_open_ ? pan_tilt_ : nullptr; }
-  hal::LaserScanner* laser(std::size_t unit) override { return unit < 2 ? scanners_[unit] : nullptr; }
+  hal::LaserScanner* laser(std::size_t unit) override {
+    return unit < hal::kRobotLasers ? scanners_[unit] : nullptr;
+  }
   hal::StereoCamera* camera() override { return camera_; }
   const BoardGeometry& geometry() const override { return geometry_; }
   std::uint64_t now_us() const override { return clock_.now_us(); }
@@ -133,9 +134,9 @@ class RobotBoard final : public Board {
   // The drivers are built in start() from the configuration, in place: no heap.
   alignas(hal::CanopenPanTilt) unsigned char pan_tilt_storage_[sizeof(hal::CanopenPanTilt)];
   hal::CanopenPanTilt* pan_tilt_ = nullptr;
-  hal::TermiosSerialPort ports_[2];
-  alignas(hal::Lms2xxScanner) unsigned char scanner_storage_[2][sizeof(hal::Lms2xxScanner)];
-  hal::Lms2xxScanner* scanners_[2] = {nullptr, nullptr};
+  hal::TermiosSerialPort ports_[hal::kRobotLasers];
+  alignas(hal::Lms2xxScanner) unsigned char scanner_storage_[hal::kRobotLasers][sizeof(hal::Lms2xxScanner)];
+  hal::Lms2xxScanner* scanners_[hal::kRobotLasers] = {};
   hal::LinuxV4l2Io v4l2_;
   alignas(hal::V4l2StereoCamera) unsigned char camera_storage_[sizeof(hal::V4l2StereoCamera)];
   hal::V4l2StereoCamera* camera_ = nullptr;

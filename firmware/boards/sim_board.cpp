@@ -8,8 +8,8 @@
 // image path (capture, PCA-SIFT, stereo depth); `features` is host_sim's feature-level camera (the
 // features a view direction sees, made-up descriptors). The map must come from the same camera:
 // `hybridloc-map build --camera rendered|features`. The robot's true pose is set by place_robot()
-// (the `sim_place` command); world = map frame for the built-in home.
-// Fault injection (the `sim_fault` command): see inject_fault().
+// (SimControls, the `sim_place` command); world = map frame for the built-in home.
+// Fault injection (SimControls, the `sim_fault` command): see inject_fault().
 //
 // The simulated devices are host code and use the heap; they run on their own threads (lasers) or
 // inside AllocationCounterPause (drives, feature camera), so `allocations_after_boot` counts only
@@ -45,13 +45,10 @@
 #include "hybridloc/sim/simulator.h"
 #include "hybridloc/sim/textures.h"
 #include "hybridloc/sim/world.h"
+#include "sim_pan_tilt.h"
 
 namespace hybridloc::firmware {
 namespace {
-
-constexpr std::uint8_t kPanNode = 5;
-constexpr std::uint8_t kTiltNode = 6;
-constexpr int kUnits = 2;
 
 class SimFeatureCamera final : public FeatureCamera {
  public:
@@ -116,7 +113,7 @@ class PanFollowingSource final : public sim::SimFrameSource {
   int directions_;
 };
 
-class SimBoard final : public Board {
+class SimBoard final : public Board, public SimControls {
  public:
   Status init(const BoardOptions& options, const char** error) {
     std::string why;
@@ -128,15 +125,16 @@ class SimBoard final : public Board {
       *error = message_;
       return Status::kParseError;
     }
-    if (world_.lasers.size() != kUnits || world_.nodes.empty()) {
-      set_message("the sim board needs a world with two lasers and at least one node");
+    if (world_.lasers.empty() || world_.lasers.size() > kMaxLasers || world_.nodes.empty()) {
+      set_message("the sim board needs a world with one to four lasers and at least one node");
       *error = message_;
       return Status::kInvalidArgument;
     }
     sim_.emplace(world_);
     pose_ = world_.nodes[0].pose;
-    for (int u = 0; u < kUnits; ++u) {
-      const algo::Pose2& m = world_.lasers[static_cast<std::size_t>(u)].mount;
+    geometry_.lasers.count = static_cast<std::uint8_t>(world_.lasers.size());
+    for (std::size_t u = 0; u < world_.lasers.size(); ++u) {
+      const algo::Pose2& m = world_.lasers[u].mount;
       geometry_.lasers.mounts[u] = hal::LaserMount{m.x_mm, m.y_mm, m.theta_rad};
     }
     geometry_.directions = static_cast<std::uint8_t>(world_.camera.directions);
@@ -162,38 +160,108 @@ class SimBoard final : public Board {
 
   const char* name() const override { return "sim"; }
   const char* message() const override { return message_; }
-  bool simulated() const override { return true; }
+  SimControls* sim_controls() override { return this; }
 
   Status start() override {
     if (started_) return Status::kOk;
     started_ = true;
     AllocationCounterPause pause;
     // Pan/tilt: the drives behind a socketpair, stepped by pump().
-    int fds[2] = {-1, -1};
-    if (!sim::make_can_socketpair(fds) || bus_.adopt(fds[0]) != Status::kOk) {
+    SimPanTiltError wiring = SimPanTiltError::kNone;
+    drives_ = wire_sim_pan_tilt(bus_, clock_.now_us(), &wiring);
+    if (!drives_) {
       set_message("cannot make the simulated CAN socketpair");
       return Status::kIoError;
     }
-    drives_ = std::make_unique<sim::SimCanBus>(fds[1]);
-    sim::SimCia402Config pan, tilt;
-    pan.node = kPanNode;
-    tilt.node = kTiltNode;
-    drives_->add_drive(pan);
-    drives_->add_drive(tilt);
-    drives_->power_on(clock_.now_us());
     hal::CanopenPanTiltConfig ptc;
     ptc.axes[0].limits = hal::AxisLimits{-kPi, kPi};  // the sim mount turns all the way round
     ptc.axes[0].counts_per_rad = kCountsPerRad;
     pan_tilt_.emplace(bus_, clock_, ptc);
-    // Lasers: two simulated units on ptys, links in a private folder.
+    // Lasers: the world's simulated units on ptys, links in a private folder.
     char tmpl[] = "/tmp/hybridloc-fw-XXXXXX";
     if (::mkdtemp(tmpl) == nullptr) {
       set_message("cannot make a folder for the simulated lasers' links");
       return Status::kIoError;
     }
     dir_ = tmpl;
-    for (int u = 0; u < kUnits; ++u) {
-      const algo::Pose2 mount = world_.lasers[static_cast<std::size_t>(u)].mount;
+    return start_lasers();
+  }
+
+  ~SimBoard() override {
+    AllocationCounterPause pause;
+    for (std::size_t u = 0; u < kMaxLasers; ++u) {
+      scanners_[u].reset();
+      ports_[u].reset();
+      units_[u].reset();
+      if (!links_[u].empty()) ::unlink(links_[u].c_str());
+    }
+    if (!dir_.empty()) ::rmdir(dir_.c_str());
+  }
+
+  hal::PanTilt* pan_tilt() override { return pan_tilt_ ? &*pan_tilt_ : nullptr; }
+  hal::LaserScanner* laser(std::size_t unit) override {
+    return unit < kMaxLasers && scanners_[unit] ? &*scanners_[unit] : nullptr;
+  }
+  hal::StereoCamera* camera() override { return rendered_ ? &*v4l2_camera_ : nullptr; }
+  FeatureCamera* feature_camera() override { return rendered_ ? nullptr : &camera_; }
+  const BoardGeometry& geometry() const override { return geometry_; }
+  std::uint64_t now_us() const override { return clock_.now_us(); }
+
+  void pump(std::uint32_t ms) override {
+    for (std::uint32_t i = 0; i < (ms == 0 ? 1 : ms); ++i) {
+      if (pan_tilt_) (void)pan_tilt_->service(0);
+      {
+        AllocationCounterPause pause;
+        if (reboot_pending_ && drives_ && drives_->drive(kSimPanNode) != nullptr &&
+            drives_->drive(kSimPanNode)->counters().set_points >= reboot_after_set_points_) {
+          drives_->drive(kSimPanNode)->reboot(clock_.now_us());
+          reboot_pending_ = false;
+        }
+        if (drives_) drives_->step(clock_.now_us());
+      }
+      clock_.advance_us(1000);
+    }
+  }
+
+  Status place_robot(double x_mm, double y_mm, double theta_rad) override {
+    if (!(x_mm >= 0.0 && x_mm <= world_.width_mm && y_mm >= 0.0 && y_mm <= world_.height_mm)) {
+      set_message("the pose is outside the world");
+      return Status::kOutOfRange;
+    }
+    std::lock_guard<std::mutex> lock(pose_mutex_);
+    pose_ = algo::Pose2{x_mm, y_mm, theta_rad};
+    message_[0] = '\0';
+    return Status::kOk;
+  }
+
+  // "reboot_pan_mid_sweep": the pan drive reboots when the next sweep's third move is commanded;
+  // "unplug_laser_back" / "replug_laser_back", "unplug_camera" / "replug_camera".
+  Status inject_fault(const char* fault) override {
+    AllocationCounterPause pause;
+    if (std::strcmp(fault, "reboot_pan_mid_sweep") == 0 && drives_) {
+      reboot_after_set_points_ = drives_->drive(kSimPanNode)->counters().set_points + 3;
+      reboot_pending_ = true;
+    } else if (std::strcmp(fault, "unplug_laser_back") == 0 && units_[1]) {
+      units_[1]->disconnect();
+    } else if (std::strcmp(fault, "replug_laser_back") == 0 && units_[1]) {
+      return units_[1]->replug();
+    } else if (std::strcmp(fault, "unplug_camera") == 0) {
+      camera_.set_unplugged(true);
+      if (device_) device_->unplug();
+    } else if (std::strcmp(fault, "replug_camera") == 0) {
+      camera_.set_unplugged(false);
+      if (device_) device_->replug();
+    } else {
+      return Status::kInvalidArgument;
+    }
+    return Status::kOk;
+  }
+
+ private:
+  // The simulated units on ptys (links in the board's folder), one per world laser, and their drivers.
+  Status start_lasers() {
+    for (std::size_t u = 0; u < world_.lasers.size(); ++u) {
+      const algo::Pose2 mount = world_.lasers[u].mount;
       links_[u] = dir_ + "/ttyLMS" + std::to_string(u);
       sim::SimLms2xxConfig c;
       c.link_path = links_[u];
@@ -222,77 +290,6 @@ class SimBoard final : public Board {
     return Status::kOk;
   }
 
-  ~SimBoard() override {
-    AllocationCounterPause pause;
-    for (int u = 0; u < kUnits; ++u) {
-      scanners_[u].reset();
-      ports_[u].reset();
-      units_[u].reset();
-      if (!links_[u].empty()) ::unlink(links_[u].c_str());
-    }
-    if (!dir_.empty()) ::rmdir(dir_.c_str());
-  }
-
-  hal::PanTilt* pan_tilt() override { return pan_tilt_ ? &*pan_tilt_ : nullptr; }
-  hal::LaserScanner* laser(std::size_t unit) override {
-    return unit < kUnits && scanners_[unit] ? &*scanners_[unit] : nullptr;
-  }
-  hal::StereoCamera* camera() override { return rendered_ ? &*v4l2_camera_ : nullptr; }
-  FeatureCamera* feature_camera() override { return rendered_ ? nullptr : &camera_; }
-  const BoardGeometry& geometry() const override { return geometry_; }
-  std::uint64_t now_us() const override { return clock_.now_us(); }
-
-  void pump(std::uint32_t ms) override {
-    for (std::uint32_t i = 0; i < (ms == 0 ? 1 : ms); ++i) {
-      if (pan_tilt_) (void)pan_tilt_->service(0);
-      {
-        AllocationCounterPause pause;
-        if (reboot_pending_ && drives_ && drives_->drive(kPanNode) != nullptr &&
-            drives_->drive(kPanNode)->counters().set_points >= reboot_after_set_points_) {
-          drives_->drive(kPanNode)->reboot(clock_.now_us());
-          reboot_pending_ = false;
-        }
-        if (drives_) drives_->step(clock_.now_us());
-      }
-      clock_.advance_us(1000);
-    }
-  }
-
-  Status place_robot(double x_mm, double y_mm, double theta_rad) override {
-    if (!(x_mm >= 0.0 && x_mm <= world_.width_mm && y_mm >= 0.0 && y_mm <= world_.height_mm)) {
-      set_message("the pose is outside the world");
-      return Status::kOutOfRange;
-    }
-    std::lock_guard<std::mutex> lock(pose_mutex_);
-    pose_ = algo::Pose2{x_mm, y_mm, theta_rad};
-    message_[0] = '\0';
-    return Status::kOk;
-  }
-
-  // "reboot_pan_mid_sweep": the pan drive reboots when the next sweep's third move is commanded;
-  // "unplug_laser_back" / "replug_laser_back", "unplug_camera" / "replug_camera".
-  Status inject_fault(const char* fault) override {
-    AllocationCounterPause pause;
-    if (std::strcmp(fault, "reboot_pan_mid_sweep") == 0 && drives_) {
-      reboot_after_set_points_ = drives_->drive(kPanNode)->counters().set_points + 3;
-      reboot_pending_ = true;
-    } else if (std::strcmp(fault, "unplug_laser_back") == 0 && units_[1]) {
-      units_[1]->disconnect();
-    } else if (std::strcmp(fault, "replug_laser_back") == 0 && units_[1]) {
-      return units_[1]->replug();
-    } else if (std::strcmp(fault, "unplug_camera") == 0) {
-      camera_.set_unplugged(true);
-      if (device_) device_->unplug();
-    } else if (std::strcmp(fault, "replug_camera") == 0) {
-      camera_.set_unplugged(false);
-      if (device_) device_->replug();
-    } else {
-      return Status::kInvalidArgument;
-    }
-    return Status::kOk;
-  }
-
- private:
   Status init_rendered_camera(const char** error) {
     std::string why;
     if (!sim::load_textures(world_, "", &textures_, &why)) {
@@ -309,7 +306,7 @@ class SimBoard final : public Board {
           return pose_;
         },
         [this]() {
-          const sim::SimCia402Drive* d = drives_ ? drives_->drive(kPanNode) : nullptr;
+          const sim::SimCia402Drive* d = drives_ ? drives_->drive(kSimPanNode) : nullptr;
           return d != nullptr ? d->position() / kCountsPerRad : 0.0;
         },
         cam.directions);
@@ -348,10 +345,10 @@ class SimBoard final : public Board {
 
   hal::MonotonicClock laser_clock_;  // the simulated lasers run in real time on their threads
   std::string dir_;
-  std::string links_[kUnits];
-  std::optional<sim::SimLms2xx> units_[kUnits];
-  std::optional<hal::TermiosSerialPort> ports_[kUnits];
-  std::optional<hal::Lms2xxScanner> scanners_[kUnits];
+  std::string links_[kMaxLasers];
+  std::optional<sim::SimLms2xx> units_[kMaxLasers];
+  std::optional<hal::TermiosSerialPort> ports_[kMaxLasers];
+  std::optional<hal::Lms2xxScanner> scanners_[kMaxLasers];
 
   SimFeatureCamera camera_;
   bool rendered_ = false;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "hybridloc/algo/answer_covariance.h"
 #include "hybridloc/algo/geometry.h"
 #include "hybridloc/algo/place_answer.h"
 #include "hybridloc/base/math.h"
@@ -15,22 +16,6 @@ namespace {
 void copy_text(char* dst, std::size_t capacity, const char* src) {
   if (capacity == 0) return;
   std::snprintf(dst, capacity, "%s", src != nullptr ? src : "");
-}
-
-const char* laser_name(std::size_t unit) {
-  return unit == 0 ? "laser_front" : "laser_back";
-}
-
-// The pose `local` of a node whose frame is `node_in_map`, in the map frame.
-algo::Pose2 in_map(const algo::Pose2& node_in_map, const algo::Pose2& local) {
-  const double c = std::cos(node_in_map.theta_rad), s = std::sin(node_in_map.theta_rad);
-  return algo::Pose2{node_in_map.x_mm + c * local.x_mm - s * local.y_mm,
-                     node_in_map.y_mm + s * local.x_mm + c * local.y_mm,
-                     algo::wrap_angle_rad(node_in_map.theta_rad + local.theta_rad)};
-}
-
-double rad_to_deg(double rad) {
-  return rad * 180.0 / kPi;
 }
 
 }  // namespace
@@ -52,8 +37,9 @@ void LocalizationService::boot(Board& board, const ServiceConfig& config, const 
     map_loaded_ = true;
     map_reason_[0] = '\0';
   }
+  make_laser_notes();
   if (board.start() != Status::kOk) return;  // every answer will say why (health: board message)
-  for (std::size_t u = 0; u < 2; ++u) {
+  for (std::size_t u = 0; u < laser_count(); ++u) {
     hal::LaserScanner* l = board.laser(u);
     if (l != nullptr) laser_ok_[u] = l->start() == Status::kOk;
   }
@@ -156,7 +142,8 @@ void LocalizationService::sim_place(JsonWriter& out) {
     error(out, "bad sim_place", "needs numbers x_mm, y_mm and theta_deg");
     return;
   }
-  if (!board_->simulated()) {
+  SimControls* sim = board_->sim_controls();
+  if (sim == nullptr) {
     error(out, "bad sim_place", "only the sim board has a simulated robot");
     return;
   }
@@ -164,7 +151,7 @@ void LocalizationService::sim_place(JsonWriter& out) {
     error(out, "bad sim_place", "pose out of range");
     return;
   }
-  const Status s = board_->place_robot(x, y, theta_deg * kPi / 180.0);
+  const Status s = sim->place_robot(x, y, algo::deg_to_rad(theta_deg));
   if (s != Status::kOk) {
     error(out, "bad sim_place", board_->message()[0] != '\0' ? board_->message() : status_message(s));
     return;
@@ -183,11 +170,12 @@ void LocalizationService::sim_fault(JsonWriter& out) {
     error(out, "bad sim_fault", "needs a string \"fault\"");
     return;
   }
-  if (!board_->simulated()) {
+  SimControls* sim = board_->sim_controls();
+  if (sim == nullptr) {
     error(out, "bad sim_fault", "only the sim board has simulated devices");
     return;
   }
-  if (board_->inject_fault(fault) != Status::kOk) {
+  if (sim->inject_fault(fault) != Status::kOk) {
     error(out, "bad sim_fault", fault);
     return;
   }
@@ -240,9 +228,30 @@ Status LocalizationService::fresh_scan(hal::LaserScanner& laser, hal::LaserScan*
   return laser.read_scan(scan, config_.laser_timeout_ms);
 }
 
-void LocalizationService::collect_scan() {
-  bool got[2] = {false, false};
-  for (std::size_t u = 0; u < 2; ++u) {
+std::size_t LocalizationService::laser_count() const {
+  const std::size_t n = board_->geometry().lasers.count;
+  return n < kMaxLasers ? n : kMaxLasers;
+}
+
+void LocalizationService::make_laser_notes() {
+  const std::size_t n = laser_count();
+  for (std::size_t u = 0; u < n; ++u) {
+    char others[kLaserNoteCapacity] = {};
+    std::size_t used = 0;
+    for (std::size_t v = 0; v < n && used < sizeof others; ++v) {
+      if (v == u) continue;
+      const int w =
+          std::snprintf(others + used, sizeof others - used, "%s%s", used > 0 ? ", " : "", kLaserNames[v]);
+      if (w > 0) used += static_cast<std::size_t>(w);
+    }
+    std::snprintf(laser_only_note_[u], kLaserNoteCapacity, "%s down: %s scan only", others, kLaserViews[u]);
+  }
+}
+
+std::size_t LocalizationService::read_lasers(bool (&got)[kMaxLasers]) {
+  std::size_t read = 0;
+  for (std::size_t u = 0; u < laser_count(); ++u) {
+    got[u] = false;
     hal::LaserScanner* l = board_->laser(u);
     if (l == nullptr) continue;
     Status s = fresh_scan(*l, &scans_[u]);
@@ -253,24 +262,42 @@ void LocalizationService::collect_scan() {
     }
     got[u] = s == Status::kOk;
     laser_ok_[u] = got[u];
+    if (got[u]) ++read;
   }
+  return read;
+}
+
+Status LocalizationService::merge_all() {
+  const std::size_t n = laser_count();
+  const hal::LaserScan* scans[kMaxLasers] = {};
+  for (std::size_t u = 0; u < n; ++u) scans[u] = &scans_[u];
+  const Span<const hal::LaserScan* const> all(scans, n);
+  Status s = merger_.merge(all, &merged_);
+  // Stamps too far apart (the units were read one after the other): read the oldest unit again.
+  for (std::size_t attempt = 0; s == Status::kOutOfRange && attempt < kMaxSkewRereads; ++attempt) {
+    std::size_t older = 0;
+    for (std::size_t u = 1; u < n; ++u) {
+      if (scans_[u].stamp_us <= scans_[older].stamp_us) older = u;
+    }
+    if (board_->laser(older)->read_scan(&scans_[older], config_.laser_timeout_ms) != Status::kOk) break;
+    s = merger_.merge(all, &merged_);
+  }
+  if (s == Status::kOutOfRange) ++counters_.scans_skewed;
+  return s;
+}
+
+void LocalizationService::collect_scan() {
+  bool got[kMaxLasers] = {};
+  const std::size_t read = read_lasers(got);
   merged_.points.clear();
   Status s = Status::kEmptyInput;
-  if (got[0] && got[1]) {
-    s = merger_.merge(scans_[0], scans_[1], &merged_);
-    // Stamps too far apart (the units were read one after the other): read the older unit again.
-    for (std::size_t attempt = 0; s == Status::kOutOfRange && attempt < kMaxSkewRereads; ++attempt) {
-      const std::size_t older = scans_[0].stamp_us < scans_[1].stamp_us ? 0 : 1;
-      if (board_->laser(older)->read_scan(&scans_[older], config_.laser_timeout_ms) != Status::kOk) break;
-      s = merger_.merge(scans_[0], scans_[1], &merged_);
-    }
-    if (s == Status::kOutOfRange) ++counters_.scans_skewed;
-  }
-  if (s != Status::kOk && (got[0] || got[1])) {
-    const std::uint8_t unit = got[0] ? 0 : 1;
+  if (read == laser_count() && read > 0) s = merge_all();
+  if (s != Status::kOk && read > 0) {
+    // One unit alone: the first that gave a scan.
+    std::uint8_t unit = 0;
+    while (!got[unit]) ++unit;
     s = merger_.single(scans_[unit], unit, &merged_);
-    note_degraded(unit == 0 ? "laser_back down: front half scan only"
-                            : "laser_front down: back half scan only");
+    note_degraded(laser_only_note_[unit]);
   }
   if (s != Status::kOk) return;
   for (const hal::MergedPoint& p : merged_.points) {
@@ -278,8 +305,7 @@ void LocalizationService::collect_scan() {
   }
 }
 
-void LocalizationService::collect_features(JsonWriter& out) {
-  (void)out;
+void LocalizationService::collect_features() {
   FeatureCamera* fc = board_->feature_camera();
   hal::PanTilt* pt = board_->pan_tilt();
   if (fc == nullptr && board_->camera() == nullptr) {
@@ -342,36 +368,50 @@ void LocalizationService::localize(JsonWriter& out) {
   views_taken_ = 0;
   observation_.features.clear();
   observation_.scan_mm.clear();
-  const char* reason = "";
-  Status s = Status::kOk;
-  bool ran_localizer = false;
+  Outcome o;
   if (!map_loaded_) {
-    reason = map_reason_;
-    s = Status::kMapNotFinalized;
+    o.reason = map_reason_;
+    o.status = Status::kMapNotFinalized;
   } else {
-    collect_scan();
-    collect_features(out);
-    if (observation_.scan_mm.empty()) {
-      reason = "no laser scan: both lasers are down";
-      s = Status::kDeviceUnavailable;
-    } else {
-      // Recognition, or the laser alone over every node when there is nothing to recognize. A
-      // laser-only answer stands only when it is clear-cut (place_answer.h).
-      algo::Localizer::Fallback fallback = algo::Localizer::Fallback::kNone;
-      s = localizer_.localize_with_fallback(map_, observation_, config_.localizer,
-                                            Span<algo::ParticleSnapshot>(final_samples_), &result_,
-                                            &fallback);
-      ran_localizer = true;
-      if (s != Status::kOk) reason = status_message(s);
-      if (fallback == algo::Localizer::Fallback::kNoFeatures) {
-        note_degraded("laser-only global localization over all nodes");
-      }
-    }
+    collect();
+    o = run_localizer();
   }
   // Not localized: `reason` already says why (no map, no scan, the localizer's refusal).
-  algo::PlaceAnswer answer = algo::PlaceAnswer::kNotLocalized;
-  if (s == Status::kOk) answer = algo::classify_answer(s, result_, &reason);
-  const char* answer_status = algo::place_answer_name(answer);
+  if (o.status == Status::kOk) o.answer = algo::classify_answer(o.status, result_, &o.reason);
+  count_answer(o.answer);
+  write_answer(out, o, start_us);
+}
+
+void LocalizationService::collect() {
+  collect_scan();
+  collect_features();
+}
+
+LocalizationService::Outcome LocalizationService::run_localizer() {
+  Outcome o;
+  if (observation_.scan_mm.empty()) {
+    const std::size_t n = laser_count();
+    o.reason = n == 2   ? "no laser scan: both lasers are down"
+               : n == 1 ? "no laser scan: the laser is down"
+                        : "no laser scan: every laser is down";
+    o.status = Status::kDeviceUnavailable;
+    return o;
+  }
+  // Recognition, or the laser alone over every node when there is nothing to recognize. A
+  // laser-only answer stands only when it is clear-cut (place_answer.h).
+  algo::Localizer::Fallback fallback = algo::Localizer::Fallback::kNone;
+  o.status =
+      localizer_.localize_with_fallback(map_, observation_, config_.localizer,
+                                        Span<algo::ParticleSnapshot>(final_samples_), &result_, &fallback);
+  o.ran_localizer = true;
+  if (o.status != Status::kOk) o.reason = status_message(o.status);
+  if (fallback == algo::Localizer::Fallback::kNoFeatures) {
+    note_degraded("laser-only global localization over all nodes");
+  }
+  return o;
+}
+
+void LocalizationService::count_answer(algo::PlaceAnswer answer) {
   if (answer == algo::PlaceAnswer::kLocalized) {
     ++counters_.localized;
   } else if (answer == algo::PlaceAnswer::kAmbiguous) {
@@ -379,87 +419,75 @@ void LocalizationService::localize(JsonWriter& out) {
   } else {
     ++counters_.not_localized;
   }
+}
 
+void LocalizationService::write_answer(JsonWriter& out, const Outcome& o, std::uint64_t start_us) {
   out.begin_object();
-  out.field("status", answer_status);
-  out.field("reason", reason);
-  if (s == Status::kOk && answer != algo::PlaceAnswer::kNotLocalized) {  // not_localized names no place
-    const algo::MapNode& node = map_.node(result_.node);
-    const algo::Pose2 m = in_map(node.pose_in_map, result_.pose);
-    out.field("node", node.name.text);
-    out.field("x_mm", result_.pose.x_mm, 1);
-    out.field("y_mm", result_.pose.y_mm, 1);
-    out.field("theta_deg", rad_to_deg(result_.pose.theta_rad), 2);
-    out.field("map_x_mm", m.x_mm, 1);
-    out.field("map_y_mm", m.y_mm, 1);
-    out.field("map_theta_deg", rad_to_deg(m.theta_rad), 2);
-    // Weighted covariance of the final samples of the chosen node (mm, mm, rad), row-major. After a
-    // hand-over the samples are in the node they converged in: they are carried into the chosen
-    // node's frame through the map's arcs.
-    double cov[9] = {};
-    double wsum = 0.0, mx = 0.0, my = 0.0, ms = 0.0, mc = 0.0;
-    const algo::ParticleSnapshot& snap = final_samples_[0];
-    const std::uint16_t sample_node = result_.handed_over ? result_.filter_node : result_.node;
-    algo::Pose2 to_chosen;  // the samples' node frame in the chosen node's frame
-    const bool related = map_.relative_pose(result_.node, sample_node, &to_chosen) == Status::kOk;
-    auto sample_pose = [&](const algo::Particle& p) {
-      return algo::compose(to_chosen, algo::Pose2{p.x_mm, p.y_mm, p.theta_rad});
-    };
-    for (std::size_t i = 0; related && i < snap.count; ++i) {
-      const algo::Particle& p = snap.particles[i];
-      if (p.node != sample_node) continue;
-      const algo::Pose2 q = sample_pose(p);
-      wsum += p.weight;
-      mx += p.weight * q.x_mm;
-      my += p.weight * q.y_mm;
-      ms += p.weight * std::sin(q.theta_rad);
-      mc += p.weight * std::cos(q.theta_rad);
-    }
-    const bool have_samples = result_.snapshots_written > 0 && wsum > 0.0;
-    if (have_samples) {
-      mx /= wsum;
-      my /= wsum;
-      const double mt = std::atan2(ms, mc);
-      for (std::size_t i = 0; i < snap.count; ++i) {
-        const algo::Particle& p = snap.particles[i];
-        if (p.node != sample_node) continue;
-        const algo::Pose2 q = sample_pose(p);
-        const double d[3] = {q.x_mm - mx, q.y_mm - my, algo::wrap_angle_rad(q.theta_rad - mt)};
-        for (int r = 0; r < 3; ++r) {
-          for (int c = 0; c < 3; ++c) cov[3 * r + c] += p.weight * d[r] * d[c];
-        }
-      }
-      for (double& v : cov) v /= wsum;
-    }
-    out.begin_array("covariance");
-    for (int i = 0; i < 9; ++i) {
-      if (have_samples) {
-        out.number(cov[i], i % 4 == 0 && i != 8 ? 1 : 6);
-      } else {
-        out.null();
-      }
-    }
-    out.end_array();
-    out.field("confidence", result_.confidence, 3);
-    out.field_bool("converged", result_.converged);
-    out.field_bool("handed_over", result_.handed_over);
-    if (result_.laser_only) out.field("runner_up_ratio", result_.runner_up_ratio, 3);
-    // The other place an `ambiguous` answer could not rule out (look-alike layout, or unique objects
-    // that put the robot there), null when there is none.
-    out.key("other_place");
-    if (result_.look_alike || result_.objects_elsewhere) {
-      out.string(
-          map_.node(result_.objects_elsewhere ? result_.objects_elsewhere_node : result_.look_alike_node)
-              .name.text);
+  out.field("status", algo::place_answer_name(o.answer));
+  out.field("reason", o.reason);
+  if (o.status == Status::kOk && o.answer != algo::PlaceAnswer::kNotLocalized) {
+    write_place(out);  // not_localized names no place
+  }
+  out.begin_array("recognized");  // the labels of the objects recognized in the scene
+  if (o.ran_localizer) {
+    for (const algo::Label& l : result_.recognized) out.string(l.text);
+  }
+  out.end_array();
+  write_candidates(out, o.ran_localizer);
+  out.begin_array("degraded");
+  for (const char* d : degraded_) out.string(d);
+  out.end_array();
+  out.field_int("views", views_taken_);
+  out.field_int("scene_features", static_cast<std::int64_t>(observation_.features.size()));
+  out.field_int("scan_points", static_cast<std::int64_t>(observation_.scan_mm.size()));
+  out.field("ms", static_cast<double>(board_->now_us() - start_us) / 1000.0, 1);
+  out.end_object();
+}
+
+void LocalizationService::write_place(JsonWriter& out) {
+  const algo::MapNode& node = map_.node(result_.node);
+  const algo::Pose2 m = algo::compose(node.pose_in_map, result_.pose);
+  out.field("node", node.name.text);
+  out.field("x_mm", result_.pose.x_mm, 1);
+  out.field("y_mm", result_.pose.y_mm, 1);
+  out.field("theta_deg", algo::rad_to_deg(result_.pose.theta_rad), 2);
+  out.field("map_x_mm", m.x_mm, 1);
+  out.field("map_y_mm", m.y_mm, 1);
+  out.field("map_theta_deg", algo::rad_to_deg(m.theta_rad), 2);
+  write_covariance(out);
+  out.field("confidence", result_.confidence, 3);
+  out.field_bool("converged", result_.converged);
+  out.field_bool("handed_over", result_.handed_over);
+  if (result_.laser_only) out.field("runner_up_ratio", result_.runner_up_ratio, 3);
+  // The other place an `ambiguous` answer could not rule out (look-alike layout, or unique objects
+  // that put the robot there), null when there is none.
+  out.key("other_place");
+  if (result_.look_alike || result_.objects_elsewhere) {
+    out.string(map_.node(result_.objects_elsewhere ? result_.objects_elsewhere_node : result_.look_alike_node)
+                   .name.text);
+  } else {
+    out.null();
+  }
+}
+
+// Weighted covariance of the final samples (mm, mm, rad), row-major, in the chosen node's frame
+// (algo/answer_covariance.h); after a hand-over the samples are in the node they converged in.
+void LocalizationService::write_covariance(JsonWriter& out) {
+  const std::uint16_t sample_node = result_.handed_over ? result_.filter_node : result_.node;
+  const algo::AnswerCovariance cov = algo::answer_covariance(
+      map_, result_.node, sample_node, result_.snapshots_written > 0 ? &final_samples_[0] : nullptr);
+  out.begin_array("covariance");
+  for (int i = 0; i < 9; ++i) {
+    if (cov.valid) {
+      out.number(cov.values[i], i % 4 == 0 && i != 8 ? 1 : 6);
     } else {
       out.null();
     }
   }
-  out.begin_array("recognized");  // the labels of the objects recognized in the scene
-  if (ran_localizer) {
-    for (const algo::Label& l : result_.recognized) out.string(l.text);
-  }
   out.end_array();
+}
+
+void LocalizationService::write_candidates(JsonWriter& out, bool ran_localizer) {
   out.begin_array("candidates");
   if (ran_localizer) {
     for (const algo::CandidateReport& c : result_.candidates) {
@@ -481,7 +509,7 @@ void LocalizationService::localize(JsonWriter& out) {
         out.begin_object();
         out.field("x_mm", p.x_mm, 1);
         out.field("y_mm", p.y_mm, 1);
-        out.field("theta_deg", rad_to_deg(p.theta_rad), 2);
+        out.field("theta_deg", algo::rad_to_deg(p.theta_rad), 2);
         out.end_object();
       } else {
         out.null();
@@ -490,14 +518,6 @@ void LocalizationService::localize(JsonWriter& out) {
     }
   }
   out.end_array();
-  out.begin_array("degraded");
-  for (const char* d : degraded_) out.string(d);
-  out.end_array();
-  out.field_int("views", views_taken_);
-  out.field_int("scene_features", static_cast<std::int64_t>(observation_.features.size()));
-  out.field_int("scan_points", static_cast<std::int64_t>(observation_.scan_mm.size()));
-  out.field("ms", static_cast<double>(board_->now_us() - start_us) / 1000.0, 1);
-  out.end_object();
 }
 
 void LocalizationService::health(JsonWriter& out) {
@@ -515,7 +535,18 @@ void LocalizationService::health(JsonWriter& out) {
   out.field_int("nodes", map_loaded_ ? static_cast<std::int64_t>(map_.node_count()) : 0);
   out.field_int("objects", map_loaded_ ? static_cast<std::int64_t>(map_.object_count()) : 0);
   out.end_object();
+  write_devices(out);
+  write_counters(out);
+  out.key("allocations_after_boot");
+  if (allocation_probe_ != nullptr) {
+    out.integer(static_cast<std::int64_t>(allocation_probe_()));
+  } else {
+    out.null();
+  }
+  out.end_object();
+}
 
+void LocalizationService::write_devices(JsonWriter& out) {
   out.key("devices");
   out.begin_object();
   out.key("pan_tilt");
@@ -525,8 +556,8 @@ void LocalizationService::health(JsonWriter& out) {
     out.field("state", hal::pan_tilt_state_name(st.state));
     out.field("error", status_message(st.error));
     out.field("message", st.message);
-    out.field("pan_deg", rad_to_deg(st.axes[0].position_rad), 2);
-    out.field("tilt_deg", rad_to_deg(st.axes[1].position_rad), 2);
+    out.field("pan_deg", algo::rad_to_deg(st.axes[0].position_rad), 2);
+    out.field("tilt_deg", algo::rad_to_deg(st.axes[1].position_rad), 2);
     out.field_int("moves_done", st.counters.moves_done);
     out.field_int("moves_failed", st.counters.moves_failed);
     out.field_int("reboots", st.counters.reboots);
@@ -537,8 +568,8 @@ void LocalizationService::health(JsonWriter& out) {
     out.field("state", "absent");
   }
   out.end_object();
-  for (std::size_t u = 0; u < 2; ++u) {
-    out.key(laser_name(u));
+  for (std::size_t u = 0; u < laser_count(); ++u) {
+    out.key(kLaserNames[u]);
     out.begin_object();
     if (hal::LaserScanner* l = board_->laser(u)) {
       out.field("state", laser_ok_[u] ? "ok" : "down");
@@ -548,6 +579,11 @@ void LocalizationService::health(JsonWriter& out) {
     }
     out.end_object();
   }
+  write_camera(out);
+  out.end_object();
+}
+
+void LocalizationService::write_camera(JsonWriter& out) {
   out.key("camera");
   out.begin_object();
   if (hal::StereoCamera* cam = board_->camera()) {
@@ -572,8 +608,9 @@ void LocalizationService::health(JsonWriter& out) {
     out.field("state", board_->feature_camera() != nullptr ? "feature-level" : "absent");
   }
   out.end_object();
-  out.end_object();
+}
 
+void LocalizationService::write_counters(JsonWriter& out) {
   out.key("counters");
   out.begin_object();
   out.field_int("requests", counters_.requests);
@@ -590,13 +627,6 @@ void LocalizationService::health(JsonWriter& out) {
   out.field_int("features_dropped", counters_.features_dropped);
   out.field_int("answers_too_long", counters_.answers_too_long);
   out.field_int("map_refusals", decoder_.refusal_count());
-  out.end_object();
-  out.key("allocations_after_boot");
-  if (allocation_probe_ != nullptr) {
-    out.integer(static_cast<std::int64_t>(allocation_probe_()));
-  } else {
-    out.null();
-  }
   out.end_object();
 }
 

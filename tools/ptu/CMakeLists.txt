@@ -2,7 +2,9 @@
 # A library (the whole tool behind run_ptu()) and a thin main.
 add_library(hybridloc_ptu STATIC ptu.cpp tracing_can_bus.cpp)
 target_include_directories(hybridloc_ptu PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hybridloc_ptu PUBLIC hybridloc_hal hybridloc_host_sim PRIVATE hybridloc_warnings)
+# --sim: the sim board's pan/tilt wiring (firmware/boards/sim_pan_tilt.h).
+target_link_libraries(hybridloc_ptu PUBLIC hybridloc_hal hybridloc_host_sim hybridloc_sim_pan_tilt
+                      PRIVATE hybridloc_warnings)
 add_executable(hybridloc-ptu main.cpp)
 target_link_libraries(hybridloc-ptu PRIVATE hybridloc_ptu hybridloc_warnings)
 

@@ -16,6 +16,7 @@
 #include "hybridloc/hal/canopen_pan_tilt.h"
 #include "hybridloc/hal/socketcan_bus.h"
 #include "hybridloc/sim/sim_cia402_drive.h"
+#include "sim_pan_tilt.h"
 #include "tracing_can_bus.h"
 
 namespace hybridloc::tools {
@@ -299,25 +300,17 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
   Session session;
   int rc = kPtuOk;
   if (sim) {
-    int fds[2];
-    if (!sim::make_can_socketpair(fds)) {
-      std::fprintf(err, "hybridloc-ptu: socketpair failed\n");
+    firmware::SimPanTiltError wiring = firmware::SimPanTiltError::kNone;
+    const std::unique_ptr<sim::SimCanBus> sim_bus = firmware::wire_sim_pan_tilt(bus, 0, &wiring);
+    if (!sim_bus) {
+      if (wiring == firmware::SimPanTiltError::kSocketpair) {
+        std::fprintf(err, "hybridloc-ptu: socketpair failed\n");
+      } else {
+        std::fprintf(err, "hybridloc-ptu: cannot adopt the simulated bus: %s\n", bus.last_message());
+      }
       close_trace();
       return kPtuNoInterface;
     }
-    if (bus.adopt(fds[0]) != Status::kOk) {
-      std::fprintf(err, "hybridloc-ptu: cannot adopt the simulated bus: %s\n", bus.last_message());
-      close_trace();
-      return kPtuNoInterface;
-    }
-    auto sim_bus = std::make_unique<sim::SimCanBus>(fds[1]);
-    sim::SimCia402Config pan;
-    pan.node = 5;
-    sim::SimCia402Config tilt;
-    tilt.node = 6;
-    sim_bus->add_drive(pan);
-    sim_bus->add_drive(tilt);
-    sim_bus->power_on(0);
     hal::ManualClock clock;
     TracingCanBus traced(bus, clock, kSimEpochUs, "sim0", trace);
     auto pt = std::make_unique<hal::CanopenPanTilt>(traced, clock);
@@ -335,7 +328,7 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
       (void)pt->service(0);  // a bus failure shows in pt->status(), which every command checks
       if (reboot_armed && clock.now_us() >= reboot_at_us) {
         reboot_armed = false;
-        sim_bus->drive(6)->reboot(clock.now_us());
+        sim_bus->drive(firmware::kSimTiltNode)->reboot(clock.now_us());
       }
       sim_bus->step(clock.now_us());
       clock.advance_us(1000);

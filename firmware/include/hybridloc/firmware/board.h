@@ -20,11 +20,21 @@ namespace hybridloc::firmware {
 
 class JsonWriter;
 
+inline constexpr std::size_t kMaxLasers = hal::kMaxLasers;  // laser units of one board
+
+// The lasers' names in answers and in `health` (unit order), and the part of the surroundings each
+// one sees (for the degraded notes).
+inline constexpr const char* kLaserNames[kMaxLasers] = {"laser_front", "laser_back", "laser_2", "laser_3"};
+inline constexpr const char* kLaserViews[kMaxLasers] = {"front half", "back half", "laser_2's part",
+                                                        "laser_3's part"};
+
 // The robot's sensor layout.
 struct BoardGeometry {
-  hal::ScanMergerConfig lasers;  // the two lasers' mounts in the robot frame {R}
-  std::uint8_t directions = 8;   // camera pan directions over 360 deg, direction 0 = robot +x
-  double tilt_rad = 0.0;         // tilt of every view
+  // The lasers' mounts in the robot frame {R}, units 0 .. lasers.count - 1 (front and back on the
+  // robot as built); Board::laser(u) is unit u.
+  hal::ScanMergerConfig lasers;
+  std::uint8_t directions = 8;  // camera pan directions over 360 deg, direction 0 = robot +x
+  double tilt_rad = 0.0;        // tilt of every view
   // The camera's mount and, for a camera that delivers rectified images, their geometry
   // (camera.directions is set from `directions` by the service).
   CameraSetup camera;
@@ -45,6 +55,16 @@ class FeatureCamera {
   virtual Status features(double pan_rad, double tilt_rad, VectorRef<algo::Feature>& out) = 0;
 };
 
+// What only a simulated board can do: move the simulated robot, break its devices.
+class SimControls {
+ public:
+  virtual ~SimControls() = default;
+  // Puts the simulated robot at this pose of the world (= the map frame of the built-in home).
+  virtual Status place_robot(double x_mm, double y_mm, double theta_rad) = 0;
+  // A named device fault (the sim board lists its own); kInvalidArgument for an unknown fault.
+  virtual Status inject_fault(const char* fault) = 0;
+};
+
 class Board {
  public:
   virtual ~Board() = default;
@@ -57,7 +77,7 @@ class Board {
 
   // nullptr when the board has no such device.
   virtual hal::PanTilt* pan_tilt() = 0;
-  virtual hal::LaserScanner* laser(std::size_t unit) = 0;  // 0 front, 1 back
+  virtual hal::LaserScanner* laser(std::size_t unit) = 0;  // unit < geometry().lasers.count
   virtual hal::StereoCamera* camera() = 0;
   virtual FeatureCamera* feature_camera() { return nullptr; }
   virtual const BoardGeometry& geometry() const = 0;
@@ -68,21 +88,8 @@ class Board {
   // board also steps the simulated devices and their clock).
   virtual void pump(std::uint32_t ms) = 0;
 
-  // Simulation only: puts the simulated robot at this pose of the world (= the map frame of the
-  // built-in home). kInvalidArgument on a real robot.
-  virtual Status place_robot(double x_mm, double y_mm, double theta_rad) {
-    (void)x_mm;
-    (void)y_mm;
-    (void)theta_rad;
-    return Status::kInvalidArgument;
-  }
-  virtual bool simulated() const { return false; }
-  // Simulation only: a named device fault (the sim board lists its own). kInvalidArgument for an
-  // unknown fault or on a real robot.
-  virtual Status inject_fault(const char* fault) {
-    (void)fault;
-    return Status::kInvalidArgument;
-  }
+  // The simulation's controls; nullptr on a board of real devices (the sim board provides them).
+  virtual SimControls* sim_controls() { return nullptr; }
 };
 
 }  // namespace hybridloc::firmware

@@ -2,7 +2,7 @@
 // into static storage and brings the board's devices up; handle() answers one JSON request line
 // (docs/firmware.md lists the commands and every answer field). One localization: sweep the pan/tilt
 // through the camera directions (settle, read back the reached angles), take the scene features of
-// each view, merge the two lasers' scans, run the Localizer, answer. Degraded modes are named in
+// each view, merge the lasers' scans, run the Localizer, answer. Degraded modes are named in
 // the answer ("degraded": [...]). All storage is inside the object: the program keeps one instance
 // in static storage (firmware/app/storage.cpp); nothing allocates after boot.
 #pragma once
@@ -14,6 +14,8 @@
 #include "hybridloc/algo/map_image.h"
 #include "hybridloc/algo/map_model.h"
 #include "hybridloc/algo/observation.h"
+#include "hybridloc/algo/place_answer.h"
+#include "hybridloc/base/math.h"
 #include "hybridloc/base/span.h"
 #include "hybridloc/base/static_vector.h"
 #include "hybridloc/base/status.h"
@@ -32,15 +34,16 @@ inline constexpr std::size_t kMapReasonCapacity = 160;  // why the map is not lo
 inline constexpr std::size_t kMaxSkewRereads = 4;       // re-reads of the older unit when stamps differ
 inline constexpr std::size_t kMaxStaleScans = 64;       // buffered scans dropped before a fresh one
 inline constexpr double kReachedToleranceRad = 0.0087;  // 0.5 deg: read-back vs target after a move
+inline constexpr std::size_t kLaserNoteCapacity = 96;   // "<units> down: <part> scan only", incl. the zero
 
 struct ServiceConfig {
   algo::LocalizerConfig localizer;
-  std::uint32_t move_timeout_ms = 5000;          // one pan/tilt move, settle included
-  std::uint32_t settle_ms = 100;                 // after the mount reports the target reached
-  std::uint32_t laser_timeout_ms = 1000;         // one scan
-  std::uint32_t enable_timeout_ms = 10000;       // pan/tilt bring-up at boot
-  std::uint32_t capture_timeout_ms = 2000;       // one stereo frame
-  double pan_min_rad = -3.14159265358979323846;  // directions are wrapped into [min, max)
+  std::uint32_t move_timeout_ms = 5000;     // one pan/tilt move, settle included
+  std::uint32_t settle_ms = 100;            // after the mount reports the target reached
+  std::uint32_t laser_timeout_ms = 1000;    // one scan
+  std::uint32_t enable_timeout_ms = 10000;  // pan/tilt bring-up at boot
+  std::uint32_t capture_timeout_ms = 2000;  // one stereo frame
+  double pan_min_rad = -kPi;                // directions are wrapped into [min, max)
 };
 
 // Counters the service reports in `health`.
@@ -56,7 +59,7 @@ struct ServiceCounters {
   std::uint32_t views_failed = 0;      // camera directions that gave no features
   std::uint32_t moves_repeated = 0;    // pan/tilt moves of a sweep that failed and were tried again
   std::uint32_t scans_failed = 0;      // laser reads that failed
-  std::uint32_t scans_skewed = 0;      // pairs still too far apart in time after the re-reads
+  std::uint32_t scans_skewed = 0;      // scan sets still too far apart in time after the re-reads
   std::uint32_t features_dropped = 0;  // scene features beyond kMaxSceneFeatures
 };
 
@@ -92,19 +95,43 @@ class LocalizationService {
 
  private:
   void answer(JsonWriter& out);
+  // One localization: collect the sensors, localize, write the answer.
+  struct Outcome {
+    Status status = Status::kOk;
+    const char* reason = "";  // why not localized (or why only ambiguous)
+    bool ran_localizer = false;
+    algo::PlaceAnswer answer = algo::PlaceAnswer::kNotLocalized;
+  };
   void localize(JsonWriter& out);
+  void collect();
+  Outcome run_localizer();
+  void count_answer(algo::PlaceAnswer answer);
+  void write_answer(JsonWriter& out, const Outcome& o, std::uint64_t start_us);
+  void write_place(JsonWriter& out);
+  void write_covariance(JsonWriter& out);
+  void write_candidates(JsonWriter& out, bool ran_localizer);
   void health(JsonWriter& out);
+  void write_devices(JsonWriter& out);
+  void write_camera(JsonWriter& out);
+  void write_counters(JsonWriter& out);
   void sim_place(JsonWriter& out);
   void sim_fault(JsonWriter& out);
   void error(JsonWriter& out, const char* what, const char* detail);
 
   void start_pan_tilt();
   // The sweep: every direction the mount reaches (or the one it points at when it is down).
-  void collect_features(JsonWriter& out);
+  void collect_features();
   // One view's features into view_features_: the feature camera's, or the image pipeline's.
   Status view_features(FeatureCamera* fc, double pan_rad, double tilt_rad);
   Status move_and_settle(double pan_rad, double tilt_rad);
   void collect_scan();
+  // Reads a fresh scan of every laser (got[u]: unit u's is in scans_[u]); the number read.
+  std::size_t read_lasers(bool (&got)[kMaxLasers]);
+  // Merges every unit's scan into merged_ (re-reading the older ones while the stamps are too far
+  // apart); kOutOfRange when they stay apart.
+  Status merge_all();
+  std::size_t laser_count() const;
+  void make_laser_notes();
   Status fresh_scan(hal::LaserScanner& laser, hal::LaserScan* scan);
   void note_degraded(const char* what);
 
@@ -125,7 +152,7 @@ class LocalizationService {
   algo::ParticleSnapshot final_samples_[1];
 
   hal::ScanMerger merger_;
-  hal::LaserScan scans_[2];
+  hal::LaserScan scans_[kMaxLasers];
   hal::MergedScan merged_;
   StaticVector<algo::Feature, algo::kMaxSceneFeatures> view_features_;
   CameraPipeline camera_;                           // the image path (about 15 MB)
@@ -137,7 +164,9 @@ class LocalizationService {
   // Per-localization notes for the answer.
   StaticVector<const char*, 8> degraded_;
   std::uint8_t views_taken_ = 0;
-  bool laser_ok_[2] = {false, false};
+  bool laser_ok_[kMaxLasers] = {};
+  // Per unit: the degraded note when its scan is the only one used.
+  char laser_only_note_[kMaxLasers][kLaserNoteCapacity] = {};
 };
 
 }  // namespace hybridloc::firmware
