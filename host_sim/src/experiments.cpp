@@ -29,15 +29,6 @@ const char* camera_mode_name(CameraMode m) {
   return m == CameraMode::kRendered ? "rendered" : "features";
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t j = std::min(i + 1, v.size() - 1);
-  return v[i] + (v[j] - v[i]) * (pos - static_cast<double>(i));
-}
-
 ErrorStats error_stats(const std::vector<Trial>& trials) {
   std::vector<double> ex, ey, et;
   for (const Trial& t : trials) {

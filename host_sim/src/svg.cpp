@@ -8,19 +8,102 @@
 
 namespace hybridloc::sim {
 
+namespace {
+
+std::string fixed1(double v) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(1) << v;
+  return o.str();
+}
+
+// "x,y x,y " with one decimal.
+template <typename Point>
+std::string point_list(const std::vector<Point>& points) {
+  std::string s;
+  for (const Point& p : points) s += fixed1(p.first) + ',' + fixed1(p.second) + ' ';
+  return s;
+}
+
+// A rect's position, size, fill and stroke; the caller may add attributes.
+SvgTag rect_tag(double x, double y, double w, double h, const std::string& fill, const std::string& stroke) {
+  SvgTag t("rect");
+  t.num("x", x)
+      .num("y", y)
+      .num("width", w)
+      .num("height", h)
+      .text_attr("fill", fill)
+      .text_attr("stroke", stroke);
+  return t;
+}
+
+}  // namespace
+
 std::string xml_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '&')
-      out += "&amp;";
-    else if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else
-      out += c;
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
   }
   return out;
+}
+
+SvgTag::SvgTag(const char* name) : name_(name) {
+  o_ << '<' << name_;
+}
+
+SvgTag& SvgTag::num(const char* key, double v) {
+  o_ << ' ' << key << "=\"" << fixed1(v) << '"';
+  return *this;
+}
+
+SvgTag& SvgTag::plain(const char* key, double v) {
+  o_ << ' ' << key << "=\"" << v << '"';
+  return *this;
+}
+
+SvgTag& SvgTag::text_attr(const char* key, const std::string& v) {
+  o_ << ' ' << key << "=\"" << v << '"';
+  return *this;
+}
+
+std::string SvgTag::close() const {
+  return o_.str() + "/>\n";
+}
+
+std::string SvgTag::text(const std::string& content) const {
+  return o_.str() + '>' + xml_escape(content) + "</" + name_ + ">\n";
+}
+
+std::string svg_document(double width_px, double height_px, const std::string& background,
+                         const std::string& body) {
+  return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + fixed1(width_px) + "\" height=\"" +
+         fixed1(height_px) + "\" viewBox=\"0 0 " + fixed1(width_px) + ' ' + fixed1(height_px) + "\">\n" +
+         background + body + "</svg>\n";
+}
+
+bool save_svg(const std::string& path, const std::string& content, std::string* error) {
+  std::ofstream f(path, std::ios::binary);
+  if (f) f << content;
+  if (f) f.close();  // a full disk shows here, not before
+  if (!f) {
+    if (error) *error = "cannot write " + path;
+    return false;
+  }
+  return true;
 }
 
 SvgCanvas::SvgCanvas(double x0_mm, double y0_mm, double x1_mm, double y1_mm, double width_px,
@@ -29,7 +112,6 @@ SvgCanvas::SvgCanvas(double x0_mm, double y0_mm, double x1_mm, double y1_mm, dou
   scale_ = width_px / std::max(1.0, x1_mm - x0_mm);
   top_px_ = title.empty() ? 0.0 : 24.0;
   height_px_ = (y1_mm - y0_mm) * scale_ + top_px_;
-  body_ << std::fixed << std::setprecision(1);
 }
 
 double SvgCanvas::px(double x_mm) const {
@@ -41,22 +123,39 @@ double SvgCanvas::py(double y_mm) const {
 
 void SvgCanvas::polygon(const double* xy_mm, int count, const std::string& fill, const std::string& stroke,
                         double stroke_px, double opacity) {
-  body_ << "<polygon points=\"";
-  for (int i = 0; i < count; ++i) body_ << px(xy_mm[2 * i]) << ',' << py(xy_mm[2 * i + 1]) << ' ';
-  body_ << "\" fill=\"" << fill << "\" stroke=\"" << stroke << "\" stroke-width=\"" << stroke_px
-        << "\" fill-opacity=\"" << opacity << "\"/>\n";
+  std::vector<std::pair<double, double>> points;
+  for (int i = 0; i < count; ++i) points.emplace_back(px(xy_mm[2 * i]), py(xy_mm[2 * i + 1]));
+  body_ += SvgTag("polygon")
+               .text_attr("points", point_list(points))
+               .text_attr("fill", fill)
+               .text_attr("stroke", stroke)
+               .num("stroke-width", stroke_px)
+               .num("fill-opacity", opacity)
+               .close();
 }
 
 void SvgCanvas::line(double xa, double ya, double xb, double yb, const std::string& stroke,
                      double stroke_px) {
-  body_ << "<line x1=\"" << px(xa) << "\" y1=\"" << py(ya) << "\" x2=\"" << px(xb) << "\" y2=\"" << py(yb)
-        << "\" stroke=\"" << stroke << "\" stroke-width=\"" << stroke_px << "\"/>\n";
+  body_ += SvgTag("line")
+               .num("x1", px(xa))
+               .num("y1", py(ya))
+               .num("x2", px(xb))
+               .num("y2", py(yb))
+               .text_attr("stroke", stroke)
+               .num("stroke-width", stroke_px)
+               .close();
 }
 
 void SvgCanvas::circle(double x, double y, double radius_px, const std::string& fill,
                        const std::string& stroke, double opacity) {
-  body_ << "<circle cx=\"" << px(x) << "\" cy=\"" << py(y) << "\" r=\"" << radius_px << "\" fill=\"" << fill
-        << "\" stroke=\"" << stroke << "\" fill-opacity=\"" << opacity << "\"/>\n";
+  body_ += SvgTag("circle")
+               .num("cx", px(x))
+               .num("cy", py(y))
+               .num("r", radius_px)
+               .text_attr("fill", fill)
+               .text_attr("stroke", stroke)
+               .num("fill-opacity", opacity)
+               .close();
 }
 
 void SvgCanvas::arrow(double x, double y, double theta_rad, double length_px, const std::string& stroke,
@@ -76,45 +175,104 @@ void SvgCanvas::text(double x, double y, const std::string& s, double size_px, c
 
 void SvgCanvas::text_px(double x, double y, const std::string& s, double size_px, const std::string& fill,
                         const std::string& anchor) {
-  body_ << "<text x=\"" << x << "\" y=\"" << y << "\" font-size=\"" << size_px
-        << "\" font-family=\"sans-serif\" fill=\"" << fill << "\" text-anchor=\"" << anchor << "\">"
-        << xml_escape(s) << "</text>\n";
+  body_ += SvgTag("text")
+               .num("x", x)
+               .num("y", y)
+               .num("font-size", size_px)
+               .text_attr("font-family", "sans-serif")
+               .text_attr("fill", fill)
+               .text_attr("text-anchor", anchor)
+               .text(s);
 }
 
 void SvgCanvas::rect_px(double x, double y, double w, double h, const std::string& fill,
                         const std::string& stroke) {
-  body_ << "<rect x=\"" << x << "\" y=\"" << y << "\" width=\"" << w << "\" height=\"" << h << "\" fill=\""
-        << fill << "\" stroke=\"" << stroke << "\"/>\n";
+  body_ += rect_tag(x, y, w, h, fill, stroke).close();
 }
 
 std::string SvgCanvas::str() const {
-  std::ostringstream o;
-  o << std::fixed << std::setprecision(1);
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width_px_ << "\" height=\"" << height_px_
-    << "\" viewBox=\"0 0 " << width_px_ << ' ' << height_px_ << "\">\n";
-  o << "<rect x=\"0\" y=\"0\" width=\"" << width_px_ << "\" height=\"" << height_px_
-    << "\" fill=\"white\"/>\n";
+  const std::string page = SvgTag("rect")
+                               .text_attr("x", "0")
+                               .text_attr("y", "0")
+                               .num("width", width_px_)
+                               .num("height", height_px_)
+                               .text_attr("fill", "white")
+                               .close();
+  std::string title;
   if (!title_.empty()) {
-    o << "<text x=\"" << width_px_ / 2 << "\" y=\"17\" font-size=\"14\" font-family=\"sans-serif\" "
-      << "text-anchor=\"middle\" fill=\"#000\">" << xml_escape(title_) << "</text>\n";
+    title = SvgTag("text")
+                .num("x", width_px_ / 2)
+                .text_attr("y", "17")
+                .text_attr("font-size", "14")
+                .text_attr("font-family", "sans-serif")
+                .text_attr("text-anchor", "middle")
+                .text_attr("fill", "#000")
+                .text(title_);
   }
-  o << body_.str() << "</svg>\n";
-  return o.str();
+  return svg_document(width_px_, height_px_, page, title + body_);
 }
 
 bool SvgCanvas::save(const std::string& path, std::string* error) const {
-  std::ofstream f(path);
-  if (!f) {
-    if (error) *error = "cannot write " + path;
-    return false;
-  }
-  f << str();
-  if (f) f.close();  // a full disk shows here, not before
-  if (!f) {
-    if (error) *error = "cannot write " + path;
-    return false;
-  }
-  return true;
+  return save_svg(path, str(), error);
+}
+
+SvgPixelCanvas::SvgPixelCanvas(double width_px, double height_px)
+    : width_px_(width_px), height_px_(height_px) {}
+
+void SvgPixelCanvas::rect(double x, double y, double w, double h, const std::string& fill,
+                          const std::string& stroke, double stroke_px) {
+  body_ += rect_tag(x, y, w, h, fill, stroke).num("stroke-width", stroke_px).close();
+}
+
+void SvgPixelCanvas::line(double x1, double y1, double x2, double y2, const std::string& stroke,
+                          double stroke_px, const std::string& dash) {
+  SvgTag t("line");
+  t.num("x1", x1)
+      .num("y1", y1)
+      .num("x2", x2)
+      .num("y2", y2)
+      .text_attr("stroke", stroke)
+      .num("stroke-width", stroke_px);
+  if (!dash.empty()) t.text_attr("stroke-dasharray", dash);
+  body_ += t.close();
+}
+
+void SvgPixelCanvas::polyline(const std::vector<std::pair<double, double>>& points, const std::string& stroke,
+                              double stroke_px) {
+  body_ += SvgTag("polyline")
+               .text_attr("fill", "none")
+               .text_attr("stroke", stroke)
+               .num("stroke-width", stroke_px)
+               .text_attr("points", point_list(points))
+               .close();
+}
+
+void SvgPixelCanvas::circle(double x, double y, double radius, const std::string& fill, double opacity) {
+  SvgTag t("circle");
+  t.num("cx", x).num("cy", y).num("r", radius).text_attr("fill", fill);
+  if (opacity < 1.0) t.plain("fill-opacity", opacity);
+  body_ += t.close();
+}
+
+void SvgPixelCanvas::text(double x, double y, const std::string& s, double size_px, const std::string& anchor,
+                          const std::string& fill) {
+  body_ += SvgTag("text")
+               .num("x", x)
+               .num("y", y)
+               .text_attr("font-family", "sans-serif")
+               .num("font-size", size_px)
+               .text_attr("text-anchor", anchor)
+               .text_attr("fill", fill)
+               .text(s);
+}
+
+std::string SvgPixelCanvas::str() const {
+  return svg_document(width_px_, height_px_, "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
+                      body_);
+}
+
+bool SvgPixelCanvas::save(const std::string& path, std::string* error) const {
+  return save_svg(path, str(), error);
 }
 
 std::string svg_histogram(const double* values, int count, double lo, double hi, int bins,

@@ -18,12 +18,12 @@ add_library(hybridloc_carmen STATIC
   src/fine_pose_aligner.cpp
   src/eval.cpp
   src/eval_output.cpp
-  src/svg.cpp
   src/report.cpp
   src/eval_cli.cpp
 )
 target_include_directories(hybridloc_carmen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hybridloc_carmen PUBLIC hybridloc_algo PRIVATE hybridloc_warnings)
+# host_sim: the host reports' SVG writer and order statistics (hybridloc/sim/svg.h, stats.h).
+target_link_libraries(hybridloc_carmen PUBLIC hybridloc_algo hybridloc_host_sim PRIVATE hybridloc_warnings)
 if(ZLIB_FOUND)
   target_compile_definitions(hybridloc_carmen PRIVATE HYBRIDLOC_CARMEN_HAVE_ZLIB)
   target_link_libraries(hybridloc_carmen PRIVATE ZLIB::ZLIB)
@@ -47,9 +47,9 @@ else()
   message(STATUS "hybridloc-carmen: PCL not found, the ICP peer is reported as unavailable")
 endif()
 # Only header-only parts of algo (geometry.h, with base's math.h) are used by the peer: include path,
-# no link.
+# no link. Likewise host_sim's order statistics (stats.h, declarations only, through eval.h).
 target_include_directories(hybridloc_carmen_peer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${PROJECT_SOURCE_DIR}/algo/include ${PROJECT_SOURCE_DIR}/base/include)
+  PRIVATE ${PROJECT_SOURCE_DIR}/algo/include ${PROJECT_SOURCE_DIR}/base/include ${PROJECT_SOURCE_DIR}/host_sim/include)
 target_link_libraries(hybridloc_carmen PUBLIC hybridloc_carmen_peer)
 
 add_executable(hybridloc-carmen app/main.cpp)

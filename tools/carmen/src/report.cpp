@@ -9,12 +9,14 @@
 
 #include "hybridloc/carmen/eval_output.h"
 #include "hybridloc/carmen/pcl_icp.h"
-#include "hybridloc/carmen/svg.h"
+#include "hybridloc/sim/svg.h"
 #include "text_fields.h"
 
 namespace hybridloc::carmen {
 
 namespace {
+
+using Svg = sim::SvgPixelCanvas;
 
 // A statistic for the tables: "no pose" when nothing was measured (NaN), never a zero.
 std::string stat_text(int digits, double v) {

@@ -1,22 +1,10 @@
-// Order statistics of a sample (median, mean, 95th percentile); NaN for an empty one.
+// Order statistics of a sample (median, mean, 95th percentile); NaN for an empty one. The percentile
+// is the host reports' one (hybridloc/sim/stats.h).
 #include "hybridloc/carmen/stats.h"
 
-#include <algorithm>
-#include <cmath>
 #include <limits>
 
 namespace hybridloc::carmen {
-
-double percentile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  q = std::clamp(q, 0.0, 1.0);
-  const double pos = q * static_cast<double>(values.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, values.size() - 1);
-  const double frac = pos - static_cast<double>(lo);
-  return values[lo] + frac * (values[hi] - values[lo]);
-}
 
 Stats describe(const std::vector<double>& values) {
   Stats s;

@@ -13,6 +13,7 @@
 #include "hybridloc/algo/place_answer.h"
 #include "hybridloc/algo/rng.h"
 #include "hybridloc/base/status.h"
+#include "hybridloc/sim/stats.h"  // percentile
 
 namespace hybridloc::sim {
 
@@ -104,7 +105,6 @@ struct ErrorStats {
 // Median / mean / 95th percentile of |error| over the trials that returned a pose at a
 // place with a true node (the others are failures, counted apart).
 ErrorStats error_stats(const std::vector<Trial>& trials);
-double percentile(std::vector<double> values, double q);  // q in [0, 1], linear interpolation
 
 class Simulator;
 // Draws up to kFreePoseDraws uniform positions until one is free (clearance_mm from every

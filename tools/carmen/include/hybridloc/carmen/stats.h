@@ -3,6 +3,8 @@
 
 #include <vector>
 
+#include "hybridloc/sim/stats.h"
+
 namespace hybridloc::carmen {
 
 struct Stats {
@@ -11,9 +13,7 @@ struct Stats {
   double p95 = 0.0;  // 95th percentile
 };
 
-// Percentile q in [0, 1] by linear interpolation between order statistics
-// (q = 0.5 is the median). 0 for an empty sample.
-double percentile(std::vector<double> values, double q);
+using sim::percentile;  // the host reports' one (hybridloc/sim/stats.h)
 // Median, mean and 95th percentile; all NaN for an empty sample (nothing measured).
 Stats describe(const std::vector<double>& values);
 
