@@ -27,12 +27,16 @@ std::string point_list(const std::vector<Point>& points) {
 // A rect's position, size, fill and stroke; the caller may add attributes.
 SvgTag rect_tag(double x, double y, double w, double h, const std::string& fill, const std::string& stroke) {
   SvgTag t("rect");
-  t.num("x", x)
-      .num("y", y)
-      .num("width", w)
-      .num("height", h)
-      .text_attr("fill", fill)
-      .text_attr("stroke", stroke);
+  t.num("x", x).num("y", y).num("width", w).num("height", h);
+  t.text_attr("fill", fill).text_attr("stroke", stroke);
+  return t;
+}
+
+// A line from (x1, y1) to (x2, y2) with its stroke; the caller may add attributes.
+SvgTag line_tag(double x1, double y1, double x2, double y2, const std::string& stroke, double stroke_px) {
+  SvgTag t("line");
+  t.num("x1", x1).num("y1", y1).num("x2", x2).num("y2", y2);
+  t.text_attr("stroke", stroke).num("stroke-width", stroke_px);
   return t;
 }
 
@@ -136,14 +140,7 @@ void SvgCanvas::polygon(const double* xy_mm, int count, const std::string& fill,
 
 void SvgCanvas::line(double xa, double ya, double xb, double yb, const std::string& stroke,
                      double stroke_px) {
-  body_ += SvgTag("line")
-               .num("x1", px(xa))
-               .num("y1", py(ya))
-               .num("x2", px(xb))
-               .num("y2", py(yb))
-               .text_attr("stroke", stroke)
-               .num("stroke-width", stroke_px)
-               .close();
+  body_ += line_tag(px(xa), py(ya), px(xb), py(yb), stroke, stroke_px).close();
 }
 
 void SvgCanvas::circle(double x, double y, double radius_px, const std::string& fill,
@@ -226,13 +223,7 @@ void SvgPixelCanvas::rect(double x, double y, double w, double h, const std::str
 
 void SvgPixelCanvas::line(double x1, double y1, double x2, double y2, const std::string& stroke,
                           double stroke_px, const std::string& dash) {
-  SvgTag t("line");
-  t.num("x1", x1)
-      .num("y1", y1)
-      .num("x2", x2)
-      .num("y2", y2)
-      .text_attr("stroke", stroke)
-      .num("stroke-width", stroke_px);
+  SvgTag t = line_tag(x1, y1, x2, y2, stroke, stroke_px);
   if (!dash.empty()) t.text_attr("stroke-dasharray", dash);
   body_ += t.close();
 }
