@@ -35,6 +35,14 @@ Status validate_scan(const Map& map, const Observation& obs) {
   return Status::kOk;
 }
 
+// The answer's covariance from the final samples the caller's buffer holds (the last one written).
+void set_covariance(const Map& map, Span<ParticleSnapshot> snapshots, LocalizationResult* out) {
+  const std::size_t written = out->snapshots_written < snapshots.size() ? out->snapshots_written : snapshots.size();
+  const std::uint16_t sample_node = out->handed_over ? out->filter_node : out->node;
+  out->covariance =
+      answer_covariance(map, out->node, sample_node, written > 0 ? &snapshots[written - 1] : nullptr);
+}
+
 // A fresh answer, made with config's table.
 void start_answer(const LocalizerConfig& config, LocalizationResult* out) {
   *out = LocalizationResult();
@@ -161,6 +169,7 @@ Status Localizer::localize(const Map& map, const Observation& obs, const Localiz
   StepContext ctx = context(map, obs, config, recognition_, snapshots);
   run_refiners(ctx, kScopeObjects, out);
   run_vetoes(ctx, kScopeObjects, out);
+  set_covariance(map, snapshots, out);
   return out->status;
 }
 
@@ -222,6 +231,7 @@ Status Localizer::laser_only(const Map& map, const Observation& obs, const Local
   run_refiners(ctx, kScopeLaserOnly, out);
   measure_laser_only(ctx, out);
   run_vetoes(ctx, kScopeLaserOnly, out);
+  set_covariance(map, snapshots, out);
   return out->status;
 }
 

@@ -94,6 +94,24 @@ TEST(Localizer, FullLocalizationAllocatesNothing) {
   CHECK(g_result.snapshots_written >= 1);
 }
 
+TEST(Localizer, TheAnswerCarriesTheCovarianceOfItsFinalSamples) {
+  LocalizerConfig cfg;
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(g_snapshots, 4), &g_result) ==
+        Status::kOk);
+  CHECK(g_result.covariance.valid);
+  const std::size_t last = g_result.snapshots_written - 1;
+  const AnswerCovariance expected = answer_covariance(
+      g_map, g_result.node, g_result.handed_over ? g_result.filter_node : g_result.node, &g_snapshots[last]);
+  for (int i = 0; i < 9; ++i) DOUBLES_EQUAL(expected.values[i], g_result.covariance.values[i], 0.0);
+  // A converged cloud: a few mm in x and y, well under a degree in heading.
+  CHECK(g_result.covariance.values[0] > 0.0 && g_result.covariance.values[0] < 400.0);
+  CHECK(g_result.covariance.values[4] > 0.0 && g_result.covariance.values[4] < 400.0);
+  CHECK(g_result.covariance.values[8] > 0.0 && g_result.covariance.values[8] < deg_to_rad(1.0) * deg_to_rad(1.0));
+  // Without a snapshot buffer there are no samples to judge by.
+  CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
+  CHECK_FALSE(g_result.covariance.valid);
+}
+
 TEST(Localizer, AResultReusedForAFailedCallKeepsNothingOfThePreviousAnswer) {
   LocalizerConfig cfg;
   CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);

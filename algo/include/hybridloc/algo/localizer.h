@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "hybridloc/algo/answer_covariance.h"
 #include "hybridloc/algo/config.h"
 #include "hybridloc/algo/fine_pose.h"
 #include "hybridloc/algo/geometry.h"
@@ -87,6 +88,9 @@ struct LocalizationResult {
   // inlier_fraction when the samples converged; otherwise the better of that and a fine pose of its own
   // from the grid search's best seed (the samples' mean may lie between two places).
   float best_fit_inliers = 0.0f;
+  // The answer's uncertainty (answer_covariance.h): the weighted covariance of the final samples the
+  // caller's snapshot buffer received, in the answer node's frame; not valid without samples.
+  AnswerCovariance covariance;
 
   // After the filter (post_filter.h): what the first veto that fired says (kNone and localized: none
   // fired), the row that gave it, and the other place it could not rule out (the first fired veto
