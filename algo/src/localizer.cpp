@@ -37,7 +37,8 @@ Status validate_scan(const Map& map, const Observation& obs) {
 
 // The answer's covariance from the final samples the caller's buffer holds (the last one written).
 void set_covariance(const Map& map, Span<ParticleSnapshot> snapshots, LocalizationResult* out) {
-  const std::size_t written = out->snapshots_written < snapshots.size() ? out->snapshots_written : snapshots.size();
+  const std::size_t written =
+      out->snapshots_written < snapshots.size() ? out->snapshots_written : snapshots.size();
   const std::uint16_t sample_node = out->handed_over ? out->filter_node : out->node;
   out->covariance =
       answer_covariance(map, out->node, sample_node, written > 0 ? &snapshots[written - 1] : nullptr);

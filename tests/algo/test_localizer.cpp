@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "support/heap_guard.h"
 #include "support/synthetic_scene.h"
@@ -103,10 +104,10 @@ TEST(Localizer, TheAnswerCarriesTheCovarianceOfItsFinalSamples) {
   const AnswerCovariance expected = answer_covariance(
       g_map, g_result.node, g_result.handed_over ? g_result.filter_node : g_result.node, &g_snapshots[last]);
   for (int i = 0; i < 9; ++i) DOUBLES_EQUAL(expected.values[i], g_result.covariance.values[i], 0.0);
-  // A converged cloud: a few mm in x and y, well under a degree in heading.
-  CHECK(g_result.covariance.values[0] > 0.0 && g_result.covariance.values[0] < 400.0);
-  CHECK(g_result.covariance.values[4] > 0.0 && g_result.covariance.values[4] < 400.0);
-  CHECK(g_result.covariance.values[8] > 0.0 && g_result.covariance.values[8] < deg_to_rad(1.0) * deg_to_rad(1.0));
+  // A converged cloud: measured variances 600 mm² and 457 mm² (σ 24 mm and 21 mm), 0.000213 rad² (σ 0.84°).
+  DOUBLES_EQUAL(600.0, g_result.covariance.values[0], 150.0);
+  DOUBLES_EQUAL(457.0, g_result.covariance.values[4], 120.0);
+  DOUBLES_EQUAL(0.000213, g_result.covariance.values[8], 0.0001);
   // Without a snapshot buffer there are no samples to judge by.
   CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
   CHECK_FALSE(g_result.covariance.valid);
