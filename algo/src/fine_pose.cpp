@@ -556,6 +556,17 @@ Status FinePoseEstimator::set_node_factors(Span<const float> factors) {
   return Status::kOk;
 }
 
+Pose2 FinePoseEstimator::refined_if_better(const NodeGridView& v, const Pose2& filter_pose,
+                                           float kernel_mm) const {
+  const Pose2 refined = refine(v, filter_pose, kernel_mm);
+  // Keep the refinement only when it explains at least as many points.
+  if (inlier_fraction(v, scan_, scan_count_, refined, kRefineInlierMinMm) >=
+      inlier_fraction(v, scan_, scan_count_, filter_pose, kRefineInlierMinMm)) {
+    return refined;
+  }
+  return filter_pose;
+}
+
 Status FinePoseEstimator::estimate(const Map& map, Span<const FineSeed> seeds,
                                    Span<const Point2> robot_scan_mm, const FinePoseConfig& config,
                                    Span<ParticleSnapshot> snapshots, FinePoseResult* out) {
@@ -613,16 +624,8 @@ Status FinePoseEstimator::estimate(const Map& map, Span<const FineSeed> seeds,
   float share = 0.0f;
   const std::uint16_t node = heaviest_node(&share);
   const Pose2 filter_pose = weighted_mean(node, !paper);
-  Pose2 pose = filter_pose;
   const NodeGridView& v = views_[node];
-  if (!paper) {
-    const Pose2 refined = refine(v, filter_pose, kernel_mm);
-    // Keep the refinement only when it explains at least as many points.
-    if (inlier_fraction(v, scan_, scan_count_, refined, kRefineInlierMinMm) >=
-        inlier_fraction(v, scan_, scan_count_, filter_pose, kRefineInlierMinMm)) {
-      pose = refined;
-    }
-  }
+  const Pose2 pose = paper ? filter_pose : refined_if_better(v, filter_pose, kernel_mm);
   if (!is_finite(pose)) return Status::kNonFiniteInput;  // never report ok with a NaN or infinite pose
   out->node = node;
   out->pose = pose;

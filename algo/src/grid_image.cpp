@@ -17,6 +17,49 @@ float squared(float v) {
   return v * v;
 }
 
+// Beyond kGridMaxRangeMm from the node: not part of its grid image.
+bool out_of_range(const Point2& p) {
+  return squared(p.x_mm) + squared(p.y_mm) > squared(kGridMaxRangeMm);
+}
+
+// The points within range: how many, how many are not, and their bounding box (0 when none).
+struct KeptPoints {
+  std::uint32_t kept = 0;
+  std::uint32_t ignored = 0;
+  float min_x_mm = 0.0f, min_y_mm = 0.0f, max_x_mm = 0.0f, max_y_mm = 0.0f;
+};
+
+KeptPoints kept_points(Span<const Point2> scan_mm) {
+  KeptPoints b;
+  for (const Point2& p : scan_mm) {
+    if (out_of_range(p)) {
+      ++b.ignored;
+      continue;
+    }
+    if (b.kept == 0) {
+      b.min_x_mm = b.max_x_mm = p.x_mm;
+      b.min_y_mm = b.max_y_mm = p.y_mm;
+    } else {
+      b.min_x_mm = p.x_mm < b.min_x_mm ? p.x_mm : b.min_x_mm;
+      b.max_x_mm = p.x_mm > b.max_x_mm ? p.x_mm : b.max_x_mm;
+      b.min_y_mm = p.y_mm < b.min_y_mm ? p.y_mm : b.min_y_mm;
+      b.max_y_mm = p.y_mm > b.max_y_mm ? p.y_mm : b.max_y_mm;
+    }
+    ++b.kept;
+  }
+  return b;
+}
+
+// The kept points of the scan into pts[0, kept), then the sentinel at pts[kept].
+void copy_kept_points(Span<const Point2> scan_mm, GridPoint* pts, std::uint32_t kept) {
+  std::uint32_t k = 0;
+  for (const Point2& p : scan_mm) {
+    if (out_of_range(p)) continue;
+    pts[k++] = GridPoint{p.x_mm, p.y_mm, 0.0f, 0.0f, 0.0f};
+  }
+  pts[kept] = GridPoint{kSentinelMm, kSentinelMm, 0.0f, 0.0f, 0.0f};
+}
+
 }  // namespace
 
 bool NodeGridView::occupied_cell(std::int32_t ix, std::int32_t iy) const {
@@ -91,34 +134,16 @@ Status NodeGrids::build(std::uint16_t node, Span<const Point2> scan_mm) {
   for (const Point2& p : scan_mm) {
     if (!is_finite(p)) return Status::kNonFiniteInput;
   }
-  // Points within range, and their bounding box.
-  std::uint32_t kept = 0;
-  std::uint32_t ignored = 0;
-  float min_x = 0.0f, min_y = 0.0f, max_x = 0.0f, max_y = 0.0f;
-  for (const Point2& p : scan_mm) {
-    if (squared(p.x_mm) + squared(p.y_mm) > squared(kGridMaxRangeMm)) {
-      ++ignored;
-      continue;
-    }
-    if (kept == 0) {
-      min_x = max_x = p.x_mm;
-      min_y = max_y = p.y_mm;
-    } else {
-      min_x = p.x_mm < min_x ? p.x_mm : min_x;
-      max_x = p.x_mm > max_x ? p.x_mm : max_x;
-      min_y = p.y_mm < min_y ? p.y_mm : min_y;
-      max_y = p.y_mm > max_y ? p.y_mm : max_y;
-    }
-    ++kept;
-  }
-  ignored_points_ += ignored;
-  if (kept == 0) return Status::kEmptyInput;
+  const KeptPoints box = kept_points(scan_mm);
+  ignored_points_ += box.ignored;
+  if (box.kept == 0) return Status::kEmptyInput;
+  const std::uint32_t kept = box.kept;
 
   Entry e;
-  e.origin_x_mm = min_x - kGridMarginMm;
-  e.origin_y_mm = min_y - kGridMarginMm;
-  e.width = cells_for(max_x - min_x + 2.0f * kGridMarginMm);
-  e.height = cells_for(max_y - min_y + 2.0f * kGridMarginMm);
+  e.origin_x_mm = box.min_x_mm - kGridMarginMm;
+  e.origin_y_mm = box.min_y_mm - kGridMarginMm;
+  e.width = cells_for(box.max_x_mm - box.min_x_mm + 2.0f * kGridMarginMm);
+  e.height = cells_for(box.max_y_mm - box.min_y_mm + 2.0f * kGridMarginMm);
   const std::size_t cells = static_cast<std::size_t>(e.width) * e.height;
   const std::size_t words = (cells + 63) / 64;
   if (words_used_ + words > kGridPoolWords || points_used_ + kept + 1 > kGridPointPool) {
@@ -131,18 +156,23 @@ Status NodeGrids::build(std::uint16_t node, Span<const Point2> scan_mm) {
 
   // Points, then the sentinel.
   GridPoint* pts = points_ + e.first_point;
-  std::uint32_t k = 0;
-  for (const Point2& p : scan_mm) {
-    if (squared(p.x_mm) + squared(p.y_mm) > squared(kGridMaxRangeMm)) continue;
-    pts[k++] = GridPoint{p.x_mm, p.y_mm, 0.0f, 0.0f, 0.0f};
-  }
-  pts[kept] = GridPoint{kSentinelMm, kSentinelMm, 0.0f, 0.0f, 0.0f};
+  copy_kept_points(scan_mm, pts, kept);
   compute_normals(pts, kept);
+  e.occupied_count = rasterize(e, pts, words);
 
+  words_used_ += words;
+  points_used_ += kept + 1;
+  entries_[count_] = e;
+  fill_field(e);
+  ++count_;
+  return Status::kOk;
+}
+
+std::uint32_t NodeGrids::rasterize(const Entry& e, const GridPoint* pts, std::size_t words) {
   // Binary image and rank table.
   std::uint64_t* bits = bits_ + e.first_word;
   for (std::size_t w = 0; w < words; ++w) bits[w] = 0;
-  for (std::uint32_t i = 0; i < kept; ++i) {
+  for (std::uint32_t i = 0; i < e.point_count; ++i) {
     const std::uint32_t ix = static_cast<std::uint32_t>((pts[i].x_mm - e.origin_x_mm) / kGridCellMm);
     const std::uint32_t iy = static_cast<std::uint32_t>((pts[i].y_mm - e.origin_y_mm) / kGridCellMm);
     if (ix >= e.width || iy >= e.height) continue;  // cannot happen: the margin contains every point
@@ -155,14 +185,7 @@ Status NodeGrids::build(std::uint16_t node, Span<const Point2> scan_mm) {
     rank[w] = static_cast<std::uint16_t>(occupied);
     occupied += static_cast<std::uint32_t>(__builtin_popcountll(bits[w]));
   }
-  e.occupied_count = occupied;
-
-  words_used_ += words;
-  points_used_ += kept + 1;
-  entries_[count_] = e;
-  fill_field(e);
-  ++count_;
-  return Status::kOk;
+  return occupied;
 }
 
 void NodeGrids::compute_normals(GridPoint* points, std::uint32_t count) {

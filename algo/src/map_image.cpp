@@ -159,6 +159,111 @@ void section_sizes(const Map& map, std::size_t* sizes) {
 
 constexpr std::size_t kTableEnd = kMapImageHeaderBytes + kSectionCount * kMapImageTableEntryBytes;
 
+// ---- encoder steps: each writes one part of a zeroed image (CRCs are written by seal_map_image) ----
+
+// Where each section starts: one after the other behind the section table, in kSectionOrder.
+void section_offsets(const std::size_t* sizes, std::size_t* offsets) {
+  std::size_t at = kTableEnd;
+  for (std::size_t i = 0; i < kSectionCount; ++i) {
+    offsets[i] = at;
+    at += sizes[i];
+  }
+}
+
+void put_nodes(const Map& map, std::uint8_t* p) {
+  put_u32(p, static_cast<std::uint32_t>(map.node_count()));
+  p += 4;
+  for (std::size_t i = 0; i < map.node_count(); ++i, p += kMapImageNodeRecordBytes) {
+    const MapNode& n = map.node(i);
+    put_label(p, n.name);
+    put_f64(p + 16, n.pose_in_map.x_mm);
+    put_f64(p + 24, n.pose_in_map.y_mm);
+    put_f64(p + 32, n.pose_in_map.theta_rad);
+    put_u32(p + 40, static_cast<std::uint32_t>(n.scan_mm.size()));
+    put_u32(p + 44, static_cast<std::uint32_t>(n.region_mm.size()));
+  }
+}
+
+// Point records of `points` from p on; returns the end.
+std::uint8_t* put_points(std::uint8_t* p, Span<const Point2> points) {
+  for (const Point2& q : points) {
+    put_f32(p, q.x_mm);
+    put_f32(p + 4, q.y_mm);
+    p += kMapImagePointRecordBytes;
+  }
+  return p;
+}
+
+void put_scans(const Map& map, std::uint8_t* p) {
+  put_u32(p, static_cast<std::uint32_t>(total_scan_points(map)));
+  p += 4;
+  for (std::size_t i = 0; i < map.node_count(); ++i) p = put_points(p, map.node(i).scan_mm.span());
+}
+
+void put_regions(const Map& map, std::uint8_t* p) {
+  put_u32(p, static_cast<std::uint32_t>(total_region_vertices(map)));
+  p += 4;
+  for (std::size_t i = 0; i < map.node_count(); ++i) p = put_points(p, map.node(i).region_mm.span());
+}
+
+// The object records at p and, in the same order, their feature records at f.
+void put_objects_and_features(const Map& map, std::uint8_t* p, std::uint8_t* f, std::size_t feature_count) {
+  put_u32(p, static_cast<std::uint32_t>(map.object_count()));
+  p += 4;
+  put_u32(f, static_cast<std::uint32_t>(feature_count));
+  f += 4;
+  for (std::size_t i = 0; i < map.object_count(); ++i, p += kMapImageObjectRecordBytes) {
+    const MapObject& o = map.object(i);
+    put_label(p, o.label);
+    put_u16(p + 16, o.node);
+    put_u16(p + 18, o.feature_count);
+    for (const Feature& feat : map.features_of(i)) {
+      for (std::size_t k = 0; k < kDescriptorDim; ++k) put_f32(f + 4 * k, feat.descriptor.v[k]);
+      put_f32(f + 4 * kDescriptorDim, feat.position_mm.x_mm);
+      put_f32(f + 4 * kDescriptorDim + 4, feat.position_mm.y_mm);
+      put_f32(f + 4 * kDescriptorDim + 8, feat.position_mm.z_mm);
+      f += kMapImageFeatureRecordBytes;
+    }
+  }
+}
+
+void put_edges(const Map& map, std::uint8_t* p) {
+  put_u32(p, static_cast<std::uint32_t>(map.edges().size()));
+  p += 4;
+  for (const MapEdge& e : map.edges()) {
+    put_u16(p, e.from);
+    put_u16(p + 2, e.to);
+    put_f64(p + 4, e.to_in_from.x_mm);
+    put_f64(p + 12, e.to_in_from.y_mm);
+    put_f64(p + 20, e.to_in_from.theta_rad);
+    p += kMapImageEdgeRecordBytes;
+  }
+}
+
+// Id, offset and size of every section (their CRCs are written by seal_map_image).
+void put_section_table(std::uint8_t* base, const std::size_t* offsets, const std::size_t* sizes) {
+  for (std::size_t i = 0; i < kSectionCount; ++i) {
+    std::uint8_t* t = base + kMapImageHeaderBytes + i * kMapImageTableEntryBytes;
+    put_u32(t, static_cast<std::uint32_t>(kSectionOrder[i]));
+    put_u32(t + 4, static_cast<std::uint32_t>(offsets[i]));
+    put_u32(t + 8, static_cast<std::uint32_t>(sizes[i]));
+  }
+}
+
+// Magic, version, sizes and this build's capacities (the CRCs are written by seal_map_image).
+void put_header(std::uint8_t* base, std::size_t total) {
+  std::memcpy(base + kOffMagic, kMapImageMagic, sizeof kMapImageMagic);
+  put_u16(base + kOffVersion, kMapImageFormatVersion);
+  put_u16(base + kOffHeaderBytes, static_cast<std::uint16_t>(kMapImageHeaderBytes));
+  put_u32(base + kOffFileBytes, static_cast<std::uint32_t>(total));
+  put_u32(base + kOffSectionCount, static_cast<std::uint32_t>(kSectionCount));
+  const MapImageCapacities c = this_build_map_capacities();
+  const std::uint32_t caps[10] = {c.descriptor_dim,      c.nodes,        c.objects, c.objects_per_node,
+                                  c.features_per_object, c.map_features, c.edges,   c.label_bytes,
+                                  c.region_vertices,     c.scan_points};
+  for (std::size_t i = 0; i < 10; ++i) put_u32(base + kOffCapacities + 4 * i, caps[i]);
+}
+
 }  // namespace
 
 const char* map_section_name(std::uint32_t id) {
@@ -214,98 +319,16 @@ Status encode_map_image(const Map& map, Span<std::uint8_t> out, std::size_t* wri
   std::size_t sizes[kSectionCount];
   section_sizes(map, sizes);
   std::size_t offsets[kSectionCount];
-  std::size_t at = kTableEnd;
-  for (std::size_t i = 0; i < kSectionCount; ++i) {
-    offsets[i] = at;
-    at += sizes[i];
-  }
+  section_offsets(sizes, offsets);
 
-  // nodes
-  std::uint8_t* p = base + offsets[0];
-  put_u32(p, static_cast<std::uint32_t>(map.node_count()));
-  p += 4;
-  for (std::size_t i = 0; i < map.node_count(); ++i, p += kMapImageNodeRecordBytes) {
-    const MapNode& n = map.node(i);
-    put_label(p, n.name);
-    put_f64(p + 16, n.pose_in_map.x_mm);
-    put_f64(p + 24, n.pose_in_map.y_mm);
-    put_f64(p + 32, n.pose_in_map.theta_rad);
-    put_u32(p + 40, static_cast<std::uint32_t>(n.scan_mm.size()));
-    put_u32(p + 44, static_cast<std::uint32_t>(n.region_mm.size()));
-  }
-  // scans, regions
-  p = base + offsets[1];
-  put_u32(p, static_cast<std::uint32_t>(total_scan_points(map)));
-  p += 4;
-  for (std::size_t i = 0; i < map.node_count(); ++i) {
-    for (const Point2& q : map.node(i).scan_mm) {
-      put_f32(p, q.x_mm);
-      put_f32(p + 4, q.y_mm);
-      p += kMapImagePointRecordBytes;
-    }
-  }
-  p = base + offsets[2];
-  put_u32(p, static_cast<std::uint32_t>(total_region_vertices(map)));
-  p += 4;
-  for (std::size_t i = 0; i < map.node_count(); ++i) {
-    for (const Point2& q : map.node(i).region_mm) {
-      put_f32(p, q.x_mm);
-      put_f32(p + 4, q.y_mm);
-      p += kMapImagePointRecordBytes;
-    }
-  }
-  // objects, features
-  p = base + offsets[3];
-  put_u32(p, static_cast<std::uint32_t>(map.object_count()));
-  p += 4;
-  std::uint8_t* f = base + offsets[4];
-  put_u32(f, static_cast<std::uint32_t>((sizes[4] - 4) / kMapImageFeatureRecordBytes));
-  f += 4;
-  for (std::size_t i = 0; i < map.object_count(); ++i, p += kMapImageObjectRecordBytes) {
-    const MapObject& o = map.object(i);
-    put_label(p, o.label);
-    put_u16(p + 16, o.node);
-    put_u16(p + 18, o.feature_count);
-    for (const Feature& feat : map.features_of(i)) {
-      for (std::size_t k = 0; k < kDescriptorDim; ++k) put_f32(f + 4 * k, feat.descriptor.v[k]);
-      put_f32(f + 4 * kDescriptorDim, feat.position_mm.x_mm);
-      put_f32(f + 4 * kDescriptorDim + 4, feat.position_mm.y_mm);
-      put_f32(f + 4 * kDescriptorDim + 8, feat.position_mm.z_mm);
-      f += kMapImageFeatureRecordBytes;
-    }
-  }
-  // edges
-  p = base + offsets[5];
-  put_u32(p, static_cast<std::uint32_t>(map.edges().size()));
-  p += 4;
-  for (const MapEdge& e : map.edges()) {
-    put_u16(p, e.from);
-    put_u16(p + 2, e.to);
-    put_f64(p + 4, e.to_in_from.x_mm);
-    put_f64(p + 12, e.to_in_from.y_mm);
-    put_f64(p + 20, e.to_in_from.theta_rad);
-    p += kMapImageEdgeRecordBytes;
-  }
-
-  // section table (CRCs are written by seal_map_image)
-  for (std::size_t i = 0; i < kSectionCount; ++i) {
-    std::uint8_t* t = base + kMapImageHeaderBytes + i * kMapImageTableEntryBytes;
-    put_u32(t, static_cast<std::uint32_t>(kSectionOrder[i]));
-    put_u32(t + 4, static_cast<std::uint32_t>(offsets[i]));
-    put_u32(t + 8, static_cast<std::uint32_t>(sizes[i]));
-  }
-
-  // header
-  std::memcpy(base + kOffMagic, kMapImageMagic, sizeof kMapImageMagic);
-  put_u16(base + kOffVersion, kMapImageFormatVersion);
-  put_u16(base + kOffHeaderBytes, static_cast<std::uint16_t>(kMapImageHeaderBytes));
-  put_u32(base + kOffFileBytes, static_cast<std::uint32_t>(total));
-  put_u32(base + kOffSectionCount, static_cast<std::uint32_t>(kSectionCount));
-  const MapImageCapacities c = this_build_map_capacities();
-  const std::uint32_t caps[10] = {c.descriptor_dim,      c.nodes,        c.objects, c.objects_per_node,
-                                  c.features_per_object, c.map_features, c.edges,   c.label_bytes,
-                                  c.region_vertices,     c.scan_points};
-  for (std::size_t i = 0; i < 10; ++i) put_u32(base + kOffCapacities + 4 * i, caps[i]);
+  put_nodes(map, base + offsets[0]);
+  put_scans(map, base + offsets[1]);
+  put_regions(map, base + offsets[2]);
+  put_objects_and_features(map, base + offsets[3], base + offsets[4],
+                           (sizes[4] - 4) / kMapImageFeatureRecordBytes);
+  put_edges(map, base + offsets[5]);
+  put_section_table(base, offsets, sizes);
+  put_header(base, total);
   HL_TRY(seal_map_image(Span<std::uint8_t>(base, total)));
   *written = total;
   return Status::kOk;
@@ -460,6 +483,13 @@ Status MapImageDecoder::check_sections(Span<const std::uint8_t> image) {
 
 Status MapImageDecoder::check_contents(Span<const std::uint8_t> image) {
   (void)image;
+  HL_TRY(check_counts());
+  HL_TRY(check_nodes());
+  HL_TRY(check_objects());
+  return check_edges();
+}
+
+Status MapImageDecoder::check_counts() {
   Reason r(reason_);
   struct Limit {
     std::uint32_t count;
@@ -480,8 +510,12 @@ Status MapImageDecoder::check_contents(Span<const std::uint8_t> image) {
     r.s("the map has no nodes");
     return refuse(Status::kNoNodes);
   }
-  std::uint64_t scan_sum = 0, region_sum = 0, feature_sum = 0;
-  std::uint32_t objects_of[kMaxNodes] = {};
+  return Status::kOk;
+}
+
+Status MapImageDecoder::check_nodes() {
+  Reason r(reason_);
+  std::uint64_t scan_sum = 0, region_sum = 0;
   for (std::uint32_t i = 0; i < info_.nodes; ++i) {
     const std::uint8_t* p = nodes_ + i * kMapImageNodeRecordBytes;
     Label name;
@@ -525,41 +559,16 @@ Status MapImageDecoder::check_contents(Span<const std::uint8_t> image) {
         .u(info_.region_vertices);
     return refuse(Status::kParseError);
   }
+  return Status::kOk;
+}
+
+Status MapImageDecoder::check_objects() {
+  Reason r(reason_);
+  std::uint64_t feature_sum = 0;
+  std::uint32_t objects_of[kMaxNodes] = {};
   for (std::uint32_t i = 0; i < info_.objects; ++i) {
-    const std::uint8_t* p = objects_ + i * kMapImageObjectRecordBytes;
-    Label label;
-    const LabelCheck lc = read_label(p, &label);
-    if (lc != LabelCheck::kOk) {
-      r.s("object ").u(i).s(lc == LabelCheck::kTooLong ? ": label too long"
-                                                       : ": label is not a zero-terminated label");
-      return refuse(lc == LabelCheck::kTooLong ? Status::kCapacityExceeded : Status::kParseError);
-    }
-    const std::uint16_t node = get_u16(p + 16);
-    const std::uint16_t count = get_u16(p + 18);
-    if (node >= info_.nodes) {
-      r.s("object ").u(i).s(" ").label(label).s(": node ").u(node).s(", the map has ").u(info_.nodes);
-      return refuse(Status::kOutOfRange);
-    }
-    if (count > kMaxFeaturesPerObject) {
-      r.s("object ")
-          .u(i)
-          .s(" ")
-          .label(label)
-          .s(": ")
-          .u(count)
-          .s(" features, capacity ")
-          .u(kMaxFeaturesPerObject);
-      return refuse(Status::kCapacityExceeded);
-    }
-    if (++objects_of[node] > kMaxObjectsPerNode) {
-      r.s("node ")
-          .u(node)
-          .s(": more than ")
-          .u(kMaxObjectsPerNode)
-          .s(" objects, capacity ")
-          .u(kMaxObjectsPerNode);
-      return refuse(Status::kCapacityExceeded);
-    }
+    std::uint16_t count = 0;
+    HL_TRY(check_object(i, objects_of, &count));
     feature_sum += count;
   }
   if (feature_sum != info_.features) {
@@ -571,6 +580,52 @@ Status MapImageDecoder::check_contents(Span<const std::uint8_t> image) {
         .u(info_.features);
     return refuse(Status::kParseError);
   }
+  return Status::kOk;
+}
+
+Status MapImageDecoder::check_object(std::uint32_t i, std::uint32_t* objects_of,
+                                     std::uint16_t* feature_count) {
+  Reason r(reason_);
+  const std::uint8_t* p = objects_ + i * kMapImageObjectRecordBytes;
+  Label label;
+  const LabelCheck lc = read_label(p, &label);
+  if (lc != LabelCheck::kOk) {
+    r.s("object ").u(i).s(lc == LabelCheck::kTooLong ? ": label too long"
+                                                     : ": label is not a zero-terminated label");
+    return refuse(lc == LabelCheck::kTooLong ? Status::kCapacityExceeded : Status::kParseError);
+  }
+  const std::uint16_t node = get_u16(p + 16);
+  const std::uint16_t count = get_u16(p + 18);
+  if (node >= info_.nodes) {
+    r.s("object ").u(i).s(" ").label(label).s(": node ").u(node).s(", the map has ").u(info_.nodes);
+    return refuse(Status::kOutOfRange);
+  }
+  if (count > kMaxFeaturesPerObject) {
+    r.s("object ")
+        .u(i)
+        .s(" ")
+        .label(label)
+        .s(": ")
+        .u(count)
+        .s(" features, capacity ")
+        .u(kMaxFeaturesPerObject);
+    return refuse(Status::kCapacityExceeded);
+  }
+  if (++objects_of[node] > kMaxObjectsPerNode) {
+    r.s("node ")
+        .u(node)
+        .s(": more than ")
+        .u(kMaxObjectsPerNode)
+        .s(" objects, capacity ")
+        .u(kMaxObjectsPerNode);
+    return refuse(Status::kCapacityExceeded);
+  }
+  *feature_count = count;
+  return Status::kOk;
+}
+
+Status MapImageDecoder::check_edges() {
+  Reason r(reason_);
   for (std::uint32_t i = 0; i < info_.edges; ++i) {
     const std::uint8_t* p = edges_ + i * kMapImageEdgeRecordBytes;
     const std::uint16_t from = get_u16(p), to = get_u16(p + 2);

@@ -114,17 +114,31 @@ std::uint32_t dominant_orientations(const FloatImage& level, float x, float y, f
   return n;
 }
 
-void sift128_descriptor(const FloatImage& level, float x, float y, float sigma_px, float angle_rad,
-                        Sift128Descriptor* out) {
-  constexpr int kD = static_cast<int>(kSiftCells);
-  constexpr int kO = static_cast<int>(kSiftCellBins);
-  const float cell_px = 3.0f * sigma_px;
+namespace {
+
+constexpr int kCells = static_cast<int>(kSiftCells);
+constexpr int kCellBins = static_cast<int>(kSiftCellBins);
+// Orientation histograms of the kCells x kCells cells with a border of one cell on every side
+// (the trilinear spread of samples next to the grid lands there and is dropped).
+using CellHistograms = float[kCells + 2][kCells + 2][kCellBins];
+
+// Radius of the SIFT-128 sample window (pixels) for cells of cell_px; ex[k], k <= radius, is the
+// Gaussian window weight at k pixels from the centre along one axis.
+int descriptor_window(float cell_px, float* ex) {
+  constexpr int kD = kCells;
   const int radius = clamp_int((round_int(cell_px * 1.41421356f * (kD + 1) * 0.5f)), 1, kMaxWindowRadiusPx);
-  float ex[kMaxWindowRadiusPx + 1];
   // exp(-(rx^2 + ry^2) / (2 (d/2)^2)) in cell units = exp(-(i^2 + j^2) / (2 (d/2 * cell)^2)).
   const float window = 0.5f * static_cast<float>(kD) * cell_px;
   for (int k = 0; k <= radius; ++k) ex[k] = std::exp(-static_cast<float>(k * k) / (2.0f * window * window));
-  float hist[kD + 2][kD + 2][kO] = {};
+  return radius;
+}
+
+// Adds the weighted gradient of every window sample around (x, y), rotated by angle_rad, to the
+// histograms, spread trilinearly over the two nearest rows, columns and orientation bins.
+void accumulate_cells(const FloatImage& level, float x, float y, float cell_px, float angle_rad, int radius,
+                      const float* ex, CellHistograms& hist) {
+  constexpr int kD = kCells;
+  constexpr int kO = kCellBins;
   const float cos_t = std::cos(angle_rad) / cell_px;
   const float sin_t = std::sin(angle_rad) / cell_px;
   const int cx = (round_int(x));
@@ -179,6 +193,13 @@ void sift128_descriptor(const FloatImage& level, float x, float y, float sigma_p
       }
     }
   }
+}
+
+// The inner cells of hist into out, normalized, clamped at 0.2 and normalized again (all zero
+// when the window has no gradient).
+void normalize_descriptor(const CellHistograms& hist, Sift128Descriptor* out) {
+  constexpr int kD = kCells;
+  constexpr int kO = kCellBins;
   float norm2 = 0.0f;
   for (int r = 0; r < kD; ++r)
     for (int c = 0; c < kD; ++c)
@@ -199,6 +220,18 @@ void sift128_descriptor(const FloatImage& level, float x, float y, float sigma_p
   }
   const float inv = 1.0f / std::sqrt(norm2);
   for (float& v : out->v) v *= inv;
+}
+
+}  // namespace
+
+void sift128_descriptor(const FloatImage& level, float x, float y, float sigma_px, float angle_rad,
+                        Sift128Descriptor* out) {
+  const float cell_px = 3.0f * sigma_px;
+  float ex[kMaxWindowRadiusPx + 1];
+  const int radius = descriptor_window(cell_px, ex);
+  CellHistograms hist = {};
+  accumulate_cells(level, x, y, cell_px, angle_rad, radius, ex, hist);
+  normalize_descriptor(hist, out);
 }
 
 void pca_gradient_vector(const FloatImage& level, float x, float y, float sigma_px, float angle_rad,

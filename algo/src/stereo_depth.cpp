@@ -31,6 +31,40 @@ WindowSums window_sums(const GrayImageRef& img, std::int32_t x0, std::int32_t y0
   return s;
 }
 
+// n^2 times the variance of a window of n pixels: n sum(v^2) - sum(v)^2 (0 for a flat window).
+double variance_n(const WindowSums& s, std::int32_t n) {
+  return static_cast<double>(n) * s.sum_sq - static_cast<double>(s.sum) * s.sum;
+}
+
+// The pixel (xi, yi) whose window is correlated for keypoint p; false when p is not finite or the
+// window of radius r around it is not inside the w x h image.
+bool window_pixel(const ImagePoint& p, std::int32_t w, std::int32_t h, std::int32_t r, std::int32_t* xi,
+                  std::int32_t* yi) {
+  if (!std::isfinite(p.x_px) || !std::isfinite(p.y_px)) return false;
+  // Round to the pixel whose window is correlated; outside [-0.5, size - 0.5) is off the image.
+  const float xf = std::floor(p.x_px + 0.5f), yf = std::floor(p.y_px + 0.5f);
+  if (xf < static_cast<float>(r) || yf < static_cast<float>(r) || xf > static_cast<float>(w - 1 - r) ||
+      yf > static_cast<float>(h - 1 - r)) {
+    return false;
+  }
+  *xi = static_cast<std::int32_t>(xf);
+  *yi = static_cast<std::int32_t>(yf);
+  return true;
+}
+
+// Sub-pixel: the vertex of the parabola through the peak s0 and its neighbours sm (d - 1) and
+// sp (d + 1), within half a pixel; 0 when the three do not make a peak.
+float subpixel_offset(float sm, float s0, float sp) {
+  const float denom = sm - 2.0f * s0 + sp;
+  float offset = 0.0f;
+  if (denom < 0.0f) {
+    offset = 0.5f * (sm - sp) / denom;
+    if (offset > 0.5f) offset = 0.5f;
+    if (offset < -0.5f) offset = -0.5f;
+  }
+  return offset;
+}
+
 bool image_ok(const GrayImageRef& img) {
   return img.data() != nullptr && img.width_px() > 0 && img.height_px() > 0;
 }
@@ -162,14 +196,8 @@ StereoMatch StereoDepth::match_one(const GrayImageRef& left, const GrayImageRef&
   const std::int32_t w = static_cast<std::int32_t>(left.width_px());
   const std::int32_t h = static_cast<std::int32_t>(left.height_px());
   const std::int32_t r = config_.window_radius_px;
-  if (!std::isfinite(p.x_px) || !std::isfinite(p.y_px)) return m;
-  // Round to the pixel whose window is correlated; outside [-0.5, size - 0.5) is off the image.
-  const float xf = std::floor(p.x_px + 0.5f), yf = std::floor(p.y_px + 0.5f);
-  if (xf < static_cast<float>(r) || yf < static_cast<float>(r) || xf > static_cast<float>(w - 1 - r) ||
-      yf > static_cast<float>(h - 1 - r)) {
-    return m;
-  }
-  const std::int32_t xi = static_cast<std::int32_t>(xf), yi = static_cast<std::int32_t>(yf);
+  std::int32_t xi = 0, yi = 0;
+  if (!window_pixel(p, w, h, r, &xi, &yi)) return m;
   // Candidates: the right window at xi - d must be inside the right image.
   const std::int32_t d_lo = config_.min_disparity_px;
   const std::int32_t d_hi = xi - r < config_.max_disparity_px ? xi - r : config_.max_disparity_px;
@@ -177,27 +205,15 @@ StereoMatch StereoDepth::match_one(const GrayImageRef& left, const GrayImageRef&
 
   const std::int32_t n = (2 * r + 1) * (2 * r + 1);
   const WindowSums ls = window_sums(left, xi, yi, r);
-  const double var_l_n = static_cast<double>(n) * ls.sum_sq - static_cast<double>(ls.sum) * ls.sum;
+  const double var_l_n = variance_n(ls, n);
   const double stddev = var_l_n > 0.0 ? std::sqrt(var_l_n) / n : 0.0;
   if (!(stddev >= static_cast<double>(config_.min_texture_stddev)) || !(var_l_n > 0.0)) {
     m.reject = StereoReject::kLowTexture;
     return m;
   }
 
-  // Cost curve (ZNCC, higher is better) over the disparity range: right centres xi - d_hi ..
-  // xi - d_lo, so back_score_[t] is disparity d_hi - t; score_ is indexed by d - d_lo.
-  const std::int32_t count = d_hi - d_lo + 1;
-  correlate(left, xi, right, xi - d_hi, count, yi, ls.sum, var_l_n, back_score_);
-  for (std::int32_t t = 0; t < count; ++t) score_[d_hi - t - d_lo] = back_score_[t];
-  std::int32_t best_d = d_lo;
   float best = -2.0f;
-  for (std::int32_t d = d_lo; d <= d_hi; ++d) {
-    const float s = score_[d - d_lo];
-    if (s > best) {
-      best = s;
-      best_d = d;
-    }
-  }
+  const std::int32_t best_d = forward_peak(left, right, xi, yi, d_lo, d_hi, ls.sum, var_l_n, &best);
   m.zncc = best;
   if (best < config_.min_zncc) {
     m.reject = StereoReject::kLowCorrelation;
@@ -210,7 +226,42 @@ StereoMatch StereoDepth::match_one(const GrayImageRef& left, const GrayImageRef&
                                                                    : StereoReject::kOutOfRange;
     return m;
   }
+  if (ambiguous(d_lo, d_hi, best_d, best)) {
+    m.reject = StereoReject::kAmbiguous;
+    return m;
+  }
+  if (left_right_inconsistent(left, right, xi, yi, best_d)) {
+    m.reject = StereoReject::kLeftRightInconsistent;
+    return m;
+  }
+  m.disparity_px =
+      static_cast<float>(best_d) +
+      subpixel_offset(score_[best_d - 1 - d_lo], score_[best_d - d_lo], score_[best_d + 1 - d_lo]);
+  m.valid = true;
+  m.reject = StereoReject::kNone;
+  return m;
+}
 
+std::int32_t StereoDepth::forward_peak(const GrayImageRef& left, const GrayImageRef& right, std::int32_t xi,
+                                       std::int32_t yi, std::int32_t d_lo, std::int32_t d_hi,
+                                       std::int32_t sum_l, double var_l_n, float* best) {
+  // Cost curve (ZNCC, higher is better) over the disparity range: right centres xi - d_hi ..
+  // xi - d_lo, so back_score_[t] is disparity d_hi - t; score_ is indexed by d - d_lo.
+  const std::int32_t count = d_hi - d_lo + 1;
+  correlate(left, xi, right, xi - d_hi, count, yi, sum_l, var_l_n, back_score_);
+  for (std::int32_t t = 0; t < count; ++t) score_[d_hi - t - d_lo] = back_score_[t];
+  std::int32_t best_d = d_lo;
+  for (std::int32_t d = d_lo; d <= d_hi; ++d) {
+    const float s = score_[d - d_lo];
+    if (s > *best) {
+      *best = s;
+      best_d = d;
+    }
+  }
+  return best_d;
+}
+
+bool StereoDepth::ambiguous(std::int32_t d_lo, std::int32_t d_hi, std::int32_t best_d, float best) const {
   // Uniqueness: the best other local maximum more than one pixel away.
   float second = -2.0f;
   for (std::int32_t d = d_lo; d <= d_hi; ++d) {
@@ -223,15 +274,19 @@ StereoMatch StereoDepth::match_one(const GrayImageRef& left, const GrayImageRef&
   // Costs 1 - ZNCC are floored so that two perfect peaks (a repeated pattern) are ambiguous too.
   const float cost_best = 1.0f - best > kMinCost ? 1.0f - best : kMinCost;
   const float cost_second = 1.0f - second > kMinCost ? 1.0f - second : kMinCost;
-  if (second > -2.0f && cost_best > config_.uniqueness_ratio * cost_second) {
-    m.reject = StereoReject::kAmbiguous;
-    return m;
-  }
+  return second > -2.0f && cost_best > config_.uniqueness_ratio * cost_second;
+}
 
+bool StereoDepth::left_right_inconsistent(const GrayImageRef& left, const GrayImageRef& right,
+                                          std::int32_t xi, std::int32_t yi, std::int32_t best_d) {
   // Left-right consistency: the right window at xr searched back along the left row.
+  const std::int32_t w = static_cast<std::int32_t>(left.width_px());
+  const std::int32_t r = config_.window_radius_px;
+  const std::int32_t n = (2 * r + 1) * (2 * r + 1);
+  const std::int32_t d_lo = config_.min_disparity_px;
   const std::int32_t xr = xi - best_d;
   const WindowSums rs = window_sums(right, xr, yi, r);
-  const double var_r_n = static_cast<double>(n) * rs.sum_sq - static_cast<double>(rs.sum) * rs.sum;
+  const double var_r_n = variance_n(rs, n);
   std::int32_t back_d = best_d;
   float back_best = -2.0f;
   const std::int32_t back_hi =
@@ -246,24 +301,7 @@ StereoMatch StereoDepth::match_one(const GrayImageRef& left, const GrayImageRef&
     }
   }
   const std::int32_t diff = back_d > best_d ? back_d - best_d : best_d - back_d;
-  if (!(var_r_n > 0.0) || diff > config_.left_right_tolerance_px) {
-    m.reject = StereoReject::kLeftRightInconsistent;
-    return m;
-  }
-
-  // Sub-pixel: the vertex of the parabola through the peak and its two neighbours.
-  const float sm = score_[best_d - 1 - d_lo], s0 = score_[best_d - d_lo], sp = score_[best_d + 1 - d_lo];
-  const float denom = sm - 2.0f * s0 + sp;
-  float offset = 0.0f;
-  if (denom < 0.0f) {
-    offset = 0.5f * (sm - sp) / denom;
-    if (offset > 0.5f) offset = 0.5f;
-    if (offset < -0.5f) offset = -0.5f;
-  }
-  m.disparity_px = static_cast<float>(best_d) + offset;
-  m.valid = true;
-  m.reject = StereoReject::kNone;
-  return m;
+  return !(var_r_n > 0.0) || diff > config_.left_right_tolerance_px;
 }
 
 Status StereoDepth::refuse(Status s, const char* why) {

@@ -130,6 +130,8 @@ class FinePoseEstimator {
   Pose2 weighted_mean(std::uint16_t node, bool around_heaviest) const;
   std::uint32_t overlap(const NodeGridView& v, float x_mm, float y_mm, float theta_rad);
   Pose2 refine(const NodeGridView& v, const Pose2& start, float start_inlier_mm) const;
+  // kDefault: refine(v, filter_pose, kernel_mm) when it explains at least as many points, else filter_pose.
+  Pose2 refined_if_better(const NodeGridView& v, const Pose2& filter_pose, float kernel_mm) const;
 
   NodeGridView views_[kMaxNodes];
   Particle particles_[2][kMaxParticles];

@@ -104,6 +104,9 @@ class NodeGrids {
 
   void compute_normals(GridPoint* points, std::uint32_t count);
   void fill_field(const Entry& e);
+  // Sets the occupancy bits of e's cells from its points pts[0, e.point_count) and the rank
+  // table of its words; returns the number of occupied cells.
+  std::uint32_t rasterize(const Entry& e, const GridPoint* pts, std::size_t words);
 
   Entry entries_[kMaxNodes];
   std::size_t count_ = 0;

@@ -131,6 +131,13 @@ class MapImageDecoder {
   Status check_header(Span<const std::uint8_t> image);
   Status check_sections(Span<const std::uint8_t> image);
   Status check_contents(Span<const std::uint8_t> image);
+  // The steps of check_contents(), in order: the record counts against this build's capacities,
+  // then the node, object (one record: check_object) and edge records.
+  Status check_counts();
+  Status check_nodes();
+  Status check_objects();
+  Status check_object(std::uint32_t i, std::uint32_t* objects_of, std::uint16_t* feature_count);
+  Status check_edges();
   Status fill(Span<const std::uint8_t> image, Map* map);
 
   MapImageInfo info_;

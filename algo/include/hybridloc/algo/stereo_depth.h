@@ -109,6 +109,17 @@ class StereoDepth {
 
  private:
   StereoMatch match_one(const GrayImageRef& left, const GrayImageRef& right, const ImagePoint& p);
+  // Steps of match_one(). forward_peak: fills score_ (ZNCC per disparity d_lo..d_hi of the left
+  // window at (xi, yi)), returns the best disparity and its score in *best (start value -2).
+  std::int32_t forward_peak(const GrayImageRef& left, const GrayImageRef& right, std::int32_t xi,
+                            std::int32_t yi, std::int32_t d_lo, std::int32_t d_hi, std::int32_t sum_l,
+                            double var_l_n, float* best);
+  // Another local maximum of score_ more than one pixel from best_d nearly as good (uniqueness_ratio).
+  bool ambiguous(std::int32_t d_lo, std::int32_t d_hi, std::int32_t best_d, float best) const;
+  // Matching the right window at xi - best_d back along the left row lands farther than
+  // left_right_tolerance_px from xi (or that window is flat). Overwrites back_score_.
+  bool left_right_inconsistent(const GrayImageRef& left, const GrayImageRef& right, std::int32_t xi,
+                               std::int32_t yi, std::int32_t best_d);
   // out[t] = ZNCC of the window of `a` centred at (xa, y0) against the window of `b` centred at
   // (xb0 + t, y0), t < count (count <= kStereoMaxDisparityPx + 1; every window inside its image).
   void correlate(const GrayImageRef& a, std::int32_t xa, const GrayImageRef& b, std::int32_t xb0,
