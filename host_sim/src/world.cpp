@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "geometry2d.h"
+#include "hybridloc/algo/geometry.h"
 #include "hybridloc/sim/world.h"
 
 namespace hybridloc::sim {
@@ -10,18 +11,7 @@ namespace hybridloc::sim {
 // Even-odd rule with the half-open crossing test: a point on an edge shared by
 // two polygons of a tiling belongs to exactly one of them.
 bool Polygon::contains(const Vec2& p) const {
-  bool inside = false;
-  const std::size_t n = vertices_mm.size();
-  if (n < 3) return false;
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Vec2& a = vertices_mm[i];
-    const Vec2& b = vertices_mm[j];
-    if ((a.y_mm > p.y_mm) != (b.y_mm > p.y_mm)) {
-      const double x_cross = a.x_mm + (p.y_mm - a.y_mm) * (b.x_mm - a.x_mm) / (b.y_mm - a.y_mm);
-      if (p.x_mm < x_cross) inside = !inside;
-    }
-  }
-  return inside;
+  return algo::polygon_contains(vertices_mm.data(), vertices_mm.size(), p);
 }
 
 namespace detail {

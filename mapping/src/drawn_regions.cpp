@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstddef>
 
+#include "hybridloc/algo/geometry.h"
+
 namespace hybridloc::mapping::detail {
 namespace {
 
@@ -30,18 +32,7 @@ double cross(double ax, double ay, double bx, double by) {
 
 // Even-odd rule with the half-open crossing test.
 bool contains(const Region& r, const Vertex& p) {
-  bool inside = false;
-  const std::size_t n = r.size();
-  if (n < 3) return false;
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Vertex& a = r[i];
-    const Vertex& b = r[j];
-    if ((a.y_mm > p.y_mm) != (b.y_mm > p.y_mm)) {
-      const double x_cross = a.x_mm + (p.y_mm - a.y_mm) * (b.x_mm - a.x_mm) / (b.y_mm - a.y_mm);
-      if (p.x_mm < x_cross) inside = !inside;
-    }
-  }
-  return inside;
+  return algo::polygon_contains(r.data(), r.size(), p);
 }
 
 double distance_to_segment_mm(const Vertex& p, const Vertex& a, const Vertex& b) {

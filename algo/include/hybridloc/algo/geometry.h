@@ -75,14 +75,17 @@ inline Point2 transform(const Pose2& p, const Point2& q) {
                 static_cast<float>(p.y_mm + s * q.x_mm + c * q.y_mm)};
 }
 
-// Even-odd rule: is q inside the simple polygon `vertices` (count >= 3)?
-inline bool polygon_contains(const Point2* vertices, std::size_t count, const Point2& q) {
+// Even-odd rule with the half-open crossing test: is q inside the simple polygon `vertices` (count >= 3)?
+// A point on an edge shared by two polygons of a tiling belongs to exactly one of them. Any vertex type
+// with x_mm and y_mm (Point2: float arithmetic; the host's double vertices: double).
+template <typename V>
+bool polygon_contains(const V* vertices, std::size_t count, const V& q) {
   bool inside = false;
   for (std::size_t i = 0, j = count - 1; i < count; j = i++) {
-    const Point2& a = vertices[i];
-    const Point2& b = vertices[j];
+    const V& a = vertices[i];
+    const V& b = vertices[j];
     if ((a.y_mm > q.y_mm) != (b.y_mm > q.y_mm)) {
-      const float x = a.x_mm + (q.y_mm - a.y_mm) * (b.x_mm - a.x_mm) / (b.y_mm - a.y_mm);
+      const auto x = a.x_mm + (q.y_mm - a.y_mm) * (b.x_mm - a.x_mm) / (b.y_mm - a.y_mm);
       if (q.x_mm < x) inside = !inside;
     }
   }
