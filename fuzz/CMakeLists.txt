@@ -27,8 +27,9 @@ endif()
 get_filename_component(HYBRIDLOC_FUZZ_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/.." ABSOLUTE)
 file(GLOB HYBRIDLOC_FUZZ_HAL_SOURCES CONFIGURE_DEPENDS ${HYBRIDLOC_FUZZ_ROOT}/hal/src/*.cpp)
 
+option(HYBRIDLOC_WERROR "Treat compiler warnings as errors (scripts/fuzz.sh turns it on)" OFF)
 set(HYBRIDLOC_FUZZ_FLAGS -g -O1 -fno-omit-frame-pointer -fno-sanitize-recover=all -fno-exceptions -fno-rtti
-                         -Wall -Wextra -Werror)
+                         -Wall -Wextra $<$<BOOL:${HYBRIDLOC_WERROR}>:-Werror>)
 
 add_library(hybridloc_hal_fuzz STATIC ${HYBRIDLOC_FUZZ_HAL_SOURCES})
 target_include_directories(hybridloc_hal_fuzz PUBLIC ${HYBRIDLOC_FUZZ_ROOT}/hal/include

@@ -29,7 +29,7 @@ fi
 if [[ $# -gt 0 ]]; then TARGETS=("$@"); else TARGETS=("${ALL_TARGETS[@]}"); fi
 
 cmake -S "$ROOT/fuzz" -B "$BUILD" -G Ninja -DCMAKE_CXX_COMPILER="$CXX_COMPILER" \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHYBRIDLOC_WERROR=ON >/dev/null
 cmake --build "$BUILD" -j2 --target "${TARGETS[@]}"
 
 failed=()

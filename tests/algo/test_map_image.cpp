@@ -34,6 +34,16 @@ std::uint32_t le32(const std::uint8_t* p) {
 void set_le32(std::uint8_t* p, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
 }
+// The same at byte `at` of a whole image, bounds-checked: a test fails rather than writing past a short
+// image. (The explicit return also tells the optimizer that the write is in bounds: without it, GCC 12
+// at -O3 saw a path where image_copy() is empty and warned -Wstringop-overflow on the write.)
+void set_le32(std::vector<std::uint8_t>* img, std::size_t at, std::uint32_t v) {
+  if (at + 4 > img->size()) {
+    FAIL("set_le32 past the end of the image");
+    return;
+  }
+  set_le32(img->data() + at, v);
+}
 
 // The synthetic map with what it lacks for a full round trip: node poses, regions, edges.
 void build_map(Map* map) {
@@ -284,7 +294,7 @@ TEST(MapImage, ContentsOverThisBuildsCapacityAreRefusedByName) {
   std::uint32_t bytes = 0;
   const std::size_t nodes = section_offset(good, MapSection::kNodes, &bytes);
   std::vector<std::uint8_t> payload(4, 0);
-  set_le32(payload.data(), kMaxNodes + 1);
+  set_le32(&payload, 0, kMaxNodes + 1);
   for (std::size_t i = 0; i <= kMaxNodes; ++i) {
     payload.insert(payload.end(), good.begin() + static_cast<long>(nodes + 4),
                    good.begin() + static_cast<long>(nodes + 4 + kMapImageNodeRecordBytes));
@@ -295,7 +305,7 @@ TEST(MapImage, ContentsOverThisBuildsCapacityAreRefusedByName) {
 
   // One node claiming 2000 scan points.
   std::vector<std::uint8_t> img = good;
-  set_le32(img.data() + nodes + 4 + 40, 2000);
+  set_le32(&img, nodes + 4 + 40, 2000);
   CHECK(seal_map_image(Span<std::uint8_t>(img.data(), img.size())) == Status::kOk);
   o = decode(img);
   CHECK(o.status == Status::kCapacityExceeded);
@@ -304,7 +314,7 @@ TEST(MapImage, ContentsOverThisBuildsCapacityAreRefusedByName) {
 
 TEST(MapImage, AnotherDescriptorDimensionIsRefused) {
   std::vector<std::uint8_t> img = image_copy();
-  set_le32(img.data() + 20, 128);
+  set_le32(&img, 20, 128);
   CHECK(seal_map_image(Span<std::uint8_t>(img.data(), img.size())) == Status::kOk);
   const Outcome o = decode(img);
   CHECK(o.status == Status::kOutOfRange);
@@ -333,7 +343,7 @@ TEST(MapImage, InconsistentCountsAreRefused) {
 
   // A section whose size does not match its record count.
   std::vector<std::uint8_t> payload(4, 0);
-  set_le32(payload.data(), 5);
+  set_le32(&payload, 0, 5);
   o = decode(with_section(good, MapSection::kEdges, payload));
   CHECK(o.status == Status::kParseError);
   STRCMP_EQUAL("section 'edges' is 4 bytes, 5 records need 144", o.reason.c_str());
@@ -341,7 +351,7 @@ TEST(MapImage, InconsistentCountsAreRefused) {
   // A non-finite scan point is named with its node.
   const std::size_t scans = section_offset(good, MapSection::kScans, nullptr);
   img = good;
-  set_le32(img.data() + scans + 4, 0x7FC00000u);  // NaN
+  set_le32(&img, scans + 4, 0x7FC00000u);  // NaN
   CHECK(seal_map_image(Span<std::uint8_t>(img.data(), img.size())) == Status::kOk);
   o = decode(img);
   CHECK(o.status == Status::kNonFiniteInput);
