@@ -33,7 +33,8 @@ for bin in "${binaries[@]}"; do
 done
 
 echo "aarch64: running ${#binaries[@]} test binaries on aarch64 under qemu-aarch64 (scripts/qemu-aarch64.sh)"
-step test ctest --preset aarch64 --output-on-failure --parallel "$HYBRIDLOC_JOBS" "$@"
+# -V: every test binary's own output (CppUTest's totals line, SKIPPED lines), which .ci/run counts.
+step test ctest --preset aarch64 -V --parallel "$HYBRIDLOC_JOBS" "$@"
 
 # The firmware program itself, cross-built, boots under qemu and serves:
 # - the robot board (whose devices are not there: it must say so and keep serving) answers health and a

@@ -11,5 +11,6 @@ start=$(date +%s)
 step deps scripts/deps.sh build
 step configure cmake --preset test
 step build cmake --build --preset test --parallel "$HYBRIDLOC_JOBS"
-step test ctest --preset test --output-on-failure --parallel "$HYBRIDLOC_JOBS" "$@"
+# -V: every test binary's own output (CppUTest's totals line, SKIPPED lines), which .ci/run counts.
+step test ctest --preset test -V --parallel "$HYBRIDLOC_JOBS" "$@"
 echo "test.sh: host tests passed ($(build_dir test)), $(($(date +%s) - start)) s in all"

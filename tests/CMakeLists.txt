@@ -5,7 +5,7 @@ pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
 
 set(HYBRIDLOC_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "The shared real data")
 
-add_library(hybridloc_test_support STATIC support/heap_guard.cpp support/synthetic_scene.cpp
+add_library(hybridloc_test_support STATIC support/heap_guard.cpp support/skip.cpp support/synthetic_scene.cpp
   support/synthetic_stereo.cpp)
 target_include_directories(hybridloc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hybridloc_test_support PUBLIC PkgConfig::CPPUTEST hybridloc_algo PRIVATE hybridloc_warnings)
@@ -51,6 +51,17 @@ if(HYBRIDLOC_BUILD_HOST)
     add_executable(hybridloc_contract_tests main.cpp ${CONTRACT_TEST_SOURCES})
     target_link_libraries(hybridloc_contract_tests PRIVATE hybridloc_test_support hybridloc_host_sim hybridloc_hal
                           hybridloc_warnings)
-    add_test(NAME contract COMMAND hybridloc_contract_tests)
+    # Tests of real devices (groups RealDevice*: /dev/video0, vcan0) skip where the device is absent
+    # (support/skip.h); each has its own ctest entry so that ctest lists it as skipped, not passed.
+    add_test(NAME contract COMMAND hybridloc_contract_tests -xg RealDevice)
+    foreach(group RealDeviceV4l2 RealDeviceVcan)
+      add_test(NAME contract_${group} COMMAND hybridloc_contract_tests -sg ${group})
+    endforeach()
   endif()
+endif()
+
+# A test binary exits support/skip.h's kSkipExitCode when every test it ran skipped.
+get_property(HYBRIDLOC_TESTS DIRECTORY PROPERTY TESTS)
+if(HYBRIDLOC_TESTS)
+  set_tests_properties(${HYBRIDLOC_TESTS} PROPERTIES SKIP_RETURN_CODE 77)
 endif()

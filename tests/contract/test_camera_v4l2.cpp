@@ -1,10 +1,11 @@
 // V4l2StereoCamera details beyond the shared contract, against the simulated V4L2 device; and an
-// opt-in smoke test on a real /dev/video0.
+// opt-in smoke test on a real /dev/video0 (skipped without one).
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -13,6 +14,7 @@
 #include "hybridloc/hal/clock.h"
 #include "hybridloc/hal/v4l2_stereo_camera.h"
 #include "hybridloc/sim/sim_stereo_camera.h"
+#include "support/skip.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>
@@ -208,13 +210,13 @@ TEST(V4l2StereoCamera, SimulatedCameraServesRecordedFilesThroughTheV4l2Path) {
   std::filesystem::remove_all(dir);
 }
 
-// Opt-in: a real camera, when the machine has one.
-TEST(V4l2StereoCamera, RealDeviceSmokeTestOrSkip) {
+// Opt-in: a real camera, when the machine has one (its own ctest entry, contract_RealDeviceV4l2; skipped
+// elsewhere, see support/skip.h).
+TEST_GROUP(RealDeviceV4l2){};
+
+TEST(RealDeviceV4l2, SmokeTestOnDevVideo0) {
   struct stat st;
-  if (::stat("/dev/video0", &st) != 0) {
-    std::printf("\n  skipped: no /dev/video0\n");
-    return;
-  }
+  if (::stat("/dev/video0", &st) != 0) HYBRIDLOC_SKIP_TEST("no /dev/video0");
   static LinuxV4l2Io io;
   static MonotonicClock mono;
   static StereoFrame<kCameraMaxEyeWidthPx, kCameraMaxEyeHeightPx> big;
@@ -222,7 +224,10 @@ TEST(V4l2StereoCamera, RealDeviceSmokeTestOrSkip) {
   V4l2StereoCamera real(io, mono, vc);
   const Status s = real.start();
   std::printf("\n  /dev/video0 start: %s (%s)\n", status_message(s), real.last_message());
-  if (s != Status::kOk) return;  // not a YUYV streaming camera: a clear status, no crash
+  if (s != Status::kOk) {
+    CHECK(std::strlen(real.last_message()) > 0);  // a clear status, no crash
+    HYBRIDLOC_SKIP_TEST("/dev/video0 is not a YUYV streaming camera");
+  }
   const Status c = real.capture(big, 2000);
   std::printf("  capture: %s, %ux%u per eye\n", status_message(c), big.left().width_px(),
               big.left().height_px());

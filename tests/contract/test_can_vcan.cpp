@@ -1,6 +1,6 @@
 // Opt-in: the SocketCanBus on a real kernel interface. Runs only where the kernel has AF_CAN and a
-// `vcan0` interface exists (`ip link add dev vcan0 type vcan && ip link set up vcan0`); elsewhere it
-// prints that it skipped and passes.
+// `vcan0` interface exists (`ip link add dev vcan0 type vcan && ip link set up vcan0`); elsewhere it is
+// reported as skipped (support/skip.h; its own ctest entry, contract_RealDeviceVcan).
 #include <net/if.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "hybridloc/hal/socketcan_bus.h"
+#include "support/skip.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>
@@ -26,13 +27,10 @@ bool have_vcan0() {
 
 }  // namespace
 
-TEST_GROUP(SocketCanVcan){};
+TEST_GROUP(RealDeviceVcan){};
 
-TEST(SocketCanVcan, SendsAndReceivesOnVcan0) {
-  if (!have_vcan0()) {
-    UT_PRINT("skipped: no vcan0 (kernel without AF_CAN)");
-    return;
-  }
+TEST(RealDeviceVcan, SendsAndReceivesOnVcan0) {
+  if (!have_vcan0()) HYBRIDLOC_SKIP_TEST("no vcan0 (or a kernel without AF_CAN)");
   SocketCanBus a;
   SocketCanBus b;
   CHECK(a.open("vcan0") == Status::kOk);
@@ -48,6 +46,8 @@ TEST(SocketCanVcan, SendsAndReceivesOnVcan0) {
   CHECK(got == make_can_frame(0x585, data).value());
   CHECK(b.receive(&got, 10) == Status::kTimeout);
 }
+
+TEST_GROUP(SocketCanVcan){};
 
 TEST(SocketCanVcan, MissingInterfaceIsKDeviceUnavailable) {
   SocketCanBus bus;
