@@ -18,6 +18,7 @@ option(HYBRIDLOC_BUILD_FUZZERS "Build the libFuzzer targets (clang only; scripts
 option(HYBRIDLOC_EIGEN_CHECKS "Route Eigen asserts to a hook; enables EIGEN_RUNTIME_NO_MALLOC checks" OFF)
 
 include(cmake/warnings.cmake)
+include(cmake/version.cmake)
 
 # ccache, when installed, speeds up rebuilds (and builds of other worktrees with CCACHE_BASEDIR set).
 find_program(HYBRIDLOC_CCACHE ccache)

@@ -60,6 +60,20 @@ if(HYBRIDLOC_BUILD_HOST)
   endif()
 endif()
 
+# host_sim/test_help_e2e.cpp runs every hybridloc-* program of this build (cmake/version.cmake finds
+# them) with --help, -h and --version.
+if(TARGET hybridloc_sim_tests)
+  hybridloc_programs(HYBRIDLOC_PROGRAM_TARGETS)
+  set(HYBRIDLOC_PROGRAM_PATHS "")
+  foreach(program IN LISTS HYBRIDLOC_PROGRAM_TARGETS)
+    list(APPEND HYBRIDLOC_PROGRAM_PATHS "$<TARGET_FILE:${program}>")
+  endforeach()
+  list(JOIN HYBRIDLOC_PROGRAM_PATHS ":" HYBRIDLOC_PROGRAM_PATHS)
+  set_property(SOURCE host_sim/test_help_e2e.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+               HYBRIDLOC_PROGRAMS="${HYBRIDLOC_PROGRAM_PATHS}" HYBRIDLOC_EXPECTED_VERSION="${PROJECT_VERSION}")
+  add_dependencies(hybridloc_sim_tests ${HYBRIDLOC_PROGRAM_TARGETS})
+endif()
+
 # A test binary exits support/skip.h's kSkipExitCode when every test it ran skipped.
 get_property(HYBRIDLOC_TESTS DIRECTORY PROPERTY TESTS)
 if(HYBRIDLOC_TESTS)

@@ -2,6 +2,7 @@
 //
 //   hybridloc-fw --board robot|sim --map FILE [--config FILE] [--sim-world FILE|home]
 //                [--sim-camera rendered|features] [--eigenspace FILE] (--stdio | --socket PATH)
+//   hybridloc-fw --help | -h | --version     (usage / version on stdout, exit 0)
 // --eigenspace: the PCA-SIFT eigenspace the map's descriptors were made with (default: the source
 // tree's data/pca_sift/eigenspace.bin; on the robot, where the package installs it).
 //
@@ -20,6 +21,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "hybridloc/algo/map_image.h"
+#include "hybridloc/base/program_options.h"
 #include "hybridloc/firmware/allocation_counter.h"
 #include "hybridloc/firmware/board_registry.h"
 #include "line_channel.h"
@@ -39,17 +42,21 @@ struct Args {
   bool use_stdio = false;
 };
 
-int usage(const char* why) {
-  std::fprintf(stderr,
-               "hybridloc-fw: %s\n"
+void print_usage(std::FILE* f) {
+  std::fprintf(f,
                "usage: hybridloc-fw --board NAME --map FILE [--config FILE] [--sim-world FILE|home]\n"
                "                    [--sim-camera rendered|features] [--eigenspace FILE]\n"
                "                    (--stdio | --socket PATH)\n"
-               "boards linked into this program:\n",
-               why);
+               "       hybridloc-fw --help | -h | --version\n"
+               "boards linked into this program:\n");
   for (std::size_t i = 0; i < board_count(); ++i) {
-    std::fprintf(stderr, "  %-6s %s\n", board_entry(i).name, board_entry(i).summary);
+    std::fprintf(f, "  %-6s %s\n", board_entry(i).name, board_entry(i).summary);
   }
+}
+
+int usage(const char* why) {
+  std::fprintf(stderr, "hybridloc-fw: %s\n", why);
+  print_usage(stderr);
   return 1;
 }
 
@@ -158,6 +165,15 @@ int listen_on(const char* path) {
 }
 
 int run(int argc, char** argv) {
+  const ProgramOption asked = find_program_option(argc, argv);
+  if (asked == ProgramOption::kHelp) {
+    print_usage(stdout);
+    return 0;
+  }
+  if (asked == ProgramOption::kVersion) {
+    print_version(stdout, "hybridloc-fw", algo::kMapImageFormatVersion);
+    return 0;
+  }
   Args a;
   const char* why = "";
   if (!parse_args(argc, argv, &a, &why)) return usage(why);

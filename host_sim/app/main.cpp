@@ -5,6 +5,7 @@
 //   hybridloc-sim poses [--world FILE] --count N --seed S          (poses_command.h)
 //   hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE   (generate_command.h)
 //   hybridloc-sim record (--world FILE | --builtin home) --out FILE ...            (record_command.h)
+//   hybridloc-sim [COMMAND] --help | -h | --version    (usage / version on stdout, exit 0)
 // --camera: rendered (default) renders the stereo images and extracts PCA-SIFT features with stereo
 // depth; features is the idealized feature-level camera (fast).
 #include <cstdlib>
@@ -12,6 +13,8 @@
 #include <string>
 
 #include "hybridloc/algo/ablation.h"
+#include "hybridloc/algo/map_image.h"
+#include "hybridloc/base/program_options.h"
 #include "hybridloc/sim/experiments.h"
 #include "poses_command.h"
 #include "generate_command.h"
@@ -20,19 +23,24 @@
 
 namespace {
 
+void print_usage(std::ostream& os) {
+  os << "usage: hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] "
+        "[--fine paper|default] [--fine-ablate NAME]... [--static-scenes] [--no-stations] [--camera "
+        "rendered|features] "
+        "[--textures DIR] [--eigenspace FILE] "
+        "--out DIR\n"
+        "       hybridloc-sim render [--world FILE] [--textures DIR] --x-mm X --y-mm Y --theta-deg T "
+        "[--direction K] [--seed N] --left OUT.png [--right OUT.png]\n"
+        "       hybridloc-sim poses [--world FILE] --count N --seed S\n"
+        "       hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE\n"
+        "       hybridloc-sim record (--world FILE | --builtin home) --out FILE [--seed N] [--camera "
+        "rendered|features] [--textures DIR] [--eigenspace FILE] [--no-regions] [--no-stations]\n"
+        "       hybridloc-sim [COMMAND] --help | -h | --version\n";
+}
+
 int usage(const char* why) {
   if (why != nullptr) std::cerr << "hybridloc-sim: " << why << "\n";
-  std::cerr << "usage: hybridloc-sim experiments [--world FILE] [--seed N] [--positions N] "
-               "[--fine paper|default] [--fine-ablate NAME]... [--static-scenes] [--no-stations] [--camera "
-               "rendered|features] "
-               "[--textures DIR] [--eigenspace FILE] "
-               "--out DIR\n"
-               "       hybridloc-sim render [--world FILE] [--textures DIR] --x-mm X --y-mm Y --theta-deg T "
-               "[--direction K] [--seed N] --left OUT.png [--right OUT.png]\n"
-               "       hybridloc-sim poses [--world FILE] --count N --seed S\n"
-               "       hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE\n"
-               "       hybridloc-sim record (--world FILE | --builtin home) --out FILE [--seed N] [--camera "
-               "rendered|features] [--textures DIR] [--eigenspace FILE] [--no-regions] [--no-stations]\n";
+  print_usage(std::cerr);
   return 2;
 }
 
@@ -45,12 +53,19 @@ bool parse_u64(const std::string& s, std::uint64_t* v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) return usage(nullptr);
-  const std::string cmd = argv[1];
-  if (cmd == "--help" || cmd == "-h") {
-    usage(nullptr);
+  // --help, -h, --version anywhere (`hybridloc-sim record --help` too): on stdout, exit 0.
+  const hybridloc::ProgramOption asked = hybridloc::find_program_option(argc, argv);
+  if (asked == hybridloc::ProgramOption::kHelp) {
+    print_usage(std::cout);
     return 0;
   }
+  if (asked == hybridloc::ProgramOption::kVersion) {
+    std::cout.flush();
+    hybridloc::print_version(stdout, "hybridloc-sim", hybridloc::algo::kMapImageFormatVersion);
+    return 0;
+  }
+  if (argc < 2) return usage(nullptr);
+  const std::string cmd = argv[1];
   if (cmd == "render") return hybridloc::sim::run_render(argc - 2, argv + 2);
   if (cmd == "poses") return hybridloc::sim::run_poses(argc - 2, argv + 2);
   if (cmd == "generate") return hybridloc::sim::run_generate(argc - 2, argv + 2);

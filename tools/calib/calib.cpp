@@ -9,6 +9,7 @@
 //       reads CALIB.yml with hybridloc's own reader (hal/stereo_calibration.h), rectifies every
 //       pair with hybridloc's Rectifier, finds the board in the rectified images and prints how
 //       far corresponding corners are from the same row (the rectification error), in pixels.
+//   hybridloc-calib [COMMAND] --help | -h | --version    (usage / version on stdout, exit 0)
 // Exit codes: 0 ok, 1 usage, 2 file or calibration errors.
 #include <algorithm>
 #include <cmath>
@@ -25,6 +26,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "hybridloc/algo/map_image.h"
+#include "hybridloc/base/program_options.h"
 #include "hybridloc/hal/rectifier.h"
 #include "hybridloc/hal/stereo_calibration.h"
 
@@ -40,13 +43,17 @@ struct Args {
   double square_mm = 0.0;
 };
 
-int usage(const char* why) {
+void print_usage(std::FILE* f) {
   std::fprintf(
-      stderr,
-      "hybridloc-calib: %s\n"
+      f,
       "usage: hybridloc-calib stereo --list LIST.xml --board COLSxROWS --square-mm S --out CALIB.yml\n"
-      "       hybridloc-calib check --calib CALIB.yml --list LIST.xml --board COLSxROWS\n",
-      why);
+      "       hybridloc-calib check --calib CALIB.yml --list LIST.xml --board COLSxROWS\n"
+      "       hybridloc-calib [COMMAND] --help | -h | --version\n");
+}
+
+int usage(const char* why) {
+  std::fprintf(stderr, "hybridloc-calib: %s\n", why);
+  print_usage(stderr);
   return 1;
 }
 
@@ -256,6 +263,16 @@ int run_check(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // --help, -h, --version anywhere (`hybridloc-calib stereo --help` too): on stdout, exit 0.
+  const hybridloc::ProgramOption asked = hybridloc::find_program_option(argc, argv);
+  if (asked == hybridloc::ProgramOption::kHelp) {
+    print_usage(stdout);
+    return 0;
+  }
+  if (asked == hybridloc::ProgramOption::kVersion) {
+    hybridloc::print_version(stdout, "hybridloc-calib", hybridloc::algo::kMapImageFormatVersion);
+    return 0;
+  }
   if (argc < 2) return usage("no command");
   Args a;
   a.command = argv[1];

@@ -22,6 +22,7 @@ void usage(std::FILE* f) {
                "  export-grid FILE --out PREFIX [--resolution M]\n"
                "                         PREFIX.pgm + PREFIX.yaml, a ROS map_server occupancy grid\n"
                "                         (default 0.05 m per cell)\n"
+               "  --help | -h | --version\n"
                "exit codes: 0 ok, 1 usage, 2 file error, 3 invalid map (the reason is printed)\n");
 }
 
@@ -44,7 +45,10 @@ int run_map_tool(int argc, char** argv, std::FILE* out, std::FILE* err) {
   }
   const std::string command = args[0];
   args.erase(args.begin());
-  if (command == "-h" || command == "--help" || command == "help") {
+  // --help or -h anywhere (`hybridloc-map build --help` too): the usage on stdout. (--version: main.cpp.)
+  bool help = command == "-h" || command == "--help" || command == "help";
+  for (const std::string& a : args) help = help || a == "-h" || a == "--help";
+  if (help) {
     usage(out);
     return kMapOk;
   }

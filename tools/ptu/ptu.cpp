@@ -40,7 +40,8 @@ void usage(std::FILE* err) {
       "  --trace FILE  candump log of every frame ('-' = stdout)\n"
       "  --sim-reboot-tilt MS  (--sim) reboot the simulated tilt drive MS ms into the first move\n"
       "ranges: PAN_DEG TILT_DEG in [-360, 360] (then the drive limits), trace SECONDS in [0, 86400],\n"
-      "  --sim-reboot-tilt MS in [0, 600000]\n");
+      "  --sim-reboot-tilt MS in [0, 600000]\n"
+      "       hybridloc-ptu --help | -h | --version\n");
 }
 
 struct Command {
@@ -230,6 +231,14 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
   double reboot_tilt_ms = -1.0;  // < 0: no injected reboot
   std::string trace_path;
   std::vector<Command> commands;
+  for (int i = 1; i < argc;
+       ++i) {  // --help or -h anywhere (`hybridloc-ptu goto --help` too); --version: main.cpp
+    const std::string arg = argv[i];
+    if (arg == "-h" || arg == "--help") {
+      usage(out);
+      return kPtuOk;
+    }
+  }
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto need = [&](int n) { return i + n < argc; };
@@ -246,9 +255,6 @@ int run_ptu(int argc, char** argv, std::FILE* out, std::FILE* err) {
       }
     } else if (arg == "--trace" && need(1)) {
       trace_path = argv[++i];
-    } else if (arg == "-h" || arg == "--help") {
-      usage(out);
-      return kPtuOk;
     } else if (arg == "enable" || arg == "disable" || arg == "home" || arg == "status") {
       commands.push_back({arg});
     } else if (arg == "goto" && need(2)) {

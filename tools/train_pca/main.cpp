@@ -20,7 +20,9 @@
 #include <string>
 #include <vector>
 
+#include "hybridloc/algo/map_image.h"
 #include "hybridloc/algo/pca_sift.h"
+#include "hybridloc/base/program_options.h"
 #include "hybridloc/algo/sift.h"
 #include "hybridloc/sim/picture_file.h"
 
@@ -59,9 +61,24 @@ bool is_evaluation_image(const std::string& path) {
          base.find("aloe") != std::string::npos;
 }
 
+void print_usage(std::FILE* f) {
+  std::fprintf(f,
+               "usage: hybridloc-train-pca --out FILE [--max-per-image N] [--upsample 0|1] PICTURE...\n"
+               "       hybridloc-train-pca --help | -h | --version\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  const ProgramOption asked = find_program_option(argc, argv);
+  if (asked == ProgramOption::kHelp) {
+    print_usage(stdout);
+    return 0;
+  }
+  if (asked == ProgramOption::kVersion) {
+    print_version(stdout, "hybridloc-train-pca", algo::kMapImageFormatVersion);
+    return 0;
+  }
   std::string out_path;
   int max_per_image = 2000;
   int upsample = 1;
@@ -76,14 +93,14 @@ int main(int argc, char** argv) {
       upsample = std::atoi(argv[++i]);
     } else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "hybridloc-train-pca: unknown option %s\n", a.c_str());
+      print_usage(stderr);
       return 2;
     } else {
       pictures.push_back(a);
     }
   }
   if (out_path.empty() || pictures.empty() || max_per_image < 1) {
-    std::fprintf(stderr,
-                 "usage: hybridloc-train-pca --out FILE [--max-per-image N] [--upsample 0|1] PICTURE...\n");
+    print_usage(stderr);
     return 2;
   }
   auto buffers = std::make_unique<TrainBuffers>();

@@ -31,7 +31,8 @@ constexpr const char* kUsage =
     "PX]\n"
     "                               [--min-zncc Z] [--uniqueness U] [--focal-px F --baseline-mm B] --json "
     "OUT\n"
-    "  common: [--descriptor sift|pca-sift] [--no-upsample] [--eigenspace FILE]\n";
+    "  common: [--descriptor sift|pca-sift] [--no-upsample] [--eigenspace FILE]\n"
+    "       hybridloc-vision --help | -h | --version\n";
 
 // What a command needs to report an error.
 struct Io {
@@ -451,13 +452,16 @@ int run_vision(const std::vector<std::string>& args, std::ostream& out, std::ost
   if (args.empty()) return usage_error(io, "no command");
   const std::string& cmd = args[0];
   const std::vector<std::string> rest(args.begin() + 1, args.end());
-  if (cmd == "match") return cmd_match(rest, io);
-  if (cmd == "find") return cmd_find(rest, io);
-  if (cmd == "stereo") return cmd_stereo(rest, io);
-  if (cmd == "--help" || cmd == "help") {
+  // --help or -h anywhere (`hybridloc-vision match --help` too): the usage on stdout. (--version: main.cpp.)
+  bool help = cmd == "help";
+  for (const std::string& a : args) help = help || a == "--help" || a == "-h";
+  if (help) {
     out << kUsage;
     return kExitOk;
   }
+  if (cmd == "match") return cmd_match(rest, io);
+  if (cmd == "find") return cmd_find(rest, io);
+  if (cmd == "stereo") return cmd_stereo(rest, io);
   return usage_error(io, "unknown command '" + cmd + "'");
 }
 

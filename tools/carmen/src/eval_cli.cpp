@@ -178,7 +178,8 @@ std::string usage() {
          "  K default_K (0, 1e6], d_threshold_mm default_d_threshold_mm (0, 1e5].\n"
          "ranges: --sigma X,Y in [0, 10000] mm and DEG in [0, 180]; --time-offset |S| <= 1e10;\n"
          "  --match-tolerance [0, 3600] s; --max-range (0, 1000] m; --seed, --max-pairs whole numbers.\n"
-         "--ablation adds default-filter: the default variant's filter estimate before its refinement.\n";
+         "--ablation adds default-filter: the default variant's filter estimate before its refinement.\n"
+         "  hybridloc-carmen [COMMAND] --help | -h | --version\n";
 }
 
 bool parse_sigma(const std::string& text, Sigma* out, std::string* error) {
@@ -479,7 +480,10 @@ int carmen_main(int argc, const char* const* argv, std::ostream& out, std::ostre
   }
   const std::string command = argv[1];
   std::vector<std::string> args(argv + 2, argv + argc);
-  if (command == "--help" || command == "-h" || command == "help") {
+  // --help or -h anywhere (`hybridloc-carmen eval --help` too): the usage on stdout. (--version: main.cpp.)
+  bool help = command == "--help" || command == "-h" || command == "help";
+  for (const std::string& a : args) help = help || a == "--help" || a == "-h";
+  if (help) {
     out << usage();
     return 0;
   }
