@@ -29,7 +29,7 @@ int run_poses(int argc, char** argv) {
   std::string world_path;
   unsigned long long count = 0, seed = 1;
   bool have_count = false;
-  for (int i = 0; i < argc; ++i) {
+  for (int i = 0; i < argc; i += 2) {  // every option takes a value
     const std::string a = argv[i];
     const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
     if (a == "--world" && v != nullptr) {
@@ -44,7 +44,6 @@ int run_poses(int argc, char** argv) {
           a.c_str());
       return 2;
     }
-    ++i;
   }
   if (!have_count) {
     std::fprintf(stderr, "hybridloc-sim poses: needs --count N\n");

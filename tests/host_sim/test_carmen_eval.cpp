@@ -206,7 +206,6 @@ TEST(CarmenEval, ThePclIcpPeerAlignsFromTheSameGuessOrSaysItIsUnavailable) {
     CHECK(o.rot_err_deg < 1.5);
   }
   std::string error;
-  algo::Pose2 estimate;
   CHECK_FALSE(icp->set_reference({}, &error));
   CHECK(error.find("empty reference") != std::string::npos);
 }

@@ -195,11 +195,7 @@ CvRun run_opencv(const sim::Picture& pic, int reps) {
   for (std::size_t i = 0; i < kps.size(); ++i) {
     r.points.push_back(Point{kps[i].pt.x, kps[i].pt.y});
     algo::Sift128Descriptor d;
-    float n2 = 0;
-    for (int k = 0; k < 128; ++k) {
-      d.v[k] = desc.at<float>(static_cast<int>(i), k);
-      n2 += d.v[k] * d.v[k];
-    }
+    for (int k = 0; k < 128; ++k) d.v[k] = desc.at<float>(static_cast<int>(i), k);
     r.desc.push_back(d);
   }
   return r;
