@@ -5,7 +5,7 @@ pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
 
 set(HYBRIDLOC_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "The shared real data")
 
-add_library(hybridloc_test_support STATIC support/heap_guard.cpp support/synthetic_scene.cpp
+add_library(hybridloc_test_support STATIC support/heap_guard.cpp support/skip.cpp support/synthetic_scene.cpp
   support/synthetic_stereo.cpp)
 target_include_directories(hybridloc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hybridloc_test_support PUBLIC PkgConfig::CPPUTEST hybridloc_algo PRIVATE hybridloc_warnings)
@@ -60,6 +60,31 @@ if(HYBRIDLOC_BUILD_HOST)
     add_executable(hybridloc_contract_tests main.cpp ${CONTRACT_TEST_SOURCES})
     target_link_libraries(hybridloc_contract_tests PRIVATE hybridloc_test_support hybridloc_host_sim hybridloc_hal
                           hybridloc_warnings)
-    add_test(NAME contract COMMAND hybridloc_contract_tests)
+    # Tests of real devices (groups RealDevice*: /dev/video0, vcan0) skip where the device is absent
+    # (support/skip.h); each has its own ctest entry so that ctest lists it as skipped, not passed.
+    add_test(NAME contract COMMAND hybridloc_contract_tests -xg RealDevice)
+    foreach(group RealDeviceV4l2 RealDeviceVcan)
+      add_test(NAME contract_${group} COMMAND hybridloc_contract_tests -sg ${group})
+    endforeach()
   endif()
+endif()
+
+# host_sim/test_help_e2e.cpp runs every hybridloc-* program of this build (cmake/version.cmake finds
+# them) with --help, -h and --version.
+if(TARGET hybridloc_sim_tests)
+  hybridloc_programs(HYBRIDLOC_PROGRAM_TARGETS)
+  set(HYBRIDLOC_PROGRAM_PATHS "")
+  foreach(program IN LISTS HYBRIDLOC_PROGRAM_TARGETS)
+    list(APPEND HYBRIDLOC_PROGRAM_PATHS "$<TARGET_FILE:${program}>")
+  endforeach()
+  list(JOIN HYBRIDLOC_PROGRAM_PATHS ":" HYBRIDLOC_PROGRAM_PATHS)
+  set_property(SOURCE host_sim/test_help_e2e.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+               HYBRIDLOC_PROGRAMS="${HYBRIDLOC_PROGRAM_PATHS}" HYBRIDLOC_EXPECTED_VERSION="${PROJECT_VERSION}")
+  add_dependencies(hybridloc_sim_tests ${HYBRIDLOC_PROGRAM_TARGETS})
+endif()
+
+# A test binary exits support/skip.h's kSkipExitCode when every test it ran skipped.
+get_property(HYBRIDLOC_TESTS DIRECTORY PROPERTY TESTS)
+if(HYBRIDLOC_TESTS)
+  set_tests_properties(${HYBRIDLOC_TESTS} PROPERTIES SKIP_RETURN_CODE 77)
 endif()
