@@ -26,11 +26,19 @@ if(TARGET hybridloc_host_sim)
                         hybridloc_sim_pan_tilt PRIVATE hybridloc_warnings)
 endif()
 
+# The program's command channels (line framing, stdio, the socket server, stop signals): a library
+# so that tests/firmware can test them too.
+add_library(hybridloc_fw_channels STATIC app/line_framer.cpp app/line_channel.cpp app/socket_server.cpp
+            app/signals.cpp)
+target_include_directories(hybridloc_fw_channels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
+target_link_libraries(hybridloc_fw_channels PUBLIC hybridloc_firmware PRIVATE hybridloc_warnings
+                      hybridloc_firmware_flags)
+
 # hybridloc-fw: the service with every board this build has. The allocation counter interposes
 # malloc in this program only.
-add_executable(hybridloc-fw app/main.cpp app/storage.cpp app/line_channel.cpp app/allocation_counter.cpp)
-target_link_libraries(hybridloc-fw PRIVATE hybridloc_firmware hybridloc_hal_linux hybridloc_warnings
-                      hybridloc_firmware_flags)
+add_executable(hybridloc-fw app/main.cpp app/storage.cpp app/allocation_counter.cpp)
+target_link_libraries(hybridloc-fw PRIVATE hybridloc_fw_channels hybridloc_firmware hybridloc_hal_linux
+                      hybridloc_warnings hybridloc_firmware_flags)
 # The eigenspace's default path: the source tree's (a robot install passes --eigenspace).
 target_compile_definitions(hybridloc-fw PRIVATE HYBRIDLOC_PCA_EIGENSPACE_PATH="${HYBRIDLOC_PCA_EIGENSPACE_PATH}")
 foreach(board robot sim)
@@ -45,6 +53,9 @@ function(hybridloc_fw_attach_e2e)
   if(TARGET hybridloc_contract_tests)
     target_compile_definitions(hybridloc_contract_tests PRIVATE HYBRIDLOC_FW_BINARY="$<TARGET_FILE:hybridloc-fw>")
     add_dependencies(hybridloc_contract_tests hybridloc-fw)
+  endif()
+  if(TARGET hybridloc_firmware_tests)  # tests/firmware/test_line_channel.cpp, the socket peer check
+    target_link_libraries(hybridloc_firmware_tests PRIVATE hybridloc_fw_channels)
   endif()
 endfunction()
 cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL hybridloc_fw_attach_e2e)

@@ -1,59 +1,53 @@
-// LineChannel: buffered line reading and whole-line writes over POSIX descriptors.
+// LineChannel: framed line reading and whole-line writes over POSIX descriptors.
 #include "line_channel.h"
 
 #include <errno.h>
+#include <poll.h>
 #include <unistd.h>
 
-#include <cstring>
+#include "signals.h"
 
 namespace hybridloc::firmware {
 
+bool answer_line(LineFramer::Next kind, const char* line, std::size_t size, LocalizationService& service,
+                 JsonWriter& out) {
+  if (kind == LineFramer::Next::kTooLong) {
+    service.refuse_too_long(out);
+    return true;
+  }
+  bool blank = true;
+  for (std::size_t i = 0; i < size; ++i)
+    blank = blank && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r');
+  if (blank) return false;  // an empty line is no request
+  service.handle(Span<const char>(line, size), out);
+  return true;
+}
+
+bool LineChannel::wait_readable() {
+  for (;;) {
+    if (stop_signal(stop_fd_) != 0) return false;
+    pollfd p[2] = {{in_, POLLIN, 0}, {stop_fd_, POLLIN, 0}};
+    const int r = ::poll(p, stop_fd_ >= 0 ? 2 : 1, -1);
+    if (r < 0 && errno != EINTR) return true;  // the read reports the error
+    if (r > 0 && p[0].revents != 0) return true;
+  }
+}
+
 LineChannel::Next LineChannel::next(const char** line, std::size_t* size) {
   for (;;) {
-    // A complete line in the buffer?
-    const char* start = buf_ + begin_;
-    const void* nl = std::memchr(start, '\n', end_ - begin_);
-    if (nl != nullptr) {
-      const std::size_t n = static_cast<std::size_t>(static_cast<const char*>(nl) - start);
-      begin_ += n + 1;
-      if (skipping_) {
-        skipping_ = false;
-        return Next::kTooLong;
-      }
-      *line = start;
-      *size = n;
-      return Next::kLine;
-    }
-    if (eof_) {
-      if (end_ > begin_ && !skipping_) {  // the last request had no newline
-        *line = start;
-        *size = end_ - begin_;
-        begin_ = end_;
-        return Next::kLine;
-      }
-      const bool was_skipping = skipping_;
-      skipping_ = false;
-      begin_ = end_ = 0;
-      return was_skipping ? Next::kTooLong : Next::kEnd;
-    }
-    // Make room: move what is unread to the front; drop it when one line fills the buffer.
-    if (begin_ > 0) {
-      std::memmove(buf_, buf_ + begin_, end_ - begin_);
-      end_ -= begin_;
-      begin_ = 0;
-    }
-    if (end_ > kRequestMaxBytes) {
-      skipping_ = true;
-      end_ = 0;
-    }
-    const ssize_t r = ::read(in_, buf_ + end_, cap_ - end_);
-    if (r < 0 && errno == EINTR) continue;
+    if (stop_signal(stop_fd_) != 0) return Next::kEnd;  // between requests
+    const LineFramer::Next n = framer_.next(line, size);
+    if (n == LineFramer::Next::kLine) return Next::kLine;
+    if (n == LineFramer::Next::kTooLong) return Next::kTooLong;
+    if (n == LineFramer::Next::kEnd) return Next::kEnd;
+    if (!wait_readable()) return Next::kEnd;
+    std::size_t room = 0;
+    char* at = framer_.space(&room);
+    const ssize_t r = ::read(in_, at, room);
+    if (r < 0 && (errno == EINTR || errno == EAGAIN)) continue;
     if (r < 0) return Next::kError;
-    if (r == 0) {
-      eof_ = true;
-      continue;
-    }
-    end_ += static_cast<std::size_t>(r);
+    if (r == 0) framer_.finish();
+    framer_.commit(static_cast<std::size_t>(r));
   }
 }
 
@@ -81,15 +75,9 @@ bool serve(LineChannel& channel, LocalizationService& service, char* answer, std
     const LineChannel::Next n = channel.next(&line, &size);
     if (n == LineChannel::Next::kEnd) return true;
     if (n == LineChannel::Next::kError) return false;
-    if (n == LineChannel::Next::kTooLong) {
-      service.refuse_too_long(out);
-    } else {
-      if (size > 0 && line[size - 1] == '\r') --size;
-      bool blank = true;
-      for (std::size_t i = 0; i < size; ++i) blank = blank && (line[i] == ' ' || line[i] == '\t');
-      if (blank) continue;  // an empty line is no request
-      service.handle(Span<const char>(line, size), out);
-    }
+    const LineFramer::Next kind =
+        n == LineChannel::Next::kTooLong ? LineFramer::Next::kTooLong : LineFramer::Next::kLine;
+    if (!answer_line(kind, line, size, service, out)) continue;
     if (!channel.write_line(out.c_str(), out.size())) return false;
   }
   return true;

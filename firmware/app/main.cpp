@@ -2,27 +2,29 @@
 //
 //   hybridloc-fw --board robot|sim --map FILE [--config FILE] [--sim-world FILE|home]
 //                [--sim-camera rendered|features] [--eigenspace FILE] (--stdio | --socket PATH)
+//                [--socket-mode OCTAL] [--socket-group NAME] [--client-idle-s S] [--line-timeout-s S]
 // --eigenspace: the PCA-SIFT eigenspace the map's descriptors were made with (default: the source
 // tree's data/pca_sift/eigenspace.bin; on the robot, where the package installs it).
 //
 // Boots (map image, devices), then answers JSON lines, one request one answer, on stdin/stdout or on
-// a Unix stream socket (one client at a time), until {"cmd":"stop"} or the end of input. Start-up
+// a Unix stream socket (several clients, socket_server.h), until {"cmd":"stop"}, SIGTERM/SIGINT or
+// the end of input; then removes the socket, its lock and the board's temporary files. Start-up
 // messages and the footprint go to stderr. Exit codes: 0 stopped, 1 usage, 2 the board cannot run,
-// 3 I/O error on the command channel.
+// 3 I/O error on the command channel (or its socket path refused).
 #include <errno.h>
 #include <fcntl.h>
-#include <signal.h>
-#include <sys/socket.h>
 #include <sys/stat.h>
-#include <sys/un.h>
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "hybridloc/firmware/allocation_counter.h"
 #include "hybridloc/firmware/board_registry.h"
 #include "line_channel.h"
+#include "signals.h"
+#include "socket_server.h"
 #include "storage.h"
 
 namespace hybridloc::firmware {
@@ -36,6 +38,10 @@ struct Args {
   const char* sim_camera = nullptr;
   const char* eigenspace = HYBRIDLOC_PCA_EIGENSPACE_PATH;
   const char* socket_path = nullptr;
+  const char* socket_mode = nullptr;
+  const char* socket_group = nullptr;
+  const char* client_idle_s = nullptr;
+  const char* line_timeout_s = nullptr;
   bool use_stdio = false;
 };
 
@@ -45,6 +51,8 @@ int usage(const char* why) {
                "usage: hybridloc-fw --board NAME --map FILE [--config FILE] [--sim-world FILE|home]\n"
                "                    [--sim-camera rendered|features] [--eigenspace FILE]\n"
                "                    (--stdio | --socket PATH)\n"
+               "                    [--socket-mode OCTAL] [--socket-group NAME] [--client-idle-s S]\n"
+               "                    [--line-timeout-s S]\n"
                "boards linked into this program:\n",
                why);
   for (std::size_t i = 0; i < board_count(); ++i) {
@@ -79,6 +87,14 @@ bool parse_args(int argc, char** argv, Args* a, const char** why) {
       a->eigenspace = v;
     } else if (std::strcmp(k, "--socket") == 0) {
       a->socket_path = v;
+    } else if (std::strcmp(k, "--socket-mode") == 0) {
+      a->socket_mode = v;
+    } else if (std::strcmp(k, "--socket-group") == 0) {
+      a->socket_group = v;
+    } else if (std::strcmp(k, "--client-idle-s") == 0) {
+      a->client_idle_s = v;
+    } else if (std::strcmp(k, "--line-timeout-s") == 0) {
+      a->line_timeout_s = v;
     } else {
       *why = "unknown option";
       return false;
@@ -138,42 +154,48 @@ std::size_t read_file(const char* what, const char* path, void* dst, std::size_t
   return n;
 }
 
-int listen_on(const char* path) {
-  sockaddr_un addr{};
-  addr.sun_family = AF_UNIX;
-  if (std::strlen(path) >= sizeof addr.sun_path) {
-    std::fprintf(stderr, "hybridloc-fw: socket path too long: %s\n", path);
-    return -1;
-  }
-  std::strncpy(addr.sun_path, path, sizeof addr.sun_path - 1);
-  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) return -1;
-  ::unlink(path);
-  if (::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0 || ::listen(fd, 1) != 0) {
-    std::fprintf(stderr, "hybridloc-fw: cannot listen on %s: %s\n", path, std::strerror(errno));
-    ::close(fd);
-    return -1;
-  }
-  return fd;
+// Seconds (a decimal, 0 < S <= one day) as milliseconds.
+bool parse_seconds(const char* text, std::uint32_t* ms) {
+  char* end = nullptr;
+  const double sec = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !(sec > 0.0) || sec > 86400.0) return false;
+  const double rounded = sec * 1000.0 + 0.5;
+  *ms = rounded < 1.0 ? 1u : static_cast<std::uint32_t>(rounded);
+  return true;
 }
 
-int run(int argc, char** argv) {
-  Args a;
-  const char* why = "";
-  if (!parse_args(argc, argv, &a, &why)) return usage(why);
-  const BoardEntry* entry = find_board(a.board);
-  if (entry == nullptr) return usage("no board of that name is linked into this program");
-  BoardOptions options;
-  options.config_path = a.config;
-  options.sim_world = a.sim_world;
-  options.sim_camera = a.sim_camera;
-  const char* board_error = "";
-  Board* board = entry->make(options, &board_error);
-  if (board == nullptr) {
-    std::fprintf(stderr, "hybridloc-fw: board %s: %s\n", a.board, board_error);
-    return 2;
+// The socket channel's options from the arguments; false with *why for a bad value.
+bool socket_options(const Args& a, SocketOptions* o, const char** why) {
+  if (a.socket_path == nullptr) {
+    const bool any = a.socket_mode != nullptr || a.socket_group != nullptr || a.client_idle_s != nullptr ||
+                     a.line_timeout_s != nullptr;
+    *why = "--socket-mode, --socket-group, --client-idle-s and --line-timeout-s need --socket PATH";
+    return !any;
   }
-  FirmwareStorage& s = storage();
+  o->path = a.socket_path;
+  o->group = a.socket_group;
+  if (a.socket_mode != nullptr) {
+    char* end = nullptr;
+    const unsigned long m = std::strtoul(a.socket_mode, &end, 8);
+    if (a.socket_mode[0] < '0' || a.socket_mode[0] > '7' || *end != '\0' || m > 0777) {
+      *why = "--socket-mode needs an octal mode up to 0777 (e.g. 0600, 0660)";
+      return false;
+    }
+    o->mode = static_cast<unsigned>(m);
+  }
+  if (a.client_idle_s != nullptr && !parse_seconds(a.client_idle_s, &o->idle_ms)) {
+    *why = "--client-idle-s needs seconds (0 < S <= 86400)";
+    return false;
+  }
+  if (a.line_timeout_s != nullptr && !parse_seconds(a.line_timeout_s, &o->line_timeout_ms)) {
+    *why = "--line-timeout-s needs seconds (0 < S <= 86400)";
+    return false;
+  }
+  return true;
+}
+
+// Reads the map and the camera path's files into static storage and boots the service.
+void boot(const Args& a, Board* board, FirmwareStorage& s) {
   char map_error[kMapReasonCapacity];
   const std::size_t map_bytes =
       read_file("map file", a.map, s.map_image, sizeof s.map_image, map_error, sizeof map_error);
@@ -199,40 +221,71 @@ int run(int argc, char** argv) {
   std::fprintf(
       stderr,
       "hybridloc-fw: board %s, map %s (%s); static storage %zu bytes (service %zu of which camera path %zu, "
-      "map image buffer %zu, eigenspace file %zu, calibration file %zu, line %zu, answer %zu)\n",
+      "map image buffer %zu, eigenspace file %zu, calibration file %zu, line %zu, answer %zu, socket "
+      "clients %zu)\n",
       a.board, a.map, s.service.map_loaded() ? "loaded" : "NOT loaded", sizeof(FirmwareStorage),
       sizeof s.service, sizeof(CameraPipeline), sizeof s.map_image, sizeof s.eigenspace, sizeof s.calibration,
-      sizeof s.line, sizeof s.answer);
-  ::signal(SIGPIPE, SIG_IGN);
-  allocation_counter_arm();
-  s.service.set_allocation_probe(&allocations_after_boot);
+      sizeof s.line, sizeof s.answer, sizeof s.server);
+}
 
+// Answers on the command channel until stop, a stop signal or the end of input; the exit code.
+int serve_channel(const Args& a, FirmwareStorage& s, int stop_fd) {
   if (a.use_stdio) {
-    LineChannel ch(0, 1, s.line, sizeof s.line);
+    LineChannel ch(0, 1, s.line, sizeof s.line, stop_fd);
     return serve(ch, s.service, s.answer, sizeof s.answer) ? 0 : 3;
   }
-  const int listener = listen_on(a.socket_path);
-  if (listener < 0) return 3;
-  while (!s.service.stop_requested()) {
-    const int client = ::accept4(listener, nullptr, nullptr, SOCK_CLOEXEC);
-    if (client < 0) {
-      if (errno == EINTR) continue;
-      std::fprintf(stderr, "hybridloc-fw: accept: %s\n", std::strerror(errno));
-      ::close(listener);
+  s.service.set_channel_counters(&s.server.counters());
+  return s.server.serve(s.service, s.answer, sizeof s.answer, stop_fd) ? 0 : 3;
+}
+
+int run(int argc, char** argv) {
+  Args a;
+  const char* why = "";
+  SocketOptions socket;
+  if (!parse_args(argc, argv, &a, &why) || !socket_options(a, &socket, &why)) return usage(why);
+  const BoardEntry* entry = find_board(a.board);
+  if (entry == nullptr) return usage("no board of that name is linked into this program");
+  const int stop_fd = stop_signals_open();  // before the board starts threads: they inherit the mask
+  if (stop_fd < 0) {
+    std::fprintf(stderr, "hybridloc-fw: cannot set up SIGTERM/SIGINT: %s\n", std::strerror(errno));
+    return 2;
+  }
+  FirmwareStorage& s = storage();
+  if (a.socket_path != nullptr) {  // claimed before any device opens: a second instance touches none
+    char error[2 * kSocketPathCapacity + 96];
+    if (!s.server.open(socket, error, sizeof error)) {
+      std::fprintf(stderr, "hybridloc-fw: %s\n", error);
+      s.server.close_and_remove();
       return 3;
     }
-    LineChannel ch(client, client, s.line, sizeof s.line);
-    (void)serve(ch, s.service, s.answer, sizeof s.answer);  // a client that goes away is not an error
-    ::close(client);
   }
-  ::close(listener);
-  ::unlink(a.socket_path);
-  return 0;
+  BoardOptions options;
+  options.config_path = a.config;
+  options.sim_world = a.sim_world;
+  options.sim_camera = a.sim_camera;
+  const char* board_error = "";
+  Board* board = entry->make(options, &board_error);
+  if (board == nullptr) {
+    std::fprintf(stderr, "hybridloc-fw: board %s: %s\n", a.board, board_error);
+    s.server.close_and_remove();
+    return 2;
+  }
+  boot(a, board, s);
+  allocation_counter_arm();
+  s.service.set_allocation_probe(&allocations_after_boot);
+  const int code = serve_channel(a, s, stop_fd);
+  const int signo = stop_signal(stop_fd);
+  if (signo != 0) std::fprintf(stderr, "hybridloc-fw: %s: stopped\n", stop_signal_name(signo));
+  s.server.close_and_remove();  // every exit path from here: socket, lock and the board's files
+  board->shutdown();
+  return code;
 }
 
 }  // namespace
 }  // namespace hybridloc::firmware
 
 int main(int argc, char** argv) {
+  // Before anything opens a descriptor: a closed stdout must not become the CAN socket.
+  if (!hybridloc::firmware::standard_fds_open()) return 2;
   return hybridloc::firmware::run(argc, argv);
 }

@@ -9,6 +9,7 @@
 #include "hybridloc/firmware/json_request.h"
 #include "hybridloc/firmware/service.h"
 #include "hybridloc/hal/stereo_calibration.h"
+#include "socket_server.h"
 
 namespace hybridloc::firmware {
 
@@ -27,6 +28,7 @@ struct FirmwareStorage {
   char calibration[hal::kCalibMaxFileBytes];
   char line[kLineBufferBytes];
   char answer[kAnswerMaxBytes];
+  SocketServer server;  // --socket: kMaxClients client slots, each with its own line buffer
 };
 
 FirmwareStorage& storage();

@@ -187,15 +187,20 @@ class SimBoard final : public Board, public SimControls {
     return start_lasers();
   }
 
-  ~SimBoard() override {
+  ~SimBoard() override { shutdown(); }
+
+  // The simulated lasers stop (their threads end), their links and the folder are removed.
+  void shutdown() override {
     AllocationCounterPause pause;
     for (std::size_t u = 0; u < kMaxLasers; ++u) {
       scanners_[u].reset();
       ports_[u].reset();
       units_[u].reset();
       if (!links_[u].empty()) ::unlink(links_[u].c_str());
+      links_[u].clear();
     }
     if (!dir_.empty()) ::rmdir(dir_.c_str());
+    dir_.clear();
   }
 
   hal::PanTilt* pan_tilt() override { return pan_tilt_ ? &*pan_tilt_ : nullptr; }

@@ -624,6 +624,13 @@ void LocalizationService::write_counters(JsonWriter& out) {
   out.field_int("features_dropped", counters_.features_dropped);
   out.field_int("answers_too_long", counters_.answers_too_long);
   out.field_int("map_refusals", decoder_.refusal_count());
+  const ChannelCounters ch = channel_counters_ != nullptr ? *channel_counters_ : ChannelCounters();
+  out.field_int("clients_accepted", ch.clients_accepted);
+  out.field_int("clients_refused_full", ch.clients_refused_full);
+  out.field_int("clients_refused_peer", ch.clients_refused_peer);
+  out.field_int("clients_dropped_idle", ch.clients_dropped_idle);
+  out.field_int("clients_dropped_slow_line", ch.clients_dropped_slow_line);
+  out.field_int("clients_dropped_unread", ch.clients_dropped_unread);
   out.end_object();
 }
 

@@ -90,6 +90,10 @@ class Board {
 
   // The simulation's controls; nullptr on a board of real devices (the sim board provides them).
   virtual SimControls* sim_controls() { return nullptr; }
+
+  // Stops the devices and removes every temporary file the board made (the sim board's pty links
+  // and their folder). The program calls it on every exit path, signals included; idempotent.
+  virtual void shutdown() {}
 };
 
 }  // namespace hybridloc::firmware

@@ -63,6 +63,16 @@ struct ServiceCounters {
   std::uint32_t features_dropped = 0;  // scene features beyond kMaxSceneFeatures
 };
 
+// Counters of the socket command channel (firmware/app/socket_server.h), reported in `health`.
+struct ChannelCounters {
+  std::uint32_t clients_accepted = 0;
+  std::uint32_t clients_refused_full = 0;       // beyond the channel's capacity
+  std::uint32_t clients_refused_peer = 0;       // a user the socket's mode does not allow (SO_PEERCRED)
+  std::uint32_t clients_dropped_idle = 0;       // no byte for the idle limit
+  std::uint32_t clients_dropped_slow_line = 0;  // a line unfinished for the line limit
+  std::uint32_t clients_dropped_unread = 0;     // did not read their answers
+};
+
 // The camera path's files as the program read them (an error text says why one could not be read).
 struct CameraFiles {
   Span<const std::uint8_t> eigenspace;
@@ -76,6 +86,8 @@ class LocalizationService {
   // `allocations` (may be null) returns the number of heap allocations since boot ended; the
   // firmware program counts them by interposing malloc and operator new.
   void set_allocation_probe(std::uint64_t (*allocations)()) { allocation_probe_ = allocations; }
+  // The command channel's counters for `health` (may be null: all 0).
+  void set_channel_counters(const ChannelCounters* counters) { channel_counters_ = counters; }
 
   // Loads the map image (`map_error` non-empty: the file could not be read, say why) and starts
   // the board. Never fails as a whole: a missing map or device is reported in every answer.
@@ -138,6 +150,7 @@ class LocalizationService {
   Board* board_ = nullptr;
   ServiceConfig config_;
   std::uint64_t (*allocation_probe_)() = nullptr;
+  const ChannelCounters* channel_counters_ = nullptr;
 
   // The map and the localizer: megabytes, static with the service.
   algo::Map map_;
