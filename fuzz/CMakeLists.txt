@@ -79,6 +79,13 @@ target_include_directories(hybridloc_mapping_fuzz PUBLIC ${HYBRIDLOC_FUZZ_ROOT}/
 target_compile_options(hybridloc_mapping_fuzz PRIVATE ${HYBRIDLOC_FUZZ_FLAGS}
                                                       -fsanitize=fuzzer-no-link,address,undefined)
 
+# The firmware program's line framing (firmware/app/line_framer.cpp: no dependencies).
+add_library(hybridloc_line_framer_fuzz STATIC ${HYBRIDLOC_FUZZ_ROOT}/firmware/app/line_framer.cpp)
+target_include_directories(hybridloc_line_framer_fuzz PUBLIC ${HYBRIDLOC_FUZZ_ROOT}/firmware/app)
+target_compile_options(hybridloc_line_framer_fuzz PRIVATE ${HYBRIDLOC_FUZZ_FLAGS}
+                                                          -fsanitize=fuzzer-no-link,address,undefined)
+list(APPEND HYBRIDLOC_FUZZ_TARGETS fuzz_line_framer)
+
 foreach(t IN LISTS HYBRIDLOC_FUZZ_TARGETS)
   add_executable(${t} ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -88,3 +95,4 @@ foreach(t IN LISTS HYBRIDLOC_FUZZ_TARGETS)
 endforeach()
 target_link_libraries(fuzz_map_image PRIVATE hybridloc_algo_map_fuzz)
 target_link_libraries(fuzz_recording_file PRIVATE hybridloc_mapping_fuzz)
+target_link_libraries(fuzz_line_framer PRIVATE hybridloc_line_framer_fuzz)
