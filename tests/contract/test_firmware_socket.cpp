@@ -49,7 +49,10 @@ struct Service {
 
 }  // namespace
 
-TEST_GROUP(FirmwareSocket){};
+TEST_GROUP(FirmwareSocket){void teardown() override{kill_children();
+}
+}
+;
 
 TEST(FirmwareSocket, ASecondInstanceRefusesALiveSocket) {
   TempDir dir;

@@ -277,7 +277,10 @@ void Soak::quiesce() {
 
 }  // namespace
 
-TEST_GROUP(FirmwareSocketSoak){};
+TEST_GROUP(FirmwareSocketSoak){void teardown() override{kill_children();
+}
+}
+;
 
 TEST(FirmwareSocketSoak, TenThousandRequestsFromClientsThatStallAndVanishAreAllAnsweredWithoutGrowth) {
   TempDir dir;

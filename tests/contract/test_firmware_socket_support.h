@@ -102,11 +102,40 @@ struct Stdio {
   mode_t umask_value = 022;
 };
 
+// The children a test started and has not waited for (plain storage: CppUTest's leak check).
+inline pid_t* running_children() {
+  static pid_t pids[64];
+  return pids;
+}
+inline void forget_child(pid_t pid) {
+  for (int i = 0; i < 64; ++i) {
+    if (running_children()[i] == pid) running_children()[i] = 0;
+  }
+}
+// Kills what a failed test left running (a TEST_GROUP's teardown calls it).
+inline void kill_children() {
+  for (int i = 0; i < 64; ++i) {
+    const pid_t pid = running_children()[i];
+    if (pid <= 0) continue;
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    running_children()[i] = 0;
+  }
+}
+
 // Starts hybridloc-fw with `args` (after the program name); the child's pid.
 inline pid_t spawn(const std::vector<std::string>& args, const Stdio& io = Stdio()) {
   std::vector<std::string> all = {fw_binary()};
   all.insert(all.end(), args.begin(), args.end());
   const pid_t pid = fork();
+  if (pid > 0) {
+    for (int i = 0; i < 64; ++i) {
+      if (running_children()[i] == 0) {
+        running_children()[i] = pid;
+        break;
+      }
+    }
+  }
   if (pid != 0) return pid;
   std::vector<char*> argv;
   for (std::string& a : all) argv.push_back(&a[0]);
@@ -131,11 +160,15 @@ inline int wait_exit(pid_t pid, double timeout_s = 20.0) {
   int status = 0;
   while (now_s() < end) {
     const pid_t r = waitpid(pid, &status, WNOHANG);
-    if (r == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
+    if (r == pid) {
+      forget_child(pid);
+      return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
+    }
     usleep(10000);
   }
   kill(pid, SIGKILL);
   waitpid(pid, &status, 0);
+  forget_child(pid);
   return -1;
 }
 

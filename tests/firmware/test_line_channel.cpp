@@ -51,7 +51,8 @@ std::vector<std::string> frame(const std::string& input, const std::vector<std::
 
 std::string join(const std::vector<std::string>& v) {
   std::string s;
-  for (const std::string& x : v) s += (x.size() > 40 ? x.substr(0, 1) + std::to_string(x.size() - 1) : x) + "|";
+  for (const std::string& x : v)
+    s += (x.size() > 40 ? x.substr(0, 1) + std::to_string(x.size() - 1) : x) + "|";
   return s;
 }
 
@@ -62,19 +63,21 @@ TEST_GROUP(LineChannel){};
 TEST(LineChannel, ALineIsJudgedTheSameHoweverItsBytesArrive) {
   const std::string exact(kRequestMaxBytes, 'a');
   const std::string over(kRequestMaxBytes + 1, 'b');
-  const std::string input = exact + "\r\n" + "{\"cmd\":\"health\"}\r\n" + over + "\r\n" + exact + "\n" + over +
-                            "\n" + std::string(3 * kRequestMaxBytes, 'c') + "\r\n" + "x\r" + "\n" + exact + "\r";
-  const std::vector<std::string> expected = {"L" + exact, "L{\"cmd\":\"health\"}", "T", "L" + exact, "T", "T",
-                                             "Lx", "L" + exact};
-  STRCMP_EQUAL(join(expected).c_str(), join(frame(input, {})).c_str());  // in one read
+  const std::string input = exact + "\r\n" + "{\"cmd\":\"health\"}\r\n" + over + "\r\n" + exact + "\n" +
+                            over + "\n" + std::string(3 * kRequestMaxBytes, 'c') + "\r\n" + "x\r" + "\n" +
+                            exact + "\r";
+  const std::vector<std::string> expected = {
+      "L" + exact, "L{\"cmd\":\"health\"}", "T", "L" + exact, "T", "T", "Lx", "L" + exact};
+  STRCMP_EQUAL(join(expected).c_str(), join(frame(input, {})).c_str());   // in one read
   STRCMP_EQUAL(join(expected).c_str(), join(frame(input, {1})).c_str());  // byte by byte
-  for (std::size_t split = 1; split < kRequestMaxBytes + 8; ++split) {     // two reads, CR and LF apart
+  for (std::size_t split = 1; split < kRequestMaxBytes + 8; ++split) {    // two reads, CR and LF apart
     STRCMP_EQUAL(join(expected).c_str(), join(frame(input, {split, kCap})).c_str());
   }
   algo::Rng rng(20261222);
   for (int trial = 0; trial < 200; ++trial) {  // random chunks
     std::vector<std::size_t> chunks;
-    for (int i = 0; i < 16; ++i) chunks.push_back(1 + static_cast<std::size_t>(rng.uniform(0.0, 1.0) * 1500.0));
+    for (int i = 0; i < 16; ++i)
+      chunks.push_back(1 + static_cast<std::size_t>(rng.uniform(0.0, 1.0) * 1500.0));
     STRCMP_EQUAL(join(expected).c_str(), join(frame(input, chunks)).c_str());
   }
 }
