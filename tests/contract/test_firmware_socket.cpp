@@ -160,7 +160,11 @@ TEST(FirmwareSocket, AUserTheModeDoesNotAllowIsRefused) {
     std::string got = "could not become nobody";
     if (setgroups(0, nullptr) == 0 && setgid(65534) == 0 && setuid(65534) == 0) {
       const int fd = connect_to(sock);
-      got = fd >= 0 ? ask(fd, "{\"cmd\":\"stop\"}", 5.0) : std::string("connect: ") + std::strerror(errno);
+      got = std::string("connect: ") + std::strerror(errno);
+      if (fd >= 0) {
+        (void)send_all(fd, "{\"cmd\":\"stop\"}\n");  // may fail: the refusal can come first
+        got = read_line(fd, 5.0);
+      }
     }
     (void)write(pipe_fd[1], got.data(), got.size());
     _exit(0);
@@ -171,7 +175,8 @@ TEST(FirmwareSocket, AUserTheModeDoesNotAllowIsRefused) {
   for (ssize_t n; (n = read(pipe_fd[0], buf, sizeof buf)) > 0;) got.append(buf, static_cast<std::size_t>(n));
   close(pipe_fd[0]);
   waitpid(child, nullptr, 0);
-  CHECK_TEXT(has(got, "\"status\":\"error\"") && has(got, "does not allow this user"), got.c_str());
+  CHECK_TEXT(has(got, "\"status\":\"error\"") && has(got, "does not allow this user"),
+             ("nobody got: " + got).c_str());
   const std::string health = ask(s.fd, kHealth);  // not stopped
   CHECK_TEXT(has(health, "\"status\":\"ok\""), health.c_str());
   LONGS_EQUAL(1, number(health, "clients_refused_peer"));
@@ -274,11 +279,12 @@ TEST(FirmwareSocket, SigtermRemovesTheSocketAndTemporaryFiles) {
   CHECK(!map.empty());
   Stdio io;
   io.stderr_path = dir.file("fw.err");
+  const time_t since = time(nullptr) - 1;
   const pid_t pid = spawn(service_args(sock, {}, map), io);
   const int fd = wait_connect(sock);
   CHECK(fd >= 0);
   CHECK(has(ask(fd, kHealth), "\"status\":\"ok\""));
-  const std::vector<std::string> board_dirs = sim_board_dirs(pid);
+  const std::vector<std::string> board_dirs = sim_board_dirs(pid, since);
   LONGS_EQUAL(1, board_dirs.size());
   CHECK(exists(board_dirs[0] + "/ttyLMS0"));
   // SIGTERM while a localization runs: it is finished and answered, then the service exits 0.
@@ -303,13 +309,14 @@ TEST(FirmwareSocket, SigintStopsTheStdioServiceAndRemovesItsTemporaryFiles) {
   Stdio io;
   io.stdin_fd = in[0];
   io.stderr_path = dir.file("fw.err");
+  const time_t since = time(nullptr) - 1;
   const pid_t pid =
       spawn({"--board", "sim", "--sim-camera", "features", "--map", "/nonexistent", "--stdio"}, io);
   close(in[0]);
   std::vector<std::string> board_dirs;
   for (int i = 0; i < 500 && board_dirs.empty(); ++i) {
     usleep(20000);
-    if (has(slurp(io.stderr_path), "static storage")) board_dirs = sim_board_dirs(pid);
+    if (has(slurp(io.stderr_path), "static storage")) board_dirs = sim_board_dirs(pid, since);
   }
   LONGS_EQUAL(1, board_dirs.size());
   CHECK(kill(pid, SIGINT) == 0);  // stdin stays open: only the signal ends it

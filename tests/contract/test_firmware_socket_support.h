@@ -259,8 +259,9 @@ inline long number(const std::string& answer, const char* key) {
   return at == std::string::npos ? -1 : std::strtol(answer.c_str() + at + k.size(), nullptr, 10);
 }
 
-// The sim board's pty-link folders (/tmp/hybridloc-fw-XXXXXX/ttyLMS0) whose pty `pid` has open.
-inline std::vector<std::string> sim_board_dirs(pid_t pid) {
+// The sim board's pty-link folders (/tmp/hybridloc-fw-XXXXXX/ttyLMS0) made since `since` (wall
+// clock) whose pty `pid` has open (a folder a killed process left may name a pty number in use again).
+inline std::vector<std::string> sim_board_dirs(pid_t pid, time_t since) {
   std::vector<std::string> open_ptys;
   const std::string fd_dir = "/proc/" + std::to_string(pid) + "/fd/";
   for (int fd = 0; fd < 256; ++fd) {
@@ -274,6 +275,8 @@ inline std::vector<std::string> sim_board_dirs(pid_t pid) {
   while (ls != nullptr && fgets(line, sizeof line, ls) != nullptr) {
     std::string dir(line);
     if (!dir.empty() && dir.back() == '\n') dir.pop_back();
+    struct stat st {};
+    if (stat(dir.c_str(), &st) != 0 || st.st_mtime < since) continue;
     char target[256];
     const ssize_t n = readlink((dir + "/ttyLMS0").c_str(), target, sizeof target - 1);
     if (n <= 0) continue;
