@@ -56,8 +56,15 @@ inline algo::Map& features_map_storage() {
   static algo::Map map;
   return map;
 }
-inline std::string features_map_path() {
+inline char* features_map_buffer() {
   static char path[64];
+  return path;
+}
+inline void remove_features_map() {
+  if (features_map_buffer()[0] != '\0') unlink(features_map_buffer());
+}
+inline std::string features_map_path() {
+  char* path = features_map_buffer();
   if (path[0] != '\0') return path;
   const sim::World world = sim::builtin_home();
   const sim::Simulator simulator(world);
@@ -75,7 +82,8 @@ inline std::string features_map_path() {
   const bool ok = write(fd, bytes.data(), written) == static_cast<ssize_t>(written);
   close(fd);
   if (!ok) return "";
-  std::snprintf(path, sizeof path, "%s", tmpl);
+  std::snprintf(path, 64, "%s", tmpl);
+  std::atexit(remove_features_map);
   return path;
 }
 
