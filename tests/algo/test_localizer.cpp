@@ -106,8 +106,7 @@ TEST(Localizer, TheAnswerCarriesTheCovarianceOfItsFinalSamples) {
   // A converged cloud: a few mm in x and y, well under a degree in heading.
   CHECK(g_result.covariance.values[0] > 0.0 && g_result.covariance.values[0] < 400.0);
   CHECK(g_result.covariance.values[4] > 0.0 && g_result.covariance.values[4] < 400.0);
-  CHECK(g_result.covariance.values[8] > 0.0 &&
-        g_result.covariance.values[8] < deg_to_rad(1.0) * deg_to_rad(1.0));
+  CHECK(g_result.covariance.values[8] > 0.0 && g_result.covariance.values[8] < deg_to_rad(1.0) * deg_to_rad(1.0));
   // Without a snapshot buffer there are no samples to judge by.
   CHECK(g_localizer.localize(g_map, g_obs, cfg, Span<ParticleSnapshot>(), &g_result) == Status::kOk);
   CHECK_FALSE(g_result.covariance.valid);
