@@ -8,12 +8,18 @@ target_link_libraries(hybridloc_firmware
   PUBLIC hybridloc_algo hybridloc_hal_core hybridloc_base
   PRIVATE hybridloc_warnings hybridloc_firmware_flags)
 
+# The one reader of the program's input files (map, config, eigenspace, calibration): regular files
+# only, opened without blocking. Used by the program and the robot board.
+add_library(hybridloc_fw_files STATIC app/regular_file.cpp)
+target_include_directories(hybridloc_fw_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
+target_link_libraries(hybridloc_fw_files PRIVATE hybridloc_warnings hybridloc_firmware_flags)
+
 # The boards, one file each, as object libraries: what is linked into a program registers itself.
 #   robot: the real drivers (SocketCAN, termios, V4L2) from a config file.
 #   sim:   host_sim's simulated devices at their wire protocols (host builds only).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boards/robot_board.cpp)
   add_library(hybridloc_board_robot OBJECT boards/robot_board.cpp)
-  target_link_libraries(hybridloc_board_robot PUBLIC hybridloc_firmware hybridloc_hal_linux
+  target_link_libraries(hybridloc_board_robot PUBLIC hybridloc_firmware hybridloc_hal_linux hybridloc_fw_files
                         PRIVATE hybridloc_warnings hybridloc_firmware_flags)
 endif()
 if(TARGET hybridloc_host_sim)
@@ -31,6 +37,7 @@ endif()
 add_executable(hybridloc-fw app/main.cpp app/storage.cpp app/line_channel.cpp app/allocation_counter.cpp)
 target_link_libraries(hybridloc-fw PRIVATE hybridloc_firmware hybridloc_hal_linux hybridloc_warnings
                       hybridloc_firmware_flags)
+target_link_libraries(hybridloc-fw PRIVATE hybridloc_fw_files)
 # The eigenspace's default path: the source tree's (a robot install passes --eigenspace).
 target_compile_definitions(hybridloc-fw PRIVATE HYBRIDLOC_PCA_EIGENSPACE_PATH="${HYBRIDLOC_PCA_EIGENSPACE_PATH}")
 foreach(board robot sim)

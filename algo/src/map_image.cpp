@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "hybridloc/algo/crc32.h"
+#include "hybridloc/base/utf8.h"
 
 namespace hybridloc::algo {
 namespace {
@@ -111,9 +112,9 @@ class Reason {
   std::size_t n_ = 0;
 };
 
-// A label field: non-empty, zero-terminated within the field, zeros after the end,
+// A label field: non-empty, zero-terminated within the field, zeros after the end, UTF-8,
 // shorter than this build's kLabelCapacity (the last is a capacity refusal).
-enum class LabelCheck { kOk, kMalformed, kTooLong };
+enum class LabelCheck { kOk, kMalformed, kTooLong, kNotUtf8 };
 LabelCheck read_label(const std::uint8_t* p, Label* out) {
   std::size_t n = 0;
   while (n < kMapImageLabelBytes && p[n] != 0) ++n;
@@ -122,6 +123,7 @@ LabelCheck read_label(const std::uint8_t* p, Label* out) {
     if (p[i] != 0) return LabelCheck::kMalformed;
   }
   if (n >= kLabelCapacity) return LabelCheck::kTooLong;
+  if (!is_utf8(reinterpret_cast<const char*>(p), n)) return LabelCheck::kNotUtf8;  // labels reach the answers
   *out = Label();
   std::memcpy(out->text, p, n);
   return LabelCheck::kOk;
@@ -525,7 +527,8 @@ Status MapImageDecoder::check_nodes() {
         r.s("node ").u(i).s(": name longer than ").u(kLabelCapacity - 1).s(" characters");
         return refuse(Status::kCapacityExceeded);
       }
-      r.s("node ").u(i).s(": name is not a zero-terminated label");
+      r.s("node ").u(i).s(lc == LabelCheck::kNotUtf8 ? ": name is not UTF-8"
+                                                     : ": name is not a zero-terminated label");
       return refuse(Status::kParseError);
     }
     const std::uint32_t scan = get_u32(p + 40);
@@ -590,8 +593,9 @@ Status MapImageDecoder::check_object(std::uint32_t i, std::uint32_t* objects_of,
   Label label;
   const LabelCheck lc = read_label(p, &label);
   if (lc != LabelCheck::kOk) {
-    r.s("object ").u(i).s(lc == LabelCheck::kTooLong ? ": label too long"
-                                                     : ": label is not a zero-terminated label");
+    r.s("object ").u(i).s(lc == LabelCheck::kTooLong   ? ": label too long"
+                          : lc == LabelCheck::kNotUtf8 ? ": label is not UTF-8"
+                                                       : ": label is not a zero-terminated label");
     return refuse(lc == LabelCheck::kTooLong ? Status::kCapacityExceeded : Status::kParseError);
   }
   const std::uint16_t node = get_u16(p + 16);

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "hybridloc/base/utf8.h"
+
 namespace hybridloc::algo {
 
 void Map::clear() {
@@ -18,6 +20,7 @@ void Map::clear() {
 Status Map::add_node(const char* name, Span<const Point2> scan_mm, std::uint16_t* index_out) {
   Label label;
   HL_TRY(Label::make(name, &label));
+  if (!is_utf8(label.text, std::strlen(label.text))) return Status::kParseError;  // labels reach the answers
   if (scan_mm.empty()) return Status::kEmptyInput;
   if (scan_mm.size() > kMaxScanPoints) {
     ++overflow_count_;
@@ -43,6 +46,7 @@ Status Map::add_object(std::uint16_t node, const char* label, Span<const Feature
   if (node >= nodes_.size()) return Status::kOutOfRange;
   Label l;
   HL_TRY(Label::make(label, &l));
+  if (!is_utf8(l.text, std::strlen(l.text))) return Status::kParseError;
   if (features.empty()) return Status::kEmptyInput;
   for (const Feature& f : features) {
     if (!is_finite(f.position_mm)) return Status::kNonFiniteInput;

@@ -23,6 +23,7 @@
 #include "hybridloc/firmware/allocation_counter.h"
 #include "hybridloc/firmware/board_registry.h"
 #include "line_channel.h"
+#include "regular_file.h"
 #include "storage.h"
 
 namespace hybridloc::firmware {
@@ -99,45 +100,6 @@ bool parse_args(int argc, char** argv, Args* a, const char** why) {
 #define HYBRIDLOC_PCA_EIGENSPACE_PATH "/usr/share/hybridloc/eigenspace.bin"
 #endif
 
-// Reads a whole file (the map, the eigenspace, the calibration) into static storage; on failure
-// `error` says why (the service stays up and reports it).
-std::size_t read_file(const char* what, const char* path, void* dst, std::size_t capacity, char* error,
-                      std::size_t error_cap) {
-  auto* buf = static_cast<std::uint8_t*>(dst);
-  error[0] = '\0';
-  const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
-    std::snprintf(error, error_cap, "%s %s: %s", what, path, std::strerror(errno));
-    return 0;
-  }
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    std::snprintf(error, error_cap, "%s %s: not a regular file", what, path);
-    ::close(fd);
-    return 0;
-  }
-  if (static_cast<std::uint64_t>(st.st_size) > capacity) {
-    std::snprintf(error, error_cap, "%s %s: %lld bytes, more than the %zu this firmware holds", what, path,
-                  static_cast<long long>(st.st_size), capacity);
-    ::close(fd);
-    return 0;
-  }
-  std::size_t n = 0;
-  while (n < capacity) {
-    const ssize_t r = ::read(fd, buf + n, capacity - n);
-    if (r < 0 && errno == EINTR) continue;
-    if (r < 0) {
-      std::snprintf(error, error_cap, "%s %s: %s", what, path, std::strerror(errno));
-      ::close(fd);
-      return 0;
-    }
-    if (r == 0) break;
-    n += static_cast<std::size_t>(r);
-  }
-  ::close(fd);
-  return n;
-}
-
 int listen_on(const char* path) {
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
@@ -176,20 +138,21 @@ int run(int argc, char** argv) {
   FirmwareStorage& s = storage();
   char map_error[kMapReasonCapacity];
   const std::size_t map_bytes =
-      read_file("map file", a.map, s.map_image, sizeof s.map_image, map_error, sizeof map_error);
+      read_regular_file("map file", a.map, s.map_image, sizeof s.map_image, map_error, sizeof map_error);
   // The camera path's files, unless the board's camera delivers features (its devices are made in
   // start(), so whether it has a camera at all is not known yet).
   static char eigenspace_error[kCameraReasonCapacity], calibration_error[kCameraReasonCapacity];
   CameraFiles camera;
   if (board->feature_camera() == nullptr) {
-    const std::size_t n = read_file("PCA-SIFT eigenspace", a.eigenspace, s.eigenspace, sizeof s.eigenspace,
-                                    eigenspace_error, sizeof eigenspace_error);
+    const std::size_t n = read_regular_file("PCA-SIFT eigenspace", a.eigenspace, s.eigenspace,
+                                            sizeof s.eigenspace, eigenspace_error, sizeof eigenspace_error);
     camera.eigenspace = Span<const std::uint8_t>(s.eigenspace, n);
     camera.eigenspace_error = eigenspace_error;
     const char* calib = board->geometry().calibration_path;
     if (calib != nullptr && calib[0] != '\0') {
-      const std::size_t c = read_file("stereo calibration", calib, s.calibration, sizeof s.calibration,
-                                      calibration_error, sizeof calibration_error);
+      const std::size_t c =
+          read_regular_file("stereo calibration", calib, s.calibration, sizeof s.calibration,
+                            calibration_error, sizeof calibration_error);
       camera.calibration = Span<const char>(s.calibration, c);
       camera.calibration_error = calibration_error;
     }

@@ -24,6 +24,7 @@
 #include "hybridloc/hal/termios_serial_port.h"
 #include "hybridloc/hal/v4l2_io.h"
 #include "hybridloc/hal/v4l2_stereo_camera.h"
+#include "regular_file.h"
 
 namespace hybridloc::firmware {
 namespace {
@@ -34,25 +35,18 @@ class RobotBoard final : public Board {
  public:
   Status init(const BoardOptions& options, const char** error) {
     if (options.config_path != nullptr) {
-      static char text[kConfigMaxBytes + 1];
-      const int fd = ::open(options.config_path, O_RDONLY | O_CLOEXEC);
-      if (fd < 0) {
-        std::snprintf(message_, sizeof message_, "config %s: %s", options.config_path, std::strerror(errno));
+      // A regular file only (a FIFO, a directory, a device is refused by name, without blocking), at
+      // most kConfigMaxBytes.
+      static char text[kConfigMaxBytes];
+      const std::size_t n =
+          read_regular_file("config", options.config_path, text, sizeof text, message_, sizeof message_);
+      if (message_[0] != '\0') {
         *error = message_;
         return Status::kDeviceUnavailable;
       }
-      std::size_t n = 0;
-      for (;;) {
-        const ssize_t r = ::read(fd, text + n, sizeof text - n);
-        if (r < 0 && errno == EINTR) continue;
-        if (r <= 0) break;
-        n += static_cast<std::size_t>(r);
-        if (n == sizeof text) break;
-      }
-      ::close(fd);
       ConfigError e;
       if (parse_robot_config(Span<const char>(text, n), &config_, &e) != Status::kOk) {
-        std::snprintf(message_, sizeof message_, "config %s:%u: %s", options.config_path, e.line, e.reason);
+        std::snprintf(message_, sizeof message_, "config %s: %s", options.config_path, e.message);
         *error = message_;
         return Status::kParseError;
       }

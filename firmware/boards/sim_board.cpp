@@ -223,10 +223,28 @@ class SimBoard final : public Board, public SimControls {
     }
   }
 
+  // Refuses, by name, a pose the robot cannot stand at: outside the world's bounds, inside an obstacle
+  // (a wall, a piece of furniture) or a person. The robot stays where it was.
   Status place_robot(double x_mm, double y_mm, double theta_rad) override {
     if (!(x_mm >= 0.0 && x_mm <= world_.width_mm && y_mm >= 0.0 && y_mm <= world_.height_mm)) {
-      set_message("the pose is outside the world");
+      std::snprintf(message_, sizeof message_,
+                    "(%.1f, %.1f): the pose is outside the world's free space (0 .. %.0f x 0 .. %.0f mm)",
+                    x_mm, y_mm, world_.width_mm, world_.height_mm);
       return Status::kOutOfRange;
+    }
+    const sim::Vec2 p{x_mm, y_mm};
+    for (const sim::Obstacle& o : world_.obstacles) {
+      if (o.shape.contains(p)) {
+        std::snprintf(message_, sizeof message_, "(%.1f, %.1f) is inside an obstacle ('%.64s')", x_mm, y_mm,
+                      o.name.c_str());
+        return Status::kOutOfRange;
+      }
+    }
+    for (const sim::PersonSpec& person : world_.people) {
+      if (std::hypot(x_mm - person.x_mm, y_mm - person.y_mm) < person.radius_mm) {
+        std::snprintf(message_, sizeof message_, "(%.1f, %.1f) is inside a person", x_mm, y_mm);
+        return Status::kOutOfRange;
+      }
     }
     std::lock_guard<std::mutex> lock(pose_mutex_);
     pose_ = algo::Pose2{x_mm, y_mm, theta_rad};

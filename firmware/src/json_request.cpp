@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "hybridloc/base/utf8.h"
+
 namespace hybridloc::firmware {
 namespace {
 
@@ -78,6 +80,15 @@ Status read_string(Reader& r, char* out, std::size_t capacity, const char* too_l
     if (c == '"') break;
     if (static_cast<unsigned char>(c) < 0x20)
       return r.fail(Status::kParseError, "control character in a string");
+    if (static_cast<unsigned char>(c) >= 0x80) {  // a multi-byte character, whole
+      const auto* at = reinterpret_cast<const unsigned char*>(r.s.data() + r.i - 1);
+      const std::size_t len = utf8_sequence_length(at, r.s.size() - (r.i - 1));
+      if (len == 0) return r.fail(Status::kParseError, "a string that is not UTF-8");
+      if (n + len + 1 > capacity) return r.fail(Status::kCapacityExceeded, too_long);
+      for (std::size_t k = 0; k < len; ++k) out[n++] = static_cast<char>(at[k]);
+      r.i += len - 1;
+      continue;
+    }
     if (c != '\\') {
       if (n + 2 > capacity) return r.fail(Status::kCapacityExceeded, too_long);
       out[n++] = c;
@@ -141,9 +152,8 @@ bool is_digit(char c) {
 }
 
 // A JSON number (no leading zeros, no '+', no hex, no NaN), converted exactly enough for a command:
-// up to 19 significant digits, then the decimal exponent.
+// up to 19 significant digits, then the decimal exponent. Any length (the line's limit bounds it).
 Status read_number(Reader& r, double* value) {
-  const std::size_t start = r.i;
   bool negative = false;
   if (r.peek() == '-') {
     negative = true;
@@ -185,7 +195,12 @@ Status read_number(Reader& r, double* value) {
     }
     exp10 += exp_negative ? -e : e;
   }
-  if (r.i - start > 64) return r.fail(Status::kParseError, "number too long");
+  // By value: a zero is zero whatever its exponent (0e999); the mantissa's first digit is not zero,
+  // so any other value with exp10 > 308 is at least 1e309. Far below the smallest double: zero.
+  if (mantissa == 0) {
+    *value = negative ? -0.0 : 0.0;
+    return Status::kOk;
+  }
   if (exp10 > 308) return r.fail(Status::kParseError, "number out of range");
   const double v = exp10 < -400 ? 0.0 : static_cast<double>(mantissa) * std::pow(10.0, exp10);
   if (!std::isfinite(v)) return r.fail(Status::kParseError, "number out of range");

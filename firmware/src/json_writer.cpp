@@ -3,6 +3,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+
+#include "hybridloc/base/utf8.h"
 
 namespace hybridloc::firmware {
 
@@ -80,10 +83,27 @@ void JsonWriter::string(const char* value) {
   put_escaped(value);
 }
 
+// Bytes that are not well-formed UTF-8 (a stray byte, an overlong form, a surrogate, a sequence cut
+// short) never reach the answer: each such byte is written as U+FFFD, the replacement character.
 void JsonWriter::put_escaped(const char* value) {
   put('"');
-  for (const char* p = value != nullptr ? value : ""; *p != '\0'; ++p) {
+  const char* p = value != nullptr ? value : "";
+  std::size_t left = std::strlen(p);
+  while (left > 0) {
     const unsigned char c = static_cast<unsigned char>(*p);
+    if (c >= 0x80) {
+      const std::size_t len = utf8_sequence_length(reinterpret_cast<const unsigned char*>(p), left);
+      if (len == 0) {
+        put_raw("\xEF\xBF\xBD");
+        ++p;
+        --left;
+        continue;
+      }
+      for (std::size_t k = 0; k < len; ++k) put(p[k]);
+      p += len;
+      left -= len;
+      continue;
+    }
     if (c == '"' || c == '\\') {
       put('\\');
       put(static_cast<char>(c));
@@ -100,6 +120,8 @@ void JsonWriter::put_escaped(const char* value) {
     } else {
       put(static_cast<char>(c));
     }
+    ++p;
+    --left;
   }
   put('"');
 }

@@ -2,13 +2,16 @@
 #include "hybridloc/firmware/robot_config.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+
+#include "hybridloc/hal/config.h"
 
 namespace hybridloc::firmware {
 namespace {
 
-enum class Kind : std::uint8_t { kPath, kNode, kDouble, kU32, kMount, kDirections };
+enum class Kind : std::uint8_t { kPath, kNode, kDouble, kU32, kMount, kDirections, kBaud };
 
 struct Key {
   const char* name;
@@ -16,35 +19,42 @@ struct Key {
   double min;
   double max;
   std::size_t offset;
+  const char* range;  // the refusal of a value outside [min, max]: what the device supports
 };
 
-#define HL_KEY(field, kind, lo, hi)                    \
-  Key {                                                \
-#field, kind, lo, hi, offsetof(RobotConfig, field) \
+// CiA 402 positions are 32-bit: counts_per_rad times the widest pan/tilt limit (360 deg) must fit.
+constexpr double kMaxCountsPerRad = 2147483647.0 / (2.0 * 3.14159265358979323846);
+
+#define HL_KEY(field, kind, lo, hi, range)                    \
+  Key {                                                       \
+#field, kind, lo, hi, offsetof(RobotConfig, field), range \
   }
 
 const Key kKeys[] = {
-    HL_KEY(can_interface, Kind::kPath, 0, 0),
-    HL_KEY(pan_node, Kind::kNode, 1, 127),
-    HL_KEY(tilt_node, Kind::kNode, 1, 127),
-    HL_KEY(pan_counts_per_rad, Kind::kDouble, -1e9, 1e9),
-    HL_KEY(tilt_counts_per_rad, Kind::kDouble, -1e9, 1e9),
-    HL_KEY(pan_min_deg, Kind::kDouble, -360, 360),
-    HL_KEY(pan_max_deg, Kind::kDouble, -360, 360),
-    HL_KEY(tilt_min_deg, Kind::kDouble, -90, 90),
-    HL_KEY(tilt_max_deg, Kind::kDouble, -90, 90),
-    HL_KEY(laser_front, Kind::kPath, 0, 0),
-    HL_KEY(laser_back, Kind::kPath, 0, 0),
-    HL_KEY(laser_baud, Kind::kU32, 9600, 500000),
-    HL_KEY(laser_front_mount, Kind::kMount, -5000, 5000),
-    HL_KEY(laser_back_mount, Kind::kMount, -5000, 5000),
-    HL_KEY(camera, Kind::kPath, 0, 0),
-    HL_KEY(camera_width_px, Kind::kU32, 2, 4096),
-    HL_KEY(camera_height_px, Kind::kU32, 1, 4096),
-    HL_KEY(calibration, Kind::kPath, 0, 0),
-    HL_KEY(camera_height_mm, Kind::kDouble, 0, 5000),
-    HL_KEY(directions, Kind::kDirections, 1, 16),
-    HL_KEY(tilt_deg, Kind::kDouble, -90, 90),
+    HL_KEY(can_interface, Kind::kPath, 0, 0, ""),
+    HL_KEY(pan_node, Kind::kNode, 1, 127, "a CANopen node id is 1 to 127"),
+    HL_KEY(tilt_node, Kind::kNode, 1, 127, "a CANopen node id is 1 to 127"),
+    HL_KEY(pan_counts_per_rad, Kind::kDouble, -kMaxCountsPerRad, kMaxCountsPerRad,
+           "over 341782637 counts per radian overflows the drive's 32-bit position at 360 deg"),
+    HL_KEY(tilt_counts_per_rad, Kind::kDouble, -kMaxCountsPerRad, kMaxCountsPerRad,
+           "over 341782637 counts per radian overflows the drive's 32-bit position at 360 deg"),
+    HL_KEY(pan_min_deg, Kind::kDouble, -360, 360, "a pan limit is within -360 .. 360 deg"),
+    HL_KEY(pan_max_deg, Kind::kDouble, -360, 360, "a pan limit is within -360 .. 360 deg"),
+    HL_KEY(tilt_min_deg, Kind::kDouble, -90, 90, "a tilt limit is within -90 .. 90 deg"),
+    HL_KEY(tilt_max_deg, Kind::kDouble, -90, 90, "a tilt limit is within -90 .. 90 deg"),
+    HL_KEY(laser_front, Kind::kPath, 0, 0, ""),
+    HL_KEY(laser_back, Kind::kPath, 0, 0, ""),
+    HL_KEY(laser_baud, Kind::kBaud, 9600, 500000, "the LMS2xx speaks 9600, 19200, 38400 or 500000 baud"),
+    HL_KEY(laser_front_mount, Kind::kMount, -5000, 5000, ""),
+    HL_KEY(laser_back_mount, Kind::kMount, -5000, 5000, ""),
+    HL_KEY(camera, Kind::kPath, 0, 0, ""),
+    HL_KEY(camera_width_px, Kind::kU32, 4, 2 * hal::kCameraMaxEyeWidthPx,
+           "the side-by-side frame is 4 to 2560 px wide (two eyes of at most 1280 px)"),
+    HL_KEY(camera_height_px, Kind::kU32, 1, hal::kCameraMaxEyeHeightPx, "the frame is 1 to 720 px high"),
+    HL_KEY(calibration, Kind::kPath, 0, 0, ""),
+    HL_KEY(camera_height_mm, Kind::kDouble, 0, 5000, "the camera is 0 to 5000 mm above the floor"),
+    HL_KEY(directions, Kind::kDirections, 1, 16, "a sweep has 1 to 16 directions"),
+    HL_KEY(tilt_deg, Kind::kDouble, -90, 90, "a tilt is within -90 .. 90 deg"),
 };
 constexpr std::size_t kKeyCount = sizeof kKeys / sizeof kKeys[0];
 
@@ -68,12 +78,34 @@ bool parse_double(const char* s, double* v) {
   return true;
 }
 
-Status fail(ConfigError* e, const char* reason, std::uint32_t line) {
+Status fail(ConfigError* e, const char* reason, std::uint32_t line, Status status = Status::kParseError) {
   if (e != nullptr) {
     e->reason = reason;
     e->line = line;
+    if (line == 0) {
+      std::snprintf(e->message, sizeof e->message, "%s", reason);
+    } else {
+      std::snprintf(e->message, sizeof e->message, "line %u: %s", static_cast<unsigned>(line), reason);
+    }
+  }
+  return status;
+}
+
+// A value the key does not take: the message names the key and the value as written.
+Status fail_value(ConfigError* e, const Key& k, const char* value, const char* reason, std::uint32_t line) {
+  (void)fail(e, reason, line);
+  if (e != nullptr) {
+    std::snprintf(e->message, sizeof e->message, "line %u: %s %.64s: %s", static_cast<unsigned>(line), k.name,
+                  value, reason);
   }
   return Status::kParseError;
+}
+
+bool is_laser_baud(double v) {
+  for (const std::uint32_t b : kLaserBauds) {
+    if (v == static_cast<double>(b)) return true;
+  }
+  return false;
 }
 
 // Splits `value` at white space into at most `max` zero-terminated tokens (in place).
@@ -97,13 +129,8 @@ Status set_value(const Key& k, char* value, RobotConfig* cfg, ConfigError* e, st
   if (k.kind == Kind::kPath) {
     if (n != 1) return fail(e, "a path is one token", line);
     const std::size_t len = std::strlen(tok[0]);
-    if (len >= kConfigPathCapacity) {
-      if (e != nullptr) {
-        e->reason = "path longer than kConfigPathCapacity";
-        e->line = line;
-      }
-      return Status::kCapacityExceeded;
-    }
+    if (len >= kConfigPathCapacity)
+      return fail(e, "path longer than kConfigPathCapacity", line, Status::kCapacityExceeded);
     std::memcpy(base, tok[0], len + 1);
     return Status::kOk;
   }
@@ -122,7 +149,9 @@ Status set_value(const Key& k, char* value, RobotConfig* cfg, ConfigError* e, st
   }
   double v = 0.0;
   if (n != 1 || !parse_double(tok[0], &v)) return fail(e, "not a number", line);
-  if (v < k.min || v > k.max) return fail(e, "value out of range", line);
+  if (k.kind == Kind::kBaud ? !is_laser_baud(v) : (v < k.min || v > k.max)) {
+    return fail_value(e, k, tok[0], k.range, line);
+  }
   switch (k.kind) {
     case Kind::kDouble:
       *reinterpret_cast<double*>(base) = v;
@@ -133,6 +162,7 @@ Status set_value(const Key& k, char* value, RobotConfig* cfg, ConfigError* e, st
       *reinterpret_cast<std::uint8_t*>(base) = static_cast<std::uint8_t>(v);
       break;
     case Kind::kU32:
+    case Kind::kBaud:
       if (v != std::floor(v)) return fail(e, "not a whole number", line);
       *reinterpret_cast<std::uint32_t*>(base) = static_cast<std::uint32_t>(v);
       break;
@@ -142,16 +172,61 @@ Status set_value(const Key& k, char* value, RobotConfig* cfg, ConfigError* e, st
   return Status::kOk;
 }
 
+std::size_t key_index(const char* name) {
+  std::size_t k = 0;
+  while (k < kKeyCount && std::strcmp(kKeys[k].name, name) != 0) ++k;
+  return k;
+}
+
+// The keys that must go together, once every line is read; line_of[k]: the line of key k (0: default).
+Status check_together(const RobotConfig& cfg, const std::uint32_t* line_of, ConfigError* error) {
+  if (cfg.pan_min_deg >= cfg.pan_max_deg || cfg.tilt_min_deg >= cfg.tilt_max_deg) {
+    return fail(error, "a minimum angle is not below its maximum", 0);
+  }
+  if (cfg.pan_node == cfg.tilt_node) return fail(error, "pan_node and tilt_node are the same", 0);
+  if (cfg.pan_counts_per_rad == 0.0 || cfg.tilt_counts_per_rad == 0.0) {
+    return fail(error, "counts_per_rad must not be 0", 0);
+  }
+  if (cfg.camera_width_px % 2 != 0) return fail(error, "camera_width_px must be even (two eyes)", 0);
+  if (cfg.tilt_deg < cfg.tilt_min_deg || cfg.tilt_deg > cfg.tilt_max_deg) {
+    const std::size_t k = key_index("tilt_deg");
+    char value[32];
+    std::snprintf(value, sizeof value, "%g", cfg.tilt_deg);
+    const char* why = "the views' tilt is outside tilt_min_deg .. tilt_max_deg";
+    return line_of[k] == 0 ? fail(error, why, 0) : fail_value(error, kKeys[k], value, why, line_of[k]);
+  }
+  return Status::kOk;
+}
+
+// One line (zero-terminated, in place): a comment, a blank, or key = value.
+Status read_line(char* line, std::uint32_t line_no, RobotConfig* cfg, std::uint32_t* line_of,
+                 ConfigError* error) {
+  char* hash = std::strchr(line, '#');
+  if (hash != nullptr) *hash = '\0';
+  char* p = line;
+  while (is_space(*p)) ++p;
+  if (*p == '\0') return Status::kOk;
+  char* eq = std::strchr(p, '=');
+  if (eq == nullptr) return fail(error, "expected key = value", line_no);
+  *eq = '\0';
+  char* key_end = eq;
+  while (key_end > p && is_space(key_end[-1])) *--key_end = '\0';
+  const std::size_t k = key_index(p);
+  if (k == kKeyCount) return fail(error, "unknown key", line_no);
+  if (line_of[k] != 0) return fail(error, "key given twice", line_no);
+  line_of[k] = line_no;
+  return set_value(kKeys[k], eq + 1, cfg, error, line_no);
+}
+
 }  // namespace
 
 Status parse_robot_config(Span<const char> text, RobotConfig* out, ConfigError* error) {
   if (out == nullptr) return Status::kInvalidArgument;
   if (text.size() > kConfigMaxBytes) {
-    if (error != nullptr) *error = ConfigError{"configuration file over kConfigMaxBytes", 0};
-    return Status::kCapacityExceeded;
+    return fail(error, "configuration file over kConfigMaxBytes", 0, Status::kCapacityExceeded);
   }
   RobotConfig cfg;
-  bool seen[kKeyCount] = {};
+  std::uint32_t line_of[kKeyCount] = {};
   std::uint32_t line_no = 0;
   std::size_t pos = 0;
   char line[512];
@@ -165,31 +240,9 @@ Status parse_robot_config(Span<const char> text, RobotConfig* out, ConfigError* 
     line[len] = '\0';
     pos = end < text.size() ? end + 1 : end;
     if (std::memchr(line, '\0', len) != nullptr) return fail(error, "NUL byte in the line", line_no);
-    char* hash = std::strchr(line, '#');
-    if (hash != nullptr) *hash = '\0';
-    char* p = line;
-    while (is_space(*p)) ++p;
-    if (*p == '\0') continue;
-    char* eq = std::strchr(p, '=');
-    if (eq == nullptr) return fail(error, "expected key = value", line_no);
-    *eq = '\0';
-    char* key_end = eq;
-    while (key_end > p && is_space(key_end[-1])) *--key_end = '\0';
-    std::size_t k = 0;
-    while (k < kKeyCount && std::strcmp(kKeys[k].name, p) != 0) ++k;
-    if (k == kKeyCount) return fail(error, "unknown key", line_no);
-    if (seen[k]) return fail(error, "key given twice", line_no);
-    seen[k] = true;
-    HL_TRY(set_value(kKeys[k], eq + 1, &cfg, error, line_no));
+    HL_TRY(read_line(line, line_no, &cfg, line_of, error));
   }
-  if (cfg.pan_min_deg >= cfg.pan_max_deg || cfg.tilt_min_deg >= cfg.tilt_max_deg) {
-    return fail(error, "a minimum angle is not below its maximum", 0);
-  }
-  if (cfg.pan_node == cfg.tilt_node) return fail(error, "pan_node and tilt_node are the same", 0);
-  if (cfg.pan_counts_per_rad == 0.0 || cfg.tilt_counts_per_rad == 0.0) {
-    return fail(error, "counts_per_rad must not be 0", 0);
-  }
-  if (cfg.camera_width_px % 2 != 0) return fail(error, "camera_width_px must be even (two eyes)", 0);
+  HL_TRY(check_together(cfg, line_of, error));
   *out = cfg;
   return Status::kOk;
 }

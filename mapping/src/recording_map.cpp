@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "drawn_regions.h"
+#include "hybridloc/base/utf8.h"
 #include "node_regions.h"
 #include "scan_graph.h"
 
@@ -99,6 +100,10 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
     const RecordedNode& node = rec.nodes[i];
     const std::string where = "node '" + node.name + "'";
     std::uint16_t index = 0;
+    if (!is_utf8(node.name.data(), node.name.size())) {
+      return failed(report, Status::kParseError,
+                    where + ": its name is not UTF-8 (names reach the JSON answers)");
+    }
     const Status added =
         map->add_node(node.name.c_str(), Span<const algo::Point2>(scans[i].data(), scans[i].size()), &index);
     if (added == Status::kEmptyInput) {
@@ -168,6 +173,11 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
         return a->strength > b->strength;
       });
       if (list.size() > algo::kMaxFeaturesPerObject) list.resize(algo::kMaxFeaturesPerObject);
+      if (!is_utf8(label.data(), label.size())) {
+        return failed(
+            report, Status::kParseError,
+            where + ": landmark '" + label + "': its label is not UTF-8 (labels reach the JSON answers)");
+      }
       std::vector<algo::Feature> feats;
       for (const RecordedFeature* f : list) feats.push_back(f->feature);
       const Status object_added =

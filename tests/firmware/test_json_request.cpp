@@ -118,3 +118,45 @@ TEST(JsonRequest, LimitsAreNamed) {
   CHECK(parse("{\"" + std::string(kRequestKeyCapacity - 1, 'k') + "\":\"" +
               std::string(kRequestValueCapacity - 1, 'v') + "\"}") == Status::kOk);
 }
+
+// Issue 23 item 10: numbers are parsed by value, not by the size of their exponent.
+TEST(JsonRequest, ZeroWithAHugeExponentIsZero) {
+  double v = 1.0;
+  CHECK(parse("{\"x_mm\":0e999}") == Status::kOk);
+  CHECK(g_request.number("x_mm", &v) == Status::kOk);
+  DOUBLES_EQUAL(0.0, v, 0.0);
+  for (const char* zero : {"-0", "0.0e-999", "-0.000E+99999", "0e0"}) {
+    v = 1.0;
+    CHECK_TEXT(parse(std::string("{\"x_mm\":") + zero + "}") == Status::kOk, zero);
+    CHECK(g_request.number("x_mm", &v) == Status::kOk);
+    DOUBLES_EQUAL(0.0, v, 0.0);
+  }
+  // Out of range stays out of range; tiny stays tiny, huge mantissas with negative exponents are fine.
+  CHECK(parse("{\"x_mm\":1e999}") == Status::kParseError);
+  STRCMP_EQUAL("number out of range", g_request.reason());
+  CHECK(parse("{\"x_mm\":-1e309}") == Status::kParseError);
+  CHECK(parse("{\"x_mm\":1e-999}") == Status::kOk);
+  CHECK(g_request.number("x_mm", &v) == Status::kOk);
+  DOUBLES_EQUAL(0.0, v, 0.0);
+  CHECK(parse("{\"x_mm\":" + std::string(200, '9') + "e-197}") == Status::kOk);
+  CHECK(g_request.number("x_mm", &v) == Status::kOk);
+  DOUBLES_EQUAL(1000.0, v, 1e-9);
+  CHECK(parse("{\"x_mm\":0." + std::string(300, '0') + "12e302}") == Status::kOk);
+  CHECK(g_request.number("x_mm", &v) == Status::kOk);
+  DOUBLES_EQUAL(12.0, v, 1e-12);
+}
+
+// Issue 23 item 8: a request string that is not UTF-8 is refused by name (never echoed back).
+TEST(JsonRequest, AStringThatIsNotUtf8IsRefusedByName) {
+  for (const char* bad : {"\xff\xfe", "\xc0\xaf", "\xe0\x80\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80",
+                          "a\xe2\x82", "\x80", "\xf0\x9f\x98"}) {
+    CHECK_TEXT(parse(std::string("{\"cmd\":\"") + bad + "\"}") == Status::kParseError, bad);
+    STRCMP_EQUAL("a string that is not UTF-8", g_request.reason());
+    CHECK(parse(std::string("{\"") + bad + "\":1}") == Status::kParseError);
+  }
+  CHECK(parse("{\"cmd\":\"caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80\"}") == Status::kOk);
+  STRCMP_EQUAL("caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80", g_request.string("cmd"));
+  // A multi-byte character that does not fit is a capacity refusal, never half a character.
+  CHECK(parse("{\"cmd\":\"" + std::string(kRequestValueCapacity - 2, 'v') + "\xc3\xa9\"}") ==
+        Status::kCapacityExceeded);
+}

@@ -70,3 +70,34 @@ TEST(JsonWriter, AnAnswerThatDoesNotFitIsFlagged) {
   w.end_object();
   STRCMP_EQUAL("{}", w.c_str());
 }
+
+// Issue 23 item 8: whatever bytes a string holds, the answer is valid UTF-8: each byte that is not
+// part of a well-formed sequence is written as U+FFFD.
+TEST(JsonWriter, BytesThatAreNotUtf8NeverReachTheAnswer) {
+  struct Case {
+    const char* in;
+    const char* out;
+  };
+  const Case cases[] = {
+      {"\xff\xfe", "\"\xef\xbf\xbd\xef\xbf\xbd\""},                                    // the issue's request
+      {"\xc0\xaf", "\"\xef\xbf\xbd\xef\xbf\xbd\""},                                    // overlong '/'
+      {"\xe0\x80\xaf", "\"\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\""},                    // overlong, 3 bytes
+      {"\xed\xa0\x80", "\"\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\""},                    // a surrogate
+      {"\xf4\x90\x80\x80x", "\"\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbdx\""},  // above U+10FFFF
+      {"ab\xe2\x82", "\"ab\xef\xbf\xbd\xef\xbf\xbd\""},                                // cut short
+      {"caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80", "\"caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80\""},  // kept
+  };
+  for (const Case& c : cases) {
+    char buf[64];
+    JsonWriter w{Span<char>(buf)};
+    w.string(c.in);
+    CHECK_FALSE(w.overflowed());
+    STRCMP_EQUAL(c.out, w.c_str());
+  }
+  char buf[64];
+  JsonWriter w{Span<char>(buf)};
+  w.begin_object();
+  w.field("\x80key", "unknown command: \xff\xfe");
+  w.end_object();
+  STRCMP_EQUAL("{\"\xef\xbf\xbdkey\":\"unknown command: \xef\xbf\xbd\xef\xbf\xbd\"}", w.c_str());
+}

@@ -69,9 +69,9 @@ TEST(RobotConfig, MistakesAreRefusedWithTheirLine) {
       {"pan_node\n", "expected key = value", 1},
       {"pan_node = 0x10\n", "not a number", 1},
       {"pan_node = 5 6\n", "not a number", 1},
-      {"pan_node = 128\n", "value out of range", 1},
+      {"pan_node = 128\n", "a CANopen node id is 1 to 127", 1},
       {"pan_node = 5.5\n", "not a whole number", 1},
-      {"laser_baud = 1e300\n", "value out of range", 1},
+      {"laser_baud = 1e300\n", "the LMS2xx speaks 9600, 19200, 38400 or 500000 baud", 1},
       {"tilt_deg = nan\n", "not a number", 1},
       {"laser_front_mount = 1 2\n", "a mount is three numbers: x_mm y_mm theta_deg", 1},
       {"laser_front_mount = 1 2 3 4\n", "a mount is three numbers: x_mm y_mm theta_deg", 1},
@@ -90,4 +90,45 @@ TEST(RobotConfig, MistakesAreRefusedWithTheirLine) {
   CHECK(parse(std::string("pan_node = 5\0\n", 14)) == Status::kParseError);
   STRCMP_EQUAL("NUL byte in the line", g_err.reason);
   CHECK(parse(std::string(kConfigMaxBytes + 1, '#')) == Status::kCapacityExceeded);
+}
+
+// Issue 23 item 6: a value the devices do not support is refused when the file is read, with its line,
+// the key and the value (not later as "invalid argument" from both lasers).
+TEST(RobotConfig, ABaudRateTheLaserDoesNotSpeakIsRefusedWithItsLine) {
+  const std::string text =
+      "# robot.conf\ncan_interface = can0\npan_node = 5\ntilt_node = 6\n\nlaser_front = /dev/ttyUSB0\n"
+      "laser_baud = 12345\n";
+  CHECK(parse(text) == Status::kParseError);
+  LONGS_EQUAL(7, g_err.line);
+  STRCMP_EQUAL("line 7: laser_baud 12345: the LMS2xx speaks 9600, 19200, 38400 or 500000 baud",
+               g_err.message);
+  for (const char* baud : {"9600", "19200", "38400", "500000"}) {
+    CHECK_TEXT(parse(std::string("laser_baud = ") + baud + "\n") == Status::kOk, baud);
+  }
+  CHECK(parse("laser_baud = 57600\n") == Status::kParseError);
+  // The other keys' ranges are what the devices take, named likewise.
+  struct Case {
+    const char* text;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"pan_node = 0\n", "line 1: pan_node 0: a CANopen node id is 1 to 127"},
+      {"\ntilt_counts_per_rad = 4e8\n",
+       "line 2: tilt_counts_per_rad 4e8: over 341782637 counts per radian overflows the drive's 32-bit "
+       "position "
+       "at 360 deg"},
+      {"camera_width_px = 5120\n",
+       "line 1: camera_width_px 5120: the side-by-side frame is 4 to 2560 px wide (two eyes of at most 1280 "
+       "px)"},
+      {"camera_height_px = 1080\n", "line 1: camera_height_px 1080: the frame is 1 to 720 px high"},
+      {"directions = 17\n", "line 1: directions 17: a sweep has 1 to 16 directions"},
+      {"tilt_min_deg = -10\ntilt_deg = -20\n",
+       "line 2: tilt_deg -20: the views' tilt is outside tilt_min_deg .. tilt_max_deg"},
+      {"pan_node = 5\ncolour = red\n", "line 2: unknown key"},
+      {"tilt_node = 5\n", "pan_node and tilt_node are the same"},
+  };
+  for (const Case& c : cases) {
+    CHECK_TEXT(parse(c.text) == Status::kParseError, c.text);
+    STRCMP_EQUAL_TEXT(c.message, g_err.message, c.text);
+  }
 }

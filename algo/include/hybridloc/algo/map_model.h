@@ -55,6 +55,7 @@ class Map {
  public:
   void clear();
 
+  // A name or label that is not UTF-8 is refused (kParseError): labels are written into the answers.
   Status add_node(const char* name, Span<const Point2> scan_mm, std::uint16_t* index_out = nullptr);
   Status add_object(std::uint16_t node, const char* label, Span<const Feature> features,
                     std::uint16_t* index_out = nullptr);

@@ -53,13 +53,23 @@ struct RobotConfig {
   double tilt_deg = 0.0;
 };
 
+inline constexpr std::size_t kConfigMessageCapacity = 224;  // ConfigError::message incl. the zero
+
+// The LMS2xx's speeds (hal/lms2xx.h: modes 0x42, 0x41, 0x40, 0x48), the only laser_baud values.
+inline constexpr std::uint32_t kLaserBauds[] = {9600, 19200, 38400, 500000};
+
 struct ConfigError {
-  const char* reason = "";
-  std::uint32_t line = 0;
+  const char* reason = "";  // what is wrong, without the line
+  std::uint32_t line = 0;   // 0: the file as a whole (keys that do not go together)
+  // "line 7: laser_baud 12345: the LMS2xx speaks 9600, 19200, 38400 or 500000 baud" (the key and the
+  // value as written when the value is refused; the reason alone for line 0).
+  char message[kConfigMessageCapacity] = {};
 };
 
 // Fills *out (starting from the defaults above). kParseError with the line for an unknown key, a
-// duplicate, a value that is not a whole token of the key's type, a value out of its range;
+// duplicate, a value that is not a whole token of the key's type, a value the devices do not support
+// (a node id outside 1..127, a baud rate the LMS2xx does not speak, a frame larger than the camera
+// path holds, drive counts that overflow its 32-bit position, a tilt outside the tilt limits);
 // kCapacityExceeded for a file over kConfigMaxBytes or a path over kConfigPathCapacity.
 Status parse_robot_config(Span<const char> text, RobotConfig* out, ConfigError* error);
 
