@@ -79,6 +79,17 @@ target_include_directories(hybridloc_mapping_fuzz PUBLIC ${HYBRIDLOC_FUZZ_ROOT}/
 target_compile_options(hybridloc_mapping_fuzz PRIVATE ${HYBRIDLOC_FUZZ_FLAGS}
                                                       -fsanitize=fuzzer-no-link,address,undefined)
 
+# The firmware's command interface (JSON request and answer) and the robot config parser: no heap,
+# header-only algo/hal parts.
+add_library(hybridloc_firmware_fuzz STATIC ${HYBRIDLOC_FUZZ_ROOT}/firmware/src/json_request.cpp
+                                           ${HYBRIDLOC_FUZZ_ROOT}/firmware/src/json_writer.cpp
+                                           ${HYBRIDLOC_FUZZ_ROOT}/firmware/src/robot_config.cpp)
+target_include_directories(hybridloc_firmware_fuzz PUBLIC ${HYBRIDLOC_FUZZ_ROOT}/firmware/include
+  ${HYBRIDLOC_FUZZ_ROOT}/algo/include ${HYBRIDLOC_FUZZ_ROOT}/hal/include ${HYBRIDLOC_FUZZ_ROOT}/base/include)
+target_compile_options(hybridloc_firmware_fuzz PRIVATE ${HYBRIDLOC_FUZZ_FLAGS}
+                                                       -fsanitize=fuzzer-no-link,address,undefined)
+list(APPEND HYBRIDLOC_FUZZ_TARGETS fuzz_json_request fuzz_robot_config)
+
 foreach(t IN LISTS HYBRIDLOC_FUZZ_TARGETS)
   add_executable(${t} ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -88,3 +99,5 @@ foreach(t IN LISTS HYBRIDLOC_FUZZ_TARGETS)
 endforeach()
 target_link_libraries(fuzz_map_image PRIVATE hybridloc_algo_map_fuzz)
 target_link_libraries(fuzz_recording_file PRIVATE hybridloc_mapping_fuzz)
+target_link_libraries(fuzz_json_request PRIVATE hybridloc_firmware_fuzz)
+target_link_libraries(fuzz_robot_config PRIVATE hybridloc_firmware_fuzz)

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (hal decoders, map image, world file, CARMEN log and relations) with clang (-fsanitize=fuzzer,address,undefined) in build/fuzz
+# Builds the libFuzzer targets (hal decoders, map image, world file, CARMEN log and relations, the
+# firmware's JSON request/answer and robot config) with clang (-fsanitize=fuzzer,address,undefined) in build/fuzz
 # and runs each for a bounded time, starting from the seed corpus in fuzz/corpus/<target>/.
 # Exits non-zero when a target crashes, leaks, times out or fails to build; crash inputs are kept
 # in build/fuzz/artifacts/<target>/.
@@ -20,7 +21,8 @@ SECONDS_PER_TARGET="${FUZZ_SECONDS:-$DEFAULT_SECONDS}"
 "$ROOT/scripts/deps.sh" fuzz  # clang and its libFuzzer runtime, when missing
 CXX_COMPILER="${FUZZ_CXX:-$(command -v clang++-14 || command -v clang++ || true)}"
 ALL_TARGETS=(fuzz_candump_parse fuzz_can_record fuzz_sdo_response fuzz_emcy_heartbeat fuzz_lms_parser fuzz_lms_scan
-             fuzz_pgm_header fuzz_map_image fuzz_world_file fuzz_carmen_log fuzz_carmen_relations fuzz_recording_file)
+             fuzz_pgm_header fuzz_map_image fuzz_world_file fuzz_carmen_log fuzz_carmen_relations fuzz_recording_file
+             fuzz_json_request fuzz_robot_config)
 
 if [[ -z "$CXX_COMPILER" ]]; then
   echo "fuzz.sh: clang++ not found (install clang-14 and libclang-rt-14-dev)" >&2

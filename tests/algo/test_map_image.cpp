@@ -391,3 +391,44 @@ TEST(MapImage, TrailingBytesAndACheckWithoutAMapAreHandled) {
   CHECK(g_decoder.decode(Span<const std::uint8_t>(g_image, g_image_bytes), nullptr) ==
         Status::kInvalidArgument);
 }
+
+// Issue 23 item 8: labels reach the service's JSON answers, so a node name or an object label that is
+// not UTF-8 is refused at load with a reason (the image's checksums are right: only the label is bad).
+TEST(MapImage, ALabelThatIsNotUtf8IsRefusedAtLoad) {
+  const std::vector<std::uint8_t> good = image_copy();
+  const std::size_t nodes = section_offset(good, MapSection::kNodes, nullptr);
+  std::vector<std::uint8_t> img = good;
+  img[nodes + 4 + 1] = 0xFF;  // "r\xffom0"
+  CHECK(seal_map_image(Span<std::uint8_t>(img.data(), img.size())) == Status::kOk);
+  Outcome o = decode(img);
+  CHECK(o.status == Status::kParseError);
+  STRCMP_EQUAL("node 0: name is not UTF-8", o.reason.c_str());
+
+  const std::size_t objects = section_offset(good, MapSection::kObjects, nullptr);
+  for (const std::uint8_t* bad : {reinterpret_cast<const std::uint8_t*>("\xc0\xaf"),      // overlong
+                                  reinterpret_cast<const std::uint8_t*>("\xed\xa0\x80"),  // surrogate
+                                  reinterpret_cast<const std::uint8_t*>("A\xe2\x82")}) {  // cut short
+    img = good;
+    std::memset(img.data() + objects + 4, 0, kMapImageLabelBytes);
+    std::memcpy(img.data() + objects + 4, bad, std::strlen(reinterpret_cast<const char*>(bad)));
+    CHECK(seal_map_image(Span<std::uint8_t>(img.data(), img.size())) == Status::kOk);
+    o = decode(img);
+    CHECK(o.status == Status::kParseError);
+    STRCMP_EQUAL("object 0: label is not UTF-8", o.reason.c_str());
+  }
+  // A UTF-8 label loads, and a map builder cannot make a label that is not UTF-8.
+  img = good;
+  std::memset(img.data() + objects + 4, 0, kMapImageLabelBytes);
+  std::memcpy(img.data() + objects + 4, "caf\xc3\xa9", 5);
+  CHECK(seal_map_image(Span<std::uint8_t>(img.data(), img.size())) == Status::kOk);
+  CHECK(decode(img).status == Status::kOk);
+  const Point2 scan[3] = {{0.0f, 0.0f}, {100.0f, 0.0f}, {0.0f, 100.0f}};
+  Map& m = g_decoded;
+  m.clear();
+  CHECK(m.add_node("r\xffom", Span<const Point2>(scan, 3)) == Status::kParseError);
+  CHECK(m.add_node("room", Span<const Point2>(scan, 3)) == Status::kOk);
+  Feature f;
+  f.descriptor.v[0] = 1.0f;
+  CHECK(m.add_object(0, "\xed\xa0\x80", Span<const Feature>(&f, 1)) == Status::kParseError);
+  CHECK(m.add_object(0, "\xc3\xa9t\xc3\xa9", Span<const Feature>(&f, 1)) == Status::kOk);
+}

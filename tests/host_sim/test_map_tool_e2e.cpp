@@ -3,7 +3,9 @@
 // exit codes, named reasons, the JSON contents and the occupancy grid's cells.
 #include <stdio.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <fstream>
@@ -315,4 +317,48 @@ TEST(MapToolEndToEnd, AMapperRecordingBuildsTheSameMapAsTheSimulatorWalk) {
 #else
   FAIL("HYBRIDLOC_SIM_BINARY is not defined: the end-to-end test cannot find hybridloc-sim");
 #endif
+}
+
+// Runs hybridloc-map under `timeout 60`: a run that blocks or never ends fails (exit 124).
+Run run_bounded(const std::string& args) {
+#ifdef HYBRIDLOC_MAP_BINARY
+  return hybridloc::test::run_tool("timeout 60 " HYBRIDLOC_MAP_BINARY, args);
+#else
+  return run_map(args);
+#endif
+}
+
+// Issue 23 item 7: no input that is not a regular file is read (a directory aborted with an uncaught
+// std::ios_failure, exit 134; /dev/zero grew past 1 GB and never ended), and no exception leaves main.
+TEST(MapToolEndToEnd, CheckOfADirectoryOrDevZeroIsRefused) {
+  const Run d = run_bounded("check " + dir());
+  CHECK_EQUAL(2, d.exit_code);
+  CHECK_TEXT(has(d, dir() + ": a directory, not a regular file"), d.output.c_str());
+  const Run z = run_bounded("check /dev/zero");  // a regression would hang: the run is bounded below too
+  CHECK_EQUAL(2, z.exit_code);
+  CHECK_TEXT(has(z, "/dev/zero: a device, not a regular file"), z.output.c_str());
+  const std::string fifo = dir() + "/map.fifo";
+  unlink(fifo.c_str());
+  CHECK(mkfifo(fifo.c_str(), 0600) == 0);
+  const Run f = run_bounded("check " + fifo);  // nobody writes it: the open must not block
+  CHECK_EQUAL(2, f.exit_code);
+  CHECK_TEXT(has(f, ": a FIFO, not a regular file"), f.output.c_str());
+  const Run rec = run_bounded("build --recording " + fifo + " --out " + dir() + "/x.map");
+  CHECK_EQUAL(2, rec.exit_code);
+  CHECK_TEXT(has(rec, ": a FIFO, not a regular file"), rec.output.c_str());
+  const Run world = run_bounded("build --world " + dir() + " --out " + dir() + "/x.map --camera features");
+  CHECK_EQUAL(2, world.exit_code);
+  CHECK_TEXT(has(world, ": a directory, not a regular file"), world.output.c_str());
+  unlink(fifo.c_str());
+  // A map image larger than the firmware holds is refused before it is read.
+  const std::string big = dir() + "/big.map";
+  FILE* out = fopen(big.c_str(), "wb");
+  CHECK(out != nullptr);
+  CHECK(fseek(out, 8L * 1024 * 1024, SEEK_SET) == 0);
+  CHECK(fputc(0, out) == 0);
+  fclose(out);
+  const Run b = run_bounded("check " + big);
+  unlink(big.c_str());
+  CHECK_EQUAL(2, b.exit_code);
+  CHECK_TEXT(has(b, "bytes, more than the 8388608 a map image may hold"), b.output.c_str());
 }

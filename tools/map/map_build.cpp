@@ -44,8 +44,13 @@ int build_from_recording(const std::string& path, const std::string& out_path, s
                          std::FILE* out, std::FILE* err) {
   mapping::Recording rec;
   std::string error;
-  if (!mapping::load_recording(path, &rec, &error)) {
+  std::vector<std::uint8_t> bytes;
+  if (!read_file_bytes(path, "a recording", kMaxRecordingFileBytes, &bytes, &error)) {
     std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
+    return kMapFileError;
+  }
+  if (!mapping::parse_recording(std::string(bytes.begin(), bytes.end()), &rec, &error)) {
+    std::fprintf(err, "hybridloc-map build: %s: %s\n", path.c_str(), error.c_str());
     return kMapFileError;
   }
   mapping::RecordingMapOptions options;
@@ -138,7 +143,9 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
     world = sim::builtin_home();
   } else {
     std::string error;
-    if (!sim::load_world(world_path, &world, &error)) {
+    std::vector<std::uint8_t> bytes;
+    if (!read_file_bytes(world_path, "a world file", kMaxWorldFileBytes, &bytes, &error) ||
+        !sim::parse_world(std::string(bytes.begin(), bytes.end()), world_path, &world, &error)) {
       std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
       return kMapFileError;
     }
@@ -147,6 +154,11 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
   sim::RenderedRig rig;
   if (camera == "rendered") {
     std::string error;
+    if (!eigenspace.empty() &&
+        !check_regular_file(eigenspace, "an eigenspace", kMaxEigenspaceFileBytes, &error)) {
+      std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
+      return kMapFileError;
+    }
     if (!sim::make_rendered_rig(world, textures_dir, eigenspace, &rig, &error)) {
       std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
       return kMapFileError;

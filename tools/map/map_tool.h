@@ -44,8 +44,22 @@ int draw_command(const LoadedMap& m, const std::string& svg_path, std::FILE* out
 int export_grid_command(const LoadedMap& m, const std::string& prefix, double resolution_m, std::FILE* out,
                         std::FILE* err);
 
-// Whole-file I/O; false with a message naming the file and the OS error.
-bool read_file_bytes(const std::string& path, std::vector<std::uint8_t>* bytes, std::string* error);
+// The most each input may hold: a map image what the firmware's buffer holds (firmware/app/storage.h,
+// kMaxMapImageBytes), a world or a recording what their readers take (host_sim, mapping), the PCA-SIFT
+// eigenspace a few megabytes (data/pca_sift/eigenspace.bin is 450 KB).
+inline constexpr std::size_t kMaxMapFileBytes = std::size_t{8} << 20;
+inline constexpr std::size_t kMaxWorldFileBytes = std::size_t{64} << 20;
+inline constexpr std::size_t kMaxRecordingFileBytes = std::size_t{1} << 30;
+inline constexpr std::size_t kMaxEigenspaceFileBytes = std::size_t{64} << 20;
+
+// Whole-file input: regular files only (a directory, a FIFO, a device is refused by name, without
+// blocking), at most max_bytes (`what` names the kind in the refusal: "a map image"). False with a
+// message naming the file and what is wrong.
+bool read_file_bytes(const std::string& path, const char* what, std::size_t max_bytes,
+                     std::vector<std::uint8_t>* bytes, std::string* error);
+// The same checks without reading (a file another library reads itself).
+bool check_regular_file(const std::string& path, const char* what, std::size_t max_bytes, std::string* error);
+// Output; false with a message naming the file and the OS error.
 bool write_file_bytes(const std::string& path, const void* data, std::size_t size, std::string* error);
 
 }  // namespace hybridloc::tools

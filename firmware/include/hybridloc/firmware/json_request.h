@@ -36,6 +36,7 @@ class JsonRequest {
   const char* reason() const { return reason_; }
 
   std::size_t size() const { return count_; }
+  const JsonField& field(std::size_t i) const { return fields_[i < count_ ? i : 0]; }  // i < size()
   const JsonField* find(const char* key) const;
   // The string value of `key`, or nullptr when absent or not a string.
   const char* string(const char* key) const;
