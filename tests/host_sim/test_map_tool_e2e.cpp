@@ -319,6 +319,7 @@ TEST(MapToolEndToEnd, AMapperRecordingBuildsTheSameMapAsTheSimulatorWalk) {
 #endif
 }
 
+namespace {
 // Runs hybridloc-map under `timeout 60`: a run that blocks or never ends fails (exit 124).
 Run run_bounded(const std::string& args) {
 #ifdef HYBRIDLOC_MAP_BINARY
@@ -327,6 +328,7 @@ Run run_bounded(const std::string& args) {
   return run_map(args);
 #endif
 }
+}  // namespace
 
 // Issue 23 item 7: no input that is not a regular file is read (a directory aborted with an uncaught
 // std::ios_failure, exit 134; /dev/zero grew past 1 GB and never ended), and no exception leaves main.

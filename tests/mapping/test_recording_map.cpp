@@ -292,3 +292,25 @@ TEST(RecordingMap, ABadRecordingIsRefusedWithTheReason) {
   CHECK(build_map_from_recording(rec, RecordingMapOptions{}, &g_map, &report) == Status::kEmptyInput);
   STRCMP_CONTAINS("node 'box1': its scan has no points", report.failure.c_str());
 }
+
+// Issue 23 item 8: a node name or a landmark label that is not UTF-8 never reaches a map (its labels are
+// written into the firmware's JSON answers): the build is refused, naming it.
+TEST(RecordingMap, ALabelThatIsNotUtf8IsRefusedAtMapBuild) {
+  Recording rec = three_boxes();
+  rec.nodes[1].name = "box\xff";
+  RecordingMapReport report;
+  CHECK(build_map_from_recording(rec, RecordingMapOptions{}, &g_map, &report) == Status::kParseError);
+  STRCMP_CONTAINS(": its name is not UTF-8", report.failure.c_str());
+
+  rec = three_boxes();
+  rec.nodes.resize(1);
+  rec.nodes[0].views.push_back(RecordedView{0.0, 0.0, RecordedView::kAtNodePoint});
+  for (int k = 0; k < 12; ++k)
+    rec.nodes[0].features.push_back(feature("ch\xc0\xa1ir", 0, 100.0f * k, 0.1f, 1.0f));
+  CHECK(build_map_from_recording(rec, RecordingMapOptions{}, &g_map, &report) == Status::kParseError);
+  STRCMP_CONTAINS("node 'box0': landmark 'ch", report.failure.c_str());
+  STRCMP_CONTAINS("its label is not UTF-8", report.failure.c_str());
+  for (RecordedFeature& f : rec.nodes[0].features) f.label = "chaise \xc3\xa0 bras";  // UTF-8: fine
+  CHECK_TEXT(build_map_from_recording(rec, RecordingMapOptions{}, &g_map, &report) == Status::kOk,
+             report.failure.c_str());
+}
