@@ -161,7 +161,8 @@ Status McapWriter::add_schema(std::uint16_t id, const char* name, const char* en
 Status McapWriter::add_channel(std::uint16_t id, std::uint16_t schema_id, const char* topic,
                                const char* message_encoding, Span<const McapMetadataEntry> metadata) {
   HL_TRY(require_open());
-  if (find_channel(id) != nullptr || (schema_id != 0 && !has_schema(schema_id))) return Status::kInvalidArgument;
+  if (find_channel(id) != nullptr || (schema_id != 0 && !has_schema(schema_id)))
+    return Status::kInvalidArgument;
   if (!valid_string(topic) || !valid_string(message_encoding)) return Status::kInvalidArgument;
   if (metadata.size() > kMcapMetadataCapacity) return Status::kCapacityExceeded;
   if (channel_count_ >= kMcapChannelCapacity) return Status::kCapacityExceeded;

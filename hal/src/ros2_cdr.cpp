@@ -146,13 +146,13 @@ Result<std::size_t> encode_odometry(const Ros2Odometry& msg, Span<std::uint8_t> 
 
 // The definitions of the types, their fields as in ROS 2 (Humble and later), without comments.
 #define HL_ROS2_SEPARATOR "================================================================================\n"
-#define HL_ROS2_TIME_MSG \
+#define HL_ROS2_TIME_MSG           \
   "MSG: builtin_interfaces/Time\n" \
   "int32 sec\n"                    \
   "uint32 nanosec\n"
-#define HL_ROS2_HEADER_MSG               \
-  "MSG: std_msgs/Header\n"               \
-  "builtin_interfaces/Time stamp\n"      \
+#define HL_ROS2_HEADER_MSG          \
+  "MSG: std_msgs/Header\n"          \
+  "builtin_interfaces/Time stamp\n" \
   "string frame_id\n"
 
 const char kRos2LaserScanSchemaName[] = "sensor_msgs/msg/LaserScan";

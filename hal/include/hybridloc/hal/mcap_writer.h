@@ -50,10 +50,10 @@ class MemoryByteSink final : public ByteSink {
 
 constexpr std::size_t kMcapMagicSize = 8;
 constexpr std::uint8_t kMcapMagic[kMcapMagicSize] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
-constexpr std::size_t kMcapChannelCapacity = 32;     // channels one file may declare
-constexpr std::size_t kMcapSchemaCapacity = 16;      // schemas one file may declare
-constexpr std::size_t kMcapMetadataCapacity = 8;     // key/value pairs of one channel's metadata
-constexpr std::size_t kMcapRecordHeaderSize = 9;     // opcode u8 + length u64
+constexpr std::size_t kMcapChannelCapacity = 32;         // channels one file may declare
+constexpr std::size_t kMcapSchemaCapacity = 16;          // schemas one file may declare
+constexpr std::size_t kMcapMetadataCapacity = 8;         // key/value pairs of one channel's metadata
+constexpr std::size_t kMcapRecordHeaderSize = 9;         // opcode u8 + length u64
 constexpr std::size_t kMcapStringLengthCapacity = 4096;  // bytes of a name, topic or metadata string
 
 enum class McapOpcode : std::uint8_t {
@@ -95,8 +95,8 @@ class McapWriter {
   Status add_schema(std::uint16_t id, const char* name, const char* encoding, Span<const std::uint8_t> data);
   // schema_id 0 or a schema added before. kInvalidArgument for a repeated id, an unknown schema or a
   // null string; kCapacityExceeded past kMcapChannelCapacity or kMcapMetadataCapacity.
-  Status add_channel(std::uint16_t id, std::uint16_t schema_id, const char* topic, const char* message_encoding,
-                     Span<const McapMetadataEntry> metadata = {});
+  Status add_channel(std::uint16_t id, std::uint16_t schema_id, const char* topic,
+                     const char* message_encoding, Span<const McapMetadataEntry> metadata = {});
   // kInvalidArgument for a channel not added before.
   Status write_message(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
                        std::uint64_t publish_time_ns, Span<const std::uint8_t> data);

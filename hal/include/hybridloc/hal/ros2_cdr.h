@@ -16,9 +16,9 @@
 namespace hybridloc::hal {
 
 constexpr std::size_t kCdrEncapsulationSize = 4;
-constexpr std::size_t kCdrFrameIdCapacity = 64;    // bytes of a frame id, terminating zero excluded
+constexpr std::size_t kCdrFrameIdCapacity = 64;       // bytes of a frame id, terminating zero excluded
 constexpr std::size_t kCdrScanRangesCapacity = 2048;  // ranges (and intensities) of one LaserScan
-constexpr std::size_t kCdrCovarianceSize = 36;     // 6x6 row-major, float64
+constexpr std::size_t kCdrCovarianceSize = 36;        // 6x6 row-major, float64
 
 // A CDR stream over a caller buffer. The first error (kBufferTooSmall) sticks: later writes do nothing
 // and finish() returns it.
@@ -76,7 +76,7 @@ struct Ros2LaserScan {
 struct Ros2Odometry {
   Ros2Header header;
   const char* child_frame_id = "";
-  double position_m[3] = {0.0, 0.0, 0.0};           // x, y, z
+  double position_m[3] = {0.0, 0.0, 0.0};             // x, y, z
   double orientation_xyzw[4] = {0.0, 0.0, 0.0, 1.0};  // unit quaternion
   double pose_covariance[kCdrCovarianceSize] = {};
   double linear_mps[3] = {0.0, 0.0, 0.0};
@@ -93,8 +93,8 @@ Result<std::size_t> encode_odometry(const Ros2Odometry& msg, Span<std::uint8_t> 
 constexpr std::size_t kCdrHeaderMaxSize = 4 + 4 + 4 + kCdrFrameIdCapacity + 1 + 3;
 constexpr std::size_t kCdrLaserScanMaxSize =
     kCdrEncapsulationSize + kCdrHeaderMaxSize + 7 * 4 + 2 * (4 + 4 * kCdrScanRangesCapacity);
-constexpr std::size_t kCdrOdometryMaxSize = kCdrEncapsulationSize + kCdrHeaderMaxSize + 4 +
-                                            kCdrFrameIdCapacity + 1 + 7 + 8 * (7 + 36 + 6 + 36);
+constexpr std::size_t kCdrOdometryMaxSize =
+    kCdrEncapsulationSize + kCdrHeaderMaxSize + 4 + kCdrFrameIdCapacity + 1 + 7 + 8 * (7 + 36 + 6 + 36);
 
 // The ros2msg schema texts (zero-terminated).
 extern const char kRos2LaserScanSchemaName[];  // "sensor_msgs/msg/LaserScan"
