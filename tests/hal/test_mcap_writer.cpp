@@ -151,7 +151,8 @@ void write_ros2_file(McapWriter& w) {
   CHECK(ok(w.add_channel(2, 2, "/odom", "cdr", qos)));
   static std::uint8_t buf[kCdrLaserScanMaxSize];
   float ranges[361];
-  for (int i = 0; i < 361; ++i) ranges[i] = 1.0f + 0.01f * static_cast<float>(i);
+  for (int i = 0; i < 361; ++i) ranges[i] = 1.0f + 0.0078125f * static_cast<float>(i);  // exact in float
+  const float intensities[3] = {10.0f, 20.0f, 30.0f};
   std::uint32_t scan_seq = 0;
   std::uint32_t odom_seq = 0;
   for (int k = 0; k < 5; ++k) {
@@ -160,11 +161,15 @@ void write_ros2_file(McapWriter& w) {
     scan.header.stamp.sec = static_cast<std::int32_t>(t_ns / 1000000000ull);
     scan.header.stamp.nanosec = static_cast<std::uint32_t>(t_ns % 1000000000ull);
     scan.header.frame_id = "laser";
-    scan.angle_min_rad = -3.14159265f;
-    scan.angle_max_rad = 3.14159265f;
-    scan.angle_increment_rad = 0.0174533f;
+    scan.angle_min_rad = -2.8125f;
+    scan.angle_max_rad = 2.8125f;
+    scan.angle_increment_rad = 0.015625f;
+    scan.time_increment_s = 0.000244140625f;
+    scan.scan_time_s = 0.125f;
+    scan.range_min_m = 0.5f;
     scan.range_max_m = 80.0f;
     scan.ranges_m = Span<const float>(ranges, 361);
+    scan.intensities = intensities;
     const Result<std::size_t> n = encode_laser_scan(scan, buf);
     CHECK(n.ok());
     CHECK(ok(w.write_message(1, scan_seq++, t_ns, t_ns, Span<const std::uint8_t>(buf, n.value()))));
@@ -173,7 +178,17 @@ void write_ros2_file(McapWriter& w) {
       odom.header = scan.header;
       odom.header.frame_id = "odom";
       odom.child_frame_id = "base_link";
-      odom.position_m[0] = 0.1 * k;
+      odom.position_m[0] = 0.5 + 0.1 * k;
+      odom.position_m[1] = -2.0;
+      odom.position_m[2] = 0.25;
+      odom.orientation_xyzw[2] = 0.6;
+      odom.orientation_xyzw[3] = 0.8;
+      odom.pose_covariance[0] = 0.01;
+      odom.pose_covariance[35] = 0.02;
+      odom.linear_mps[0] = 0.3;
+      odom.angular_radps[2] = -0.125;
+      odom.twist_covariance[0] = 0.5;
+      odom.twist_covariance[35] = 0.75;
       const Result<std::size_t> m = encode_odometry(odom, buf);
       CHECK(m.ok());
       CHECK(ok(w.write_message(2, odom_seq++, t_ns, t_ns, Span<const std::uint8_t>(buf, m.value()))));
@@ -366,7 +381,21 @@ TEST(McapWriter, TheReferenceReaderReadsOurFile) {
       "{\"name\":\"/scan\",\"type\":\"sensor_msgs/msg/LaserScan\",\"schema_encoding\":\"ros2msg\","
       "\"message_encoding\":\"cdr\",\"count\":5}],\"messages\":8,"
       "\"statistics\":{\"messages\":8,\"schemas\":2,\"channels\":2,\"start_ns\":\"1000000000\","
-      "\"end_ns\":\"1800000000\"},\"data_end\":true,\"footer\":true,\"done\":true}\n",
+      "\"end_ns\":\"1800000000\"},\"data_end\":true,\"footer\":true,\"done\":true}\n"
+      // The first message of each topic as @foxglove/rosmsg2-serialization decodes it with our schema.
+      "{\"/"
+      "odom\":{\"count\":3,\"first\":{\"header\":{\"stamp\":{\"sec\":1,\"nanosec\":0},\"frame_id\":\"odom\"},"
+      "\"child_frame_id\":\"base_link\",\"pose\":{\"pose\":{\"position\":{\"x\":0.5,\"y\":-2,\"z\":0.25},"
+      "\"orientation\":{\"x\":0,\"y\":0,\"z\":0.6,\"w\":0.8}},\"covariance\":{\"length\":36,\"first\":0.01,"
+      "\"last\":0.02}},\"twist\":{\"twist\":{\"linear\":{\"x\":0.3,\"y\":0,\"z\":0},\"angular\":{\"x\":0,"
+      "\"y\":0,\"z\":-0.125}},\"covariance\":{\"length\":36,\"first\":0.5,\"last\":0.75}}}},"
+      "\"/"
+      "scan\":{\"count\":5,\"first\":{\"header\":{\"stamp\":{\"sec\":1,\"nanosec\":0},\"frame_id\":\"laser\"}"
+      ","
+      "\"angle_min\":-2.8125,\"angle_max\":2.8125,\"angle_increment\":0.015625,\"time_increment\":0."
+      "000244140625,"
+      "\"scan_time\":0.125,\"range_min\":0.5,\"range_max\":80,\"ranges\":{\"length\":361,\"first\":1,"
+      "\"last\":3.8125},\"intensities\":[10,20,30]}}}\n",
       run.output.c_str());
 }
 

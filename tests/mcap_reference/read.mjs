@@ -1,10 +1,16 @@
-// Reads an MCAP file with the reference implementation (@mcap/core's McapStreamReader) and prints one
-// line of JSON: header, topics (sorted by name) with their schema, encodings and message counts, the
-// number of messages, the summary's Statistics, and whether DataEnd, the Footer and the trailing magic
-// were seen. Exit 1 (and a message on stderr) when the reader refuses the file.
+// Reads an MCAP file with the reference implementations (@mcap/core's McapStreamReader; the ros2msg
+// schemas parsed by @foxglove/rosmsg and the CDR messages decoded by @foxglove/rosmsg2-serialization)
+// and prints two lines of JSON:
+//   1. header, topics (sorted by name) with their schema, encodings and message counts, the number of
+//      messages, the summary's Statistics, and whether DataEnd and the Footer were seen;
+//   2. per topic, the first message decoded (arrays of more than 4 elements as {length, first, last}),
+//      and how many messages of the topic decoded.
+// Exits non-zero (with the reason on stderr) when a reader refuses the file or a message.
 // Usage: node read.mjs FILE.mcap       (tests/hal/test_mcap_writer.cpp runs it)
 import { readFileSync } from "node:fs";
 import { McapStreamReader } from "@mcap/core";
+import { parse } from "@foxglove/rosmsg";
+import { MessageReader } from "@foxglove/rosmsg2-serialization";
 
 const path = process.argv[2];
 if (!path) {
@@ -18,6 +24,8 @@ reader.append(new Uint8Array(readFileSync(path)));
 const schemas = new Map();
 const channels = new Map();
 const counts = new Map();
+const decoders = new Map(); // channel id -> MessageReader
+const decoded = new Map(); // topic -> { count, first }
 let header = null;
 let messages = 0;
 let statistics = null;
@@ -37,6 +45,7 @@ for (let record; (record = reader.nextRecord()); ) {
     case "Message":
       messages += 1;
       counts.set(record.channelId, (counts.get(record.channelId) ?? 0) + 1);
+      decode(record);
       break;
     case "DataEnd":
       dataEnd = true;
@@ -58,6 +67,34 @@ for (let record; (record = reader.nextRecord()); ) {
   }
 }
 
+// Small JSON for a decoded message: long arrays shortened, bigints as strings.
+function brief(value) {
+  if (ArrayBuffer.isView(value) || Array.isArray(value)) {
+    const a = Array.from(value, brief);
+    return a.length > 4 ? { length: a.length, first: a[0], last: a[a.length - 1] } : a;
+  }
+  if (typeof value === "bigint") return value.toString();
+  if (value !== null && typeof value === "object") {
+    return Object.fromEntries(Object.entries(value).map(([k, v]) => [k, brief(v)]));
+  }
+  return value;
+}
+
+function decode(message) {
+  const channel = channels.get(message.channelId);
+  const schema = schemas.get(channel.schemaId);
+  if (channel.messageEncoding !== "cdr" || schema?.encoding !== "ros2msg") return;
+  let reader = decoders.get(channel.id);
+  if (!reader) {
+    reader = new MessageReader(parse(new TextDecoder().decode(schema.data), { ros2: true }));
+    decoders.set(channel.id, reader);
+  }
+  const value = reader.readMessage(message.data);
+  const entry = decoded.get(channel.topic) ?? { count: 0, first: brief(value) };
+  entry.count += 1;
+  decoded.set(channel.topic, entry);
+}
+
 const topics = [...channels.values()]
   .map((c) => ({
     name: c.topic,
@@ -71,3 +108,4 @@ const topics = [...channels.values()]
 console.log(
   JSON.stringify({ header, topics, messages, statistics, data_end: dataEnd, footer, done: reader.done() }),
 );
+console.log(JSON.stringify(Object.fromEntries([...decoded.entries()].sort())));
