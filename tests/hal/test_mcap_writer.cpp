@@ -10,6 +10,7 @@
 
 #include "hybridloc/algo/crc32.h"
 #include "hybridloc/hal/ros2_cdr.h"
+#include "support/heap_guard.h"
 #include "support/run_tool.h"
 #include "support/skip.h"
 
@@ -354,6 +355,16 @@ TEST(McapWriter, ARos2FileWalksWithItsCrcs) {
   const WalkResult bad = walk(storage, sink.size());
   CHECK_FALSE(bad.valid);
   STRCMP_EQUAL("data section CRC", bad.error.c_str());
+}
+
+TEST(McapWriter, WritingAndEncodingAllocateNothing) {
+  static std::uint8_t storage[64 * 1024];
+  MemoryByteSink sink(storage);
+  McapWriter w(sink);
+  test::HeapGuard guard;
+  write_ros2_file(w);
+  LONGS_EQUAL(0, guard.stop());
+  CHECK(w.state() == McapWriterState::kClosed);
 }
 
 TEST(McapWriter, TheReferenceReaderReadsOurFile) {
