@@ -7,6 +7,7 @@
 #   fuzz     clang with its sanitizer/libFuzzer runtime
 #   format   clang-format                                            (scripts/format.sh)
 #   peers    PCL and OpenCV: optional, for the benchmarks' peers only (large)
+#   node     Node.js and npm (the MCAP reference reader of tests/mcap_reference: npm ci there)
 #
 # Idempotent: when every package is there it changes nothing and needs no root. Otherwise it runs
 # `apt-get update` once and installs the missing ones, non-interactively, as root (or through sudo).
@@ -14,7 +15,7 @@
 set -euo pipefail
 
 usage() {
-  sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'
 }
 
 # Packages per group. An `:arch` suffix names a foreign architecture (multiarch).
@@ -25,6 +26,7 @@ group_packages() {
     fuzz) echo "clang libclang-rt-14-dev" ;;
     format) echo "clang-format" ;;
     peers) echo "libpcl-dev libopencv-dev" ;;
+    node) echo "nodejs npm" ;;
     *) return 1 ;;
   esac
 }

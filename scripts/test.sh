@@ -9,6 +9,13 @@ cd "$HYBRIDLOC_ROOT"
 
 start=$(date +%s)
 step deps scripts/deps.sh build
+# The MCAP reference reader (@mcap/core, locked in tests/mcap_reference/package-lock.json). Without node
+# or the npm registry its test reports itself skipped.
+command -v node >/dev/null 2>&1 || scripts/deps.sh node || echo "test.sh: no Node.js"
+if command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1; then
+  step npm npm ci --no-audit --no-fund --prefix tests/mcap_reference ||
+    echo "test.sh: npm ci failed: the MCAP reference check will be reported skipped"
+fi
 step configure cmake --preset test
 step build cmake --build --preset test --parallel "$HYBRIDLOC_JOBS"
 # -V: every test binary's own output (CppUTest's totals line, SKIPPED lines), which .ci/run counts.

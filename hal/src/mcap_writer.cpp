@@ -1,26 +1,13 @@
 #include "hybridloc/hal/mcap_writer.h"
 
+#include "hybridloc/base/crc32.h"
+
 #include <cstring>
 
 #include "hybridloc/hal/byte_order.h"
 
 namespace hybridloc::hal {
 namespace {
-
-constexpr std::uint32_t kCrc32Polynomial = 0xEDB88320u;  // reflected IEEE 802.3
-
-// The CRC-32 table, built at compile time.
-struct Crc32Table {
-  std::uint32_t entry[256] = {};
-  constexpr Crc32Table() {
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int bit = 0; bit < 8; ++bit) c = (c & 1u) ? (kCrc32Polynomial ^ (c >> 1)) : (c >> 1);
-      entry[i] = c;
-    }
-  }
-};
-constexpr Crc32Table kCrc32Table;
 
 constexpr std::uint64_t kStringPrefixSize = 4;
 constexpr std::uint64_t kStatisticsFixedSize = 8 + 2 + 4 + 4 + 4 + 4 + 8 + 8 + 4;
@@ -44,12 +31,6 @@ bool valid_string(const char* s) {
 
 }  // namespace
 
-std::uint32_t mcap_crc32_update(std::uint32_t crc, Span<const std::uint8_t> bytes) {
-  std::uint32_t c = crc ^ 0xFFFFFFFFu;
-  for (const std::uint8_t b : bytes) c = kCrc32Table.entry[(c ^ b) & 0xFFu] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
-
 Status MemoryByteSink::write(Span<const std::uint8_t> bytes) {
   if (bytes.size() > buffer_.size() - size_) return Status::kBufferTooSmall;
   if (!bytes.empty()) std::memcpy(buffer_.data() + size_, bytes.data(), bytes.size());
@@ -65,8 +46,8 @@ Status McapWriter::emit(Span<const std::uint8_t> bytes) {
     state_ = McapWriterState::kFailed;
     return s;
   }
-  if (in_data_section_) data_crc_ = mcap_crc32_update(data_crc_, bytes);
-  if (in_summary_) summary_crc_ = mcap_crc32_update(summary_crc_, bytes);
+  if (in_data_section_) data_crc_ = crc32_ieee_update(data_crc_, bytes);
+  if (in_summary_) summary_crc_ = crc32_ieee_update(summary_crc_, bytes);
   offset_ += bytes.size();
   return Status::kOk;
 }

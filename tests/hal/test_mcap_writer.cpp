@@ -1,3 +1,4 @@
+#include "hybridloc/base/crc32.h"
 #include "hybridloc/hal/mcap_writer.h"
 
 #include <unistd.h>
@@ -218,9 +219,9 @@ class LimitedSink final : public ByteSink {
 TEST_GROUP(McapWriter){};
 
 TEST(McapWriter, Crc32IsZlibs) {
-  LONGS_EQUAL(0xCBF43926u, mcap_crc32_update(0, text_bytes("123456789")));
+  LONGS_EQUAL(0xCBF43926u, crc32_ieee_update(0, text_bytes("123456789")));
   const Span<const std::uint8_t> all = text_bytes("hybridloc writes MCAP");
-  const std::uint32_t split = mcap_crc32_update(mcap_crc32_update(0, all.subspan(0, 7)), all.subspan(7, 100));
+  const std::uint32_t split = crc32_ieee_update(crc32_ieee_update(0, all.subspan(0, 7)), all.subspan(7, 100));
   LONGS_EQUAL(algo::crc32_ieee(all), split);
 }
 

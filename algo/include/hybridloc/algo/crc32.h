@@ -1,18 +1,11 @@
-// CRC-32 (IEEE 802.3, the zlib/PNG one: reflected polynomial 0xEDB88320, initial and
-// final XOR 0xFFFFFFFF; CRC32("123456789") = 0xCBF43926). Used by the map image
-// (map_image.h) for its header, section table and sections.
+// CRC-32 (IEEE) for the map image: the one in base (base/crc32.h).
 #pragma once
 
-#include <cstdint>
-
-#include "hybridloc/base/span.h"
+#include "hybridloc/base/crc32.h"
 
 namespace hybridloc::algo {
 
-// CRC of `bytes`.
-std::uint32_t crc32_ieee(Span<const std::uint8_t> bytes);
-
-// Incremental form: crc32_ieee(a ++ b) == crc32_ieee_update(crc32_ieee(a), b).
-std::uint32_t crc32_ieee_update(std::uint32_t crc, Span<const std::uint8_t> bytes);
+using ::hybridloc::crc32_ieee;
+using ::hybridloc::crc32_ieee_update;
 
 }  // namespace hybridloc::algo

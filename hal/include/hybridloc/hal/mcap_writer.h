@@ -79,11 +79,6 @@ enum class McapWriterState : std::uint8_t {
   kFailed,  // the sink returned an error; nothing more is written
 };
 
-// CRC-32 as zlib's (reflected 0xEDB88320, init and final XOR 0xFFFFFFFF). Incremental:
-// mcap_crc32_update(mcap_crc32_update(0, a), b) == CRC of a ++ b. hal-local: hal may not use algo's
-// crc32 (the same function).
-std::uint32_t mcap_crc32_update(std::uint32_t crc, Span<const std::uint8_t> bytes);
-
 class McapWriter {
  public:
   explicit McapWriter(ByteSink& sink) : sink_(sink) {}
