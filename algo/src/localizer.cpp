@@ -226,9 +226,10 @@ Status Localizer::laser_only(const Map& map, const Observation& obs, const Local
   }
   out->status = fine(map, obs, config, seeds_.span(), snapshots, out);
   if (out->status != Status::kOk) return out->status;
-  no_recognition_.nodes.clear();
-  no_recognition_.recognized_labels.clear();
-  StepContext ctx = context(map, obs, config, no_recognition_, snapshots);
+  // The laser alone recognizes nothing: the steps see an empty recognition.
+  recognition_.nodes.clear();
+  recognition_.recognized_labels.clear();
+  StepContext ctx = context(map, obs, config, recognition_, snapshots);
   run_refiners(ctx, kScopeLaserOnly, out);
   measure_laser_only(ctx, out);
   run_vetoes(ctx, kScopeLaserOnly, out);

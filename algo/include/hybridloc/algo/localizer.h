@@ -162,8 +162,7 @@ class Localizer {
 
   Recognizer recognizer_;
   FinePoseEstimator fine_;
-  RecognitionResult recognition_;
-  RecognitionResult no_recognition_;  // the laser alone: nothing recognized
+  RecognitionResult recognition_;  // the last answer's (empty for the laser alone)
   StaticVector<FineSeed, kMaxFineSeeds> seeds_;
   StaticVector<FineSeed, 2 * kMaxFineSeeds> places_;  // the vetoes' scratch
   LaserGlobalSearch laser_search_;
