@@ -26,20 +26,11 @@ double signed_area_mm2(const Polygon& p) {
 }
 
 double distance_to_segment_mm(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const double ex = b.x_mm - a.x_mm, ey = b.y_mm - a.y_mm;
-  const double len2 = ex * ex + ey * ey;
-  double t = 0.0;
-  if (len2 > 0.0) t = std::clamp(((p.x_mm - a.x_mm) * ex + (p.y_mm - a.y_mm) * ey) / len2, 0.0, 1.0);
-  return std::hypot(p.x_mm - (a.x_mm + t * ex), p.y_mm - (a.y_mm + t * ey));
+  return algo::distance_to_segment_mm(p, a, b);
 }
 
 double distance_to_boundary_mm(const Polygon& poly, const Vec2& p) {
-  double best = INFINITY;
-  const std::size_t n = poly.vertices_mm.size();
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-    best = std::min(best, distance_to_segment_mm(p, poly.vertices_mm[j], poly.vertices_mm[i]));
-  }
-  return best;
+  return algo::distance_to_boundary_mm(poly.vertices_mm.data(), poly.vertices_mm.size(), p);
 }
 
 }  // namespace detail

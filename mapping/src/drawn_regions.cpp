@@ -35,20 +35,8 @@ bool contains(const Region& r, const Vertex& p) {
   return algo::polygon_contains(r.data(), r.size(), p);
 }
 
-double distance_to_segment_mm(const Vertex& p, const Vertex& a, const Vertex& b) {
-  const double ex = b.x_mm - a.x_mm, ey = b.y_mm - a.y_mm;
-  const double len2 = ex * ex + ey * ey;
-  double t = 0.0;
-  if (len2 > 0.0) t = std::clamp(((p.x_mm - a.x_mm) * ex + (p.y_mm - a.y_mm) * ey) / len2, 0.0, 1.0);
-  return std::hypot(p.x_mm - (a.x_mm + t * ex), p.y_mm - (a.y_mm + t * ey));
-}
-
 double distance_to_boundary_mm(const Region& r, const Vertex& p) {
-  double best = INFINITY;
-  const std::size_t n = r.size();
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++)
-    best = std::min(best, distance_to_segment_mm(p, r[j], r[i]));
-  return best;
+  return algo::distance_to_boundary_mm(r.data(), r.size(), p);
 }
 
 // Length of the overlap of two segments lying on one line (0 if not collinear).

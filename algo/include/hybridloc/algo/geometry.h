@@ -92,6 +92,29 @@ bool polygon_contains(const V* vertices, std::size_t count, const V& q) {
   return count >= 3 && inside;
 }
 
+// Distance from p to the segment a-b and to the boundary of the polygon `vertices` (count >= 1), in double
+// precision, for the host's double vertices (world regions, drawn regions).
+template <typename V>
+double distance_to_segment_mm(const V& p, const V& a, const V& b) {
+  const double ex = b.x_mm - a.x_mm, ey = b.y_mm - a.y_mm;
+  const double len2 = ex * ex + ey * ey;
+  double t = 0.0;
+  if (len2 > 0.0) {
+    t = ((p.x_mm - a.x_mm) * ex + (p.y_mm - a.y_mm) * ey) / len2;
+    t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+  }
+  return std::hypot(p.x_mm - (a.x_mm + t * ex), p.y_mm - (a.y_mm + t * ey));
+}
+template <typename V>
+double distance_to_boundary_mm(const V* vertices, std::size_t count, const V& p) {
+  double best = HUGE_VAL;
+  for (std::size_t i = 0, j = count - 1; i < count; j = i++) {
+    const double d = distance_to_segment_mm(p, vertices[j], vertices[i]);
+    if (d < best) best = d;
+  }
+  return best;
+}
+
 inline bool is_finite(const Point2& p) {
   return std::isfinite(p.x_mm) && std::isfinite(p.y_mm);
 }
