@@ -41,8 +41,7 @@ target_compile_options(hybridloc_hal_fuzz PRIVATE ${HYBRIDLOC_FUZZ_FLAGS}
 # none of them uses Eigen). tests/ for the header-only map comparison.
 add_library(hybridloc_algo_map_fuzz STATIC ${HYBRIDLOC_FUZZ_ROOT}/algo/src/map_image.cpp
                                            ${HYBRIDLOC_FUZZ_ROOT}/algo/src/map_model.cpp
-                                           ${HYBRIDLOC_FUZZ_ROOT}/algo/src/grid_image.cpp
-                                           ${HYBRIDLOC_FUZZ_ROOT}/algo/src/crc32.cpp)
+                                           ${HYBRIDLOC_FUZZ_ROOT}/algo/src/grid_image.cpp)
 target_include_directories(hybridloc_algo_map_fuzz PUBLIC ${HYBRIDLOC_FUZZ_ROOT}/algo/include
                                                           ${HYBRIDLOC_FUZZ_ROOT}/base/include
                                                           ${HYBRIDLOC_FUZZ_ROOT}/tests)
