@@ -30,6 +30,7 @@ int stop_signals_open() {
   sigemptyset(&set);
   sigaddset(&set, SIGTERM);
   sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGHUP);  // the terminal or the session went away: stop cleanly as well
   if (::sigprocmask(SIG_BLOCK, &set, nullptr) != 0) return -1;
   return ::signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
 }
@@ -48,6 +49,7 @@ int stop_signal(int fd) {
 const char* stop_signal_name(int signo) {
   if (signo == SIGTERM) return "SIGTERM";
   if (signo == SIGINT) return "SIGINT";
+  if (signo == SIGHUP) return "SIGHUP";
   return "signal";
 }
 

@@ -302,7 +302,9 @@ TEST(FirmwareSocket, SigtermRemovesTheSocketAndTemporaryFiles) {
   CHECK_TEXT(has(slurp(io.stderr_path), "SIGTERM: stopped"), slurp(io.stderr_path).c_str());
 }
 
-TEST(FirmwareSocket, SigintStopsTheStdioServiceAndRemovesItsTemporaryFiles) {
+namespace {
+// The stdio service started, then `signo` alone (stdin stays open) ends it with exit 0 and no file left.
+void check_signal_stops_the_stdio_service(int signo) {
   TempDir dir;
   int in[2];
   CHECK(pipe(in) == 0);
@@ -319,10 +321,19 @@ TEST(FirmwareSocket, SigintStopsTheStdioServiceAndRemovesItsTemporaryFiles) {
     if (has(slurp(io.stderr_path), "static storage")) board_dirs = sim_board_dirs(pid, since);
   }
   LONGS_EQUAL(1, board_dirs.size());
-  CHECK(kill(pid, SIGINT) == 0);  // stdin stays open: only the signal ends it
+  CHECK(kill(pid, signo) == 0);  // stdin stays open: only the signal ends it
   LONGS_EQUAL(0, wait_exit(pid));
   close(in[1]);
   CHECK_TEXT(!exists(board_dirs[0]), board_dirs[0].c_str());
+}
+}  // namespace
+
+TEST(FirmwareSocket, SigintStopsTheStdioServiceAndRemovesItsTemporaryFiles) {
+  check_signal_stops_the_stdio_service(SIGINT);
+}
+
+TEST(FirmwareSocket, SighupStopsTheServiceCleanlyToo) {
+  check_signal_stops_the_stdio_service(SIGHUP);
 }
 
 TEST(FirmwareSocket, ClosedStdoutDoesNotSendAnswersIntoTheCanBus) {
