@@ -31,6 +31,7 @@
 #include "hybridloc/sim/simulator.h"
 #include "hybridloc/sim/textures.h"
 #include "hybridloc/sim/world.h"
+#include "support/run_tool.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>
@@ -100,17 +101,7 @@ Run run_fw(const std::string& map, const std::vector<std::string>& requests,
   const std::string cmd =
       std::string(HYBRIDLOC_FW_BINARY) + " --board sim --map " + map + " --sim-world home --sim-camera " +
       (camera == Camera::kRendered ? "rendered" : "features") + " --stdio < " + in_tmpl + " 2> " + err_tmpl;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p != nullptr) {
-    char buf[16384];
-    while (fgets(buf, sizeof buf, p) != nullptr) {
-      std::string line = buf;
-      if (!line.empty() && line.back() == '\n') line.pop_back();
-      r.answers.push_back(line);
-    }
-    const int status = pclose(p);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
+  r.answers = hybridloc::test::run_lines(cmd, &r.exit_code);
   std::ifstream e(err_tmpl);
   std::stringstream ss;
   ss << e.rdbuf();

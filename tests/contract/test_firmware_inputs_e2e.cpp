@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hybridloc/base/utf8.h"
+#include "support/run_tool.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
 #include <CppUTest/TestHarness.h>
@@ -56,17 +57,7 @@ FwRun run_fw(const std::string& options, const std::vector<std::string>& request
   fclose(f);
   const std::string cmd =
       "timeout 60 " + std::string(HYBRIDLOC_FW_BINARY) + " " + options + " --stdio < " + in + " 2> " + err;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p != nullptr) {
-    char buf[16384];
-    while (fgets(buf, sizeof buf, p) != nullptr) {
-      std::string line = buf;
-      if (!line.empty() && line.back() == '\n') line.pop_back();
-      r.answers.push_back(line);
-    }
-    const int status = pclose(p);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
+  r.answers = hybridloc::test::run_lines(cmd, &r.exit_code);
   r.errors = slurp(err);
 #else
   (void)options;

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <string>
+#include <vector>
 
 namespace hybridloc::test {
 
@@ -24,6 +25,24 @@ inline ToolRun run_tool(const char* binary, const std::string& args) {
   const int status = pclose(p);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+// Runs a shell command line and returns its stdout line by line (without the newlines); *exit_code gets
+// the exit code (-1 when it did not exit normally, or the command could not start).
+inline std::vector<std::string> run_lines(const std::string& cmd, int* exit_code) {
+  std::vector<std::string> lines;
+  *exit_code = -1;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return lines;
+  char buf[16384];
+  while (fgets(buf, sizeof buf, p) != nullptr) {
+    std::string line = buf;
+    if (!line.empty() && line.back() == '\n') line.pop_back();
+    lines.push_back(line);
+  }
+  const int status = pclose(p);
+  *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return lines;
 }
 
 }  // namespace hybridloc::test
