@@ -91,7 +91,9 @@ class Soak {
   Soak(std::string sock, algo::Rng& rng) : sock_(std::move(sock)), rng_(rng) {}
 
   // Runs until `until` requests were answered or refused; false (with *why) on a broken promise.
-  bool run(int until, std::string* why);
+  // Runs until `until` requests are answered or refused and at least `stallers_closed` stallers have
+  // been closed by the service (how many stall in a run depends on its speed, not on the count).
+  bool run(int until, std::string* why, int stallers_closed = 0);
   // Closes every client and staller and waits until the service has seen them go.
   void quiesce();
   const Tally& tally() const { return t_; }
@@ -226,9 +228,9 @@ void Soak::step_staller(Staller& s) {
   }
 }
 
-bool Soak::run(int until, std::string* why) {
+bool Soak::run(int until, std::string* why, int stallers_closed) {
   const double start = now_s();
-  while (t_.answered + t_.refused < until) {
+  while (t_.answered + t_.refused < until || t_.stallers_closed < stallers_closed) {
     if (now_s() - start > kTimeLimitS) {
       *why = "out of time";
       return false;
@@ -300,7 +302,7 @@ TEST(FirmwareSocketSoak, TenThousandRequestsFromClientsThatStallAndVanishAreAllA
   soak.quiesce();
   const int fds_warm = fd_count(pid);
   const long rss_warm = rss_kb(pid);
-  CHECK_TEXT(soak.run(kRequests, &why), why.c_str());
+  CHECK_TEXT(soak.run(kRequests, &why, 10), why.c_str());
   soak.quiesce();
   const int fds_end = fd_count(pid);
   const long rss_end = rss_kb(pid);
