@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,12 +32,18 @@ struct RecordedView {
   // Where the robot stood for this view: kAtNodePoint, or an index into Recording::scans, the scan
   // taken at one of the node's stations (a place the mapper also stood at for this node).
   std::size_t scan = kAtNodePoint;
+  // Which sweep of the node took it: 0 the node point's, k >= 1 the k-th station's (MCAP recordings
+  // name it; the text format leaves 0 and says it by `scan`).
+  std::uint32_t station = 0;
 };
 
 struct RecordedFeature {
   algo::Feature feature;  // descriptor and 3D position in the robot frame where its view was taken
   std::size_t view = 0;   // index into RecordedNode::views
   float strength = 0.0f;  // the keypoint's detector response (0 when the camera gives none)
+  // The keypoint in its view's rectified left image, px (negative: not known, as in the text format).
+  float u_px = -1.0f;
+  float v_px = -1.0f;
   std::string label;      // the mapper's label of the object it lies on; empty: not labelled
 };
 
