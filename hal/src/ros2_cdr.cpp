@@ -218,3 +218,45 @@ const char kRos2OdometrySchema[] =
 #undef HL_ROS2_HEADER_MSG
 
 }  // namespace hybridloc::hal
+
+namespace hybridloc::hal {
+
+// Stubs: implemented in the next commit.
+void CdrWriter::put_f64_sequence(Span<const double> values) {
+  put_u32(static_cast<std::uint32_t>(values.size()));
+  for (const double v : values) put_f64(v);
+}
+void CdrWriter::put_u8_sequence(Span<const std::uint8_t> values) {
+  put_u32(static_cast<std::uint32_t>(values.size()));
+  for (const std::uint8_t v : values) put_u8(v);
+}
+Result<std::size_t> encode_image(const Ros2Image&, Span<std::uint8_t>) {
+  return Status::kInvalidArgument;
+}
+Result<std::size_t> encode_camera_info(const Ros2CameraInfo&, Span<std::uint8_t>) {
+  return Status::kInvalidArgument;
+}
+Result<std::size_t> encode_joint_state(const Ros2JointState&, Span<std::uint8_t>) {
+  return Status::kInvalidArgument;
+}
+Result<std::size_t> encode_view_features(const HybridlocViewFeatures&, Span<std::uint8_t>) {
+  return Status::kInvalidArgument;
+}
+Result<std::size_t> encode_node_mark(const HybridlocNodeMark&, Span<std::uint8_t>) {
+  return Status::kInvalidArgument;
+}
+Status scan_points_to_ranges(Span<const MergedPoint>, Span<float>) {
+  return Status::kInvalidArgument;
+}
+const char kRos2ImageSchemaName[] = "sensor_msgs/msg/Image";
+const char kRos2ImageSchema[] = "";
+const char kRos2CameraInfoSchemaName[] = "sensor_msgs/msg/CameraInfo";
+const char kRos2CameraInfoSchema[] = "";
+const char kRos2JointStateSchemaName[] = "sensor_msgs/msg/JointState";
+const char kRos2JointStateSchema[] = "";
+const char kHybridlocViewFeaturesSchemaName[] = "hybridloc_msgs/msg/ViewFeatures";
+const char kHybridlocViewFeaturesSchema[] = "";
+const char kHybridlocNodeMarkSchemaName[] = "hybridloc_msgs/msg/NodeMark";
+const char kHybridlocNodeMarkSchema[] = "";
+
+}  // namespace hybridloc::hal
