@@ -117,7 +117,7 @@ struct Ros2Image {
   const char* encoding = "mono8";  // at most kCdrEncodingCapacity bytes
   std::uint8_t is_bigendian = 0;
   std::uint32_t step = 0;         // bytes per row
-  Span<const std::uint8_t> data;  // height * step bytes (not checked), at most kCdrImageDataCapacity
+  Span<const std::uint8_t> data;  // exactly height * step bytes, at most kCdrImageDataCapacity
 };
 
 // sensor_msgs/msg/RegionOfInterest.
