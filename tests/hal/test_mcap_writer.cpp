@@ -199,6 +199,122 @@ void write_ros2_file(McapWriter& w) {
   CHECK(ok(w.close()));
 }
 
+// One message of every type the recorder writes, each on its own channel (schemas 1..7).
+void write_all_types_file(McapWriter& w) {
+  CHECK(ok(w.open("ros2", "hybridloc-test")));
+  const struct {
+    const char* name;
+    const char* text;
+    const char* topic;
+  } types[] = {
+      {kRos2LaserScanSchemaName, kRos2LaserScanSchema, "/scan"},
+      {kRos2OdometrySchemaName, kRos2OdometrySchema, "/odom"},
+      {kRos2ImageSchemaName, kRos2ImageSchema, "/stereo/left/image_rect"},
+      {kRos2CameraInfoSchemaName, kRos2CameraInfoSchema, "/stereo/right/camera_info"},
+      {kRos2JointStateSchemaName, kRos2JointStateSchema, "/pan_tilt/joint_states"},
+      {kHybridlocViewFeaturesSchemaName, kHybridlocViewFeaturesSchema, "/hybridloc/features"},
+      {kHybridlocNodeMarkSchemaName, kHybridlocNodeMarkSchema, "/hybridloc/node"},
+  };
+  for (std::uint16_t i = 0; i < 7; ++i) {
+    const std::uint16_t id = static_cast<std::uint16_t>(i + 1);
+    CHECK(ok(w.add_schema(id, types[i].name, "ros2msg", text_bytes(types[i].text))));
+    CHECK(ok(w.add_channel(id, id, types[i].topic, "cdr")));
+  }
+  static std::uint8_t buf[64 * 1024];
+  Ros2Header header;
+  header.stamp.sec = 7;
+  header.stamp.nanosec = 500;
+  header.frame_id = "base_link";
+  const auto put = [&](std::uint16_t channel, const Result<std::size_t>& n) {
+    CHECK_TEXT(n.ok(), status_message(n.status()));
+    const std::uint64_t t_ns = 7000000500ull + channel;
+    CHECK(ok(w.write_message(channel, 0, t_ns, t_ns, Span<const std::uint8_t>(buf, n.value()))));
+  };
+
+  // /scan from merged points: bearing +pi at 1.5 m (bin 0), bearing 0 at 1 m (bin 720).
+  MergedPoint points[2];
+  points[0].x_mm = -1500.0f;
+  points[1].x_mm = 1000.0f;
+  static float ranges[kScanBins];
+  CHECK(ok(scan_points_to_ranges(points, ranges)));
+  Ros2LaserScan scan;
+  scan.header = header;
+  scan.angle_min_rad = static_cast<float>(kScanAngleMinRad);
+  scan.angle_max_rad = static_cast<float>(kScanAngleMinRad + (kScanBins - 1) * kScanAngleIncrementRad);
+  scan.angle_increment_rad = static_cast<float>(kScanAngleIncrementRad);
+  scan.range_max_m = 8.25f;
+  scan.ranges_m = ranges;
+  put(1, encode_laser_scan(scan, buf));
+
+  Ros2Odometry odom;
+  odom.header = header;
+  odom.header.frame_id = "odom";
+  odom.child_frame_id = "base_link";
+  odom.position_m[0] = 1.25;
+  odom.pose_covariance[0] = -1.0;
+  put(2, encode_odometry(odom, buf));
+
+  std::uint8_t pixels[12];
+  for (std::uint8_t i = 0; i < 12; ++i) pixels[i] = static_cast<std::uint8_t>(i * 20);
+  Ros2Image image;
+  image.header = header;
+  image.header.frame_id = "stereo_left_optical";
+  image.height = 3;
+  image.width = 4;
+  image.step = 4;
+  image.data = pixels;
+  put(3, encode_image(image, buf));
+
+  Ros2CameraInfo info;
+  info.header = header;
+  info.header.frame_id = "stereo_right_optical";
+  info.height = 3;
+  info.width = 4;
+  const double k[9] = {500.0, 0.0, 2.0, 0.0, 500.0, 1.5, 0.0, 0.0, 1.0};
+  for (int i = 0; i < 9; ++i) info.k[i] = k[i];
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) info.p[4 * r + c] = k[3 * r + c];
+  }
+  info.p[3] = -60.0;  // -f * B, B = 0.12 m
+  put(4, encode_camera_info(info, buf));
+
+  const char* const names[2] = {"pan", "tilt"};
+  const double position[2] = {0.5, -0.25};
+  Ros2JointState joints;
+  joints.header = header;
+  joints.names = names;
+  joints.position = position;
+  put(5, encode_joint_state(joints, buf));
+
+  const float u[3] = {10.5f, 20.0f, 30.25f};
+  const float v[3] = {1.0f, 2.0f, 3.0f};
+  const float strength[3] = {0.5f, 0.25f, 0.125f};
+  const double xyz[9] = {1.0, 2.0, 0.5, 3.0, -1.0, 0.75, 4.0, 0.0, 1.25};
+  static float descriptors[3 * 36];
+  for (std::size_t i = 0; i < 3 * 36; ++i) descriptors[i] = 0.0078125f * static_cast<float>(i);
+  HybridlocViewFeatures features;
+  features.header = header;
+  features.node = "kitchen";
+  features.station = 1;
+  features.view = 2;
+  features.pan_rad = 0.5;
+  features.tilt_rad = -0.125;
+  features.u_px = u;
+  features.v_px = v;
+  features.strength = strength;
+  features.points_m = xyz;
+  features.descriptors = descriptors;
+  put(6, encode_view_features(features, buf));
+
+  HybridlocNodeMark mark;
+  mark.header = header;
+  mark.node = "kitchen";
+  mark.station = 1;
+  mark.views = 8;
+  put(7, encode_node_mark(mark, buf));
+  CHECK(ok(w.close()));
+}
+
 // A sink that fails after `limit` bytes (a full disk).
 class LimitedSink final : public ByteSink {
  public:
@@ -396,19 +512,75 @@ TEST(McapWriter, TheReferenceReaderReadsOurFile) {
       "\"end_ns\":\"1800000000\"},\"data_end\":true,\"footer\":true,\"done\":true}\n"
       // The first message of each topic as @foxglove/rosmsg2-serialization decodes it with our schema.
       "{\"/"
-      "odom\":{\"count\":3,\"first\":{\"header\":{\"stamp\":{\"sec\":1,\"nanosec\":0},\"frame_id\":\"odom\"},"
+      "odom\":{\"count\":3,\"identical\":3,\"first\":{\"header\":{\"stamp\":{\"sec\":1,\"nanosec\":0},"
+      "\"frame_id\":\"odom\"},"
       "\"child_frame_id\":\"base_link\",\"pose\":{\"pose\":{\"position\":{\"x\":0.5,\"y\":-2,\"z\":0.25},"
       "\"orientation\":{\"x\":0,\"y\":0,\"z\":0.6,\"w\":0.8}},\"covariance\":{\"length\":36,\"first\":0.01,"
       "\"last\":0.02}},\"twist\":{\"twist\":{\"linear\":{\"x\":0.3,\"y\":0,\"z\":0},\"angular\":{\"x\":0,"
       "\"y\":0,\"z\":-0.125}},\"covariance\":{\"length\":36,\"first\":0.5,\"last\":0.75}}}},"
       "\"/"
-      "scan\":{\"count\":5,\"first\":{\"header\":{\"stamp\":{\"sec\":1,\"nanosec\":0},\"frame_id\":\"laser\"}"
+      "scan\":{\"count\":5,\"identical\":5,\"first\":{\"header\":{\"stamp\":{\"sec\":1,\"nanosec\":0},"
+      "\"frame_id\":\"laser\"}"
       ","
       "\"angle_min\":-2.8125,\"angle_max\":2.8125,\"angle_increment\":0.015625,\"time_increment\":0."
       "000244140625,"
       "\"scan_time\":0.125,\"range_min\":0.5,\"range_max\":80,\"ranges\":{\"length\":361,\"first\":1,"
       "\"last\":3.8125},\"intensities\":[10,20,30]}}}\n",
       run.output.c_str());
+}
+
+// Every message type of the recorder, read by @mcap/core and decoded by @foxglove/rosmsg2-serialization
+// with our schemas; the reference's MessageWriter encodes each decoded message back to our bytes.
+TEST(McapWriter, TheReferenceReaderDecodesEveryRecorderMessage) {
+  const std::string dir = std::string(HYBRIDLOC_SOURCE_DIR) + "/tests/mcap_reference";
+  if (access((dir + "/node_modules/@mcap/core/package.json").c_str(), R_OK) != 0) {
+    HYBRIDLOC_SKIP_TEST("tests/mcap_reference/node_modules absent (npm install --no-audit --no-fund there)");
+  }
+  if (test::run_tool("node", "--version").exit_code != 0) HYBRIDLOC_SKIP_TEST("node not installed");
+  static std::uint8_t storage[64 * 1024];
+  MemoryByteSink sink(storage);
+  McapWriter w(sink);
+  write_all_types_file(w);
+  char path[] = "/tmp/hybridloc-mcap-XXXXXX";
+  const int fd = mkstemp(path);
+  CHECK(fd >= 0);
+  CHECK(write(fd, storage, sink.size()) == static_cast<ssize_t>(sink.size()));
+  close(fd);
+  const test::ToolRun run = test::run_tool("node", dir + "/read.mjs " + path);
+  unlink(path);
+  LONGS_EQUAL_TEXT(0, run.exit_code, run.output.c_str());
+  const std::string& out = run.output;
+  const char* expected[] = {
+      "\"messages\":7,\"statistics\":{\"messages\":7,\"schemas\":7,\"channels\":7",
+      "\"data_end\":true,\"footer\":true,\"done\":true}\n",
+      // Each topic: one message, decoded, and re-encoded by the reference to the same bytes.
+      "\"/hybridloc/features\":{\"count\":1,\"identical\":1,",
+      "\"/hybridloc/node\":{\"count\":1,\"identical\":1,",
+      "\"/odom\":{\"count\":1,\"identical\":1,",
+      "\"/pan_tilt/joint_states\":{\"count\":1,\"identical\":1,",
+      "\"/scan\":{\"count\":1,\"identical\":1,",
+      "\"/stereo/left/image_rect\":{\"count\":1,\"identical\":1,",
+      "\"/stereo/right/camera_info\":{\"count\":1,\"identical\":1,",
+      // Fields of each type.
+      "\"header\":{\"stamp\":{\"sec\":7,\"nanosec\":500},\"frame_id\":\"base_link\"},\"node\":\"kitchen\","
+      "\"station\":1,\"view\":2,\"pan_rad\":0.5,\"tilt_rad\":-0.125,\"descriptor_dim\":36,"
+      "\"u_px\":[10.5,20,30.25],\"v_px\":[1,2,3],\"strength\":[0.5,0.25,0.125],"
+      "\"points\":[{\"x\":1,\"y\":2,\"z\":0.5},{\"x\":3,\"y\":-1,\"z\":0.75},{\"x\":4,\"y\":0,\"z\":1.25}],"
+      "\"descriptors\":{\"length\":108,\"first\":0,\"last\":0.8359375}",
+      "\"node\":\"kitchen\",\"station\":1,\"views\":8}",
+      "\"frame_id\":\"odom\"},\"child_frame_id\":\"base_link\",\"pose\":{\"pose\":{\"position\":{\"x\":1.25,",
+      "\"covariance\":{\"length\":36,\"first\":-1,\"last\":0}",
+      "\"name\":[\"pan\",\"tilt\"],\"position\":[0.5,-0.25],\"velocity\":[],\"effort\":[]}",
+      "\"range_max\":8.25,\"ranges\":{\"length\":1440,\"first\":1.5,\"last\":null}",
+      "\"frame_id\":\"stereo_left_optical\"},\"height\":3,\"width\":4,\"encoding\":\"mono8\","
+      "\"is_bigendian\":0,\"step\":4,\"data\":{\"length\":12,\"first\":0,\"last\":220}}",
+      "\"frame_id\":\"stereo_right_optical\"},\"height\":3,\"width\":4,\"distortion_model\":\"plumb_bob\","
+      "\"d\":[],\"k\":{\"length\":9,\"first\":500,\"last\":1},\"r\":{\"length\":9,\"first\":1,\"last\":1},"
+      "\"p\":{\"length\":12,\"first\":500,\"last\":0},\"binning_x\":0,\"binning_y\":0,"
+      "\"roi\":{\"x_offset\":0,\"y_offset\":0,\"height\":0,\"width\":0,\"do_rectify\":false}}",
+  };
+  for (const char* e : expected)
+    CHECK_TEXT(out.find(e) != std::string::npos, (std::string(e) + "\nin\n" + out).c_str());
 }
 
 TEST_GROUP(Ros2Cdr){};

@@ -3,14 +3,16 @@
 // and prints two lines of JSON:
 //   1. header, topics (sorted by name) with their schema, encodings and message counts, the number of
 //      messages, the summary's Statistics, and whether DataEnd and the Footer were seen;
-//   2. per topic, the first message decoded (arrays of more than 4 elements as {length, first, last}),
-//      and how many messages of the topic decoded.
+//   2. per topic, how many messages decoded, how many of them @foxglove/rosmsg2-serialization's
+//      MessageWriter encodes back to exactly the bytes of the file ("identical": our CDR layout is the
+//      reference's, padding included), and the first message decoded (arrays of more than 4 elements
+//      as {length, first, last}).
 // Exits non-zero (with the reason on stderr) when a reader refuses the file or a message.
 // Usage: node read.mjs FILE.mcap       (tests/hal/test_mcap_writer.cpp runs it)
 import { readFileSync } from "node:fs";
 import { McapStreamReader } from "@mcap/core";
 import { parse } from "@foxglove/rosmsg";
-import { MessageReader } from "@foxglove/rosmsg2-serialization";
+import { MessageReader, MessageWriter } from "@foxglove/rosmsg2-serialization";
 
 const path = process.argv[2];
 if (!path) {
@@ -24,7 +26,7 @@ reader.append(new Uint8Array(readFileSync(path)));
 const schemas = new Map();
 const channels = new Map();
 const counts = new Map();
-const decoders = new Map(); // channel id -> MessageReader
+const decoders = new Map(); // channel id -> { reader: MessageReader, writer: MessageWriter }
 const decoded = new Map(); // topic -> { count, first }
 let header = null;
 let messages = 0;
@@ -80,18 +82,26 @@ function brief(value) {
   return value;
 }
 
+function sameBytes(a, b) {
+  if (a.length !== b.length) return false;
+  for (let i = 0; i < a.length; i += 1) if (a[i] !== b[i]) return false;
+  return true;
+}
+
 function decode(message) {
   const channel = channels.get(message.channelId);
   const schema = schemas.get(channel.schemaId);
   if (channel.messageEncoding !== "cdr" || schema?.encoding !== "ros2msg") return;
-  let reader = decoders.get(channel.id);
-  if (!reader) {
-    reader = new MessageReader(parse(new TextDecoder().decode(schema.data), { ros2: true }));
-    decoders.set(channel.id, reader);
+  let codec = decoders.get(channel.id);
+  if (!codec) {
+    const definitions = parse(new TextDecoder().decode(schema.data), { ros2: true });
+    codec = { reader: new MessageReader(definitions), writer: new MessageWriter(definitions) };
+    decoders.set(channel.id, codec);
   }
-  const value = reader.readMessage(message.data);
-  const entry = decoded.get(channel.topic) ?? { count: 0, first: brief(value) };
+  const value = codec.reader.readMessage(message.data);
+  const entry = decoded.get(channel.topic) ?? { count: 0, identical: 0, first: brief(value) };
   entry.count += 1;
+  if (sameBytes(codec.writer.writeMessage(value), message.data)) entry.identical += 1;
   decoded.set(channel.topic, entry);
 }
 
