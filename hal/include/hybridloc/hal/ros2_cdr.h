@@ -223,6 +223,7 @@ extern const char kHybridlocNodeMarkSchema[];
 constexpr std::size_t kScanBins = 1440;
 constexpr double kScanAngleMinRad = -kPi;
 constexpr double kScanAngleIncrementRad = 2.0 * kPi / static_cast<double>(kScanBins);
+static_assert(kScanBins <= kCdrScanRangesCapacity, "a /scan must fit one LaserScan");
 
 // A merged scan's points (robot frame, mm) -> ranges_m (exactly kScanBins values): each point goes to
 // the bin nearest its bearing atan2(y, x) (rounded: the bearing error is at most half an increment,
