@@ -21,6 +21,10 @@ struct RecordedScan {
   // The robot pose by odometry when the scan was taken (the odometry frame: where odometry started).
   // Drifts; the map builder only trusts its increments between consecutive scans as a first guess.
   algo::Pose2 odometry;
+  // false: recorded without odometry (an MCAP recording without /odom); `odometry` is then meaningless
+  // and the scan graph matches the scan to the one before it without a guess. The text format always
+  // has odometry.
+  bool has_odometry = true;
   std::vector<algo::Point2> points_mm;  // both lasers, robot frame
 };
 
@@ -44,7 +48,7 @@ struct RecordedFeature {
   // The keypoint in its view's rectified left image, px (negative: not known, as in the text format).
   float u_px = -1.0f;
   float v_px = -1.0f;
-  std::string label;      // the mapper's label of the object it lies on; empty: not labelled
+  std::string label;  // the mapper's label of the object it lies on; empty: not labelled
 };
 
 struct RecordedNode {
