@@ -182,34 +182,36 @@ class McapReader {
   const McapSchemaEntry* find_schema(std::uint16_t id) const;
 
  private:
-  // A field cursor over [pos, end) of the source, read through the window.
+  // A field cursor over [pos, end) of the source, read through the window; the first error sticks
+  // (kParseError: a field overruns its record; kCapacityExceeded: a string past its capacity; kIoError).
   struct Cursor {
     std::uint64_t pos = 0;
     std::uint64_t end = 0;
-    bool ok = true;
+    Status status = Status::kOk;
   };
 
   bool fetch(std::uint64_t offset, std::size_t n);  // makes [offset, offset + n) hold in the window
-  bool get_bytes(Cursor* c, std::uint8_t* out, std::size_t n);
+  bool get_bytes(Cursor* c, std::uint8_t* out, std::size_t n);  // out null: skip
   std::uint16_t get_u16(Cursor* c);
   std::uint32_t get_u32(Cursor* c);
   std::uint64_t get_u64(Cursor* c);
   bool get_string(Cursor* c, char* out, std::size_t capacity, bool cut_to_fit);
   bool skip_prefixed(Cursor* c, std::size_t prefix_size);  // a u32/u64-prefixed byte field
+  bool crc_range(std::uint64_t from, std::uint64_t to, std::uint32_t* crc);
+  Result<std::size_t> read_range(std::uint64_t offset, std::uint64_t size, Span<std::uint8_t> out);
 
-  bool stop(McapReadEnd end, const char* what, std::uint64_t offset);
+  bool stop(McapReadEnd end, const char* what, std::uint64_t offset);  // always false
+  bool stop_cursor(const Cursor& c, const char* what, std::uint64_t offset);
   bool read_record(McapRecord* out);
-  bool finish_record(McapRecord* out, std::uint64_t record_end);
+  bool leave_container();
+  bool enter_chunk(McapRecord* out, std::uint64_t end, bool cut);
   bool parse_content(McapRecord* out, Cursor* c);
   bool parse_schema(McapRecord* out, Cursor* c);
   bool parse_channel(McapRecord* out, Cursor* c);
   bool parse_message(McapRecord* out, Cursor* c);
-  bool parse_chunk(McapRecord* out, Cursor* c, std::uint64_t record_end);
   bool parse_statistics(Cursor* c);
-  bool parse_data_end(Cursor* c);
-  bool parse_footer(Cursor* c, std::uint64_t record_offset);
-  bool crc_range(std::uint64_t from, std::uint64_t to, std::uint32_t* crc);
-  bool at_container_end(McapRecord* out);
+  bool parse_data_end(McapRecord* out, Cursor* c);
+  bool parse_footer(McapRecord* out, Cursor* c);
 
   ByteSource& source_;
   McapReaderOptions options_;
@@ -232,10 +234,7 @@ class McapReader {
   std::uint64_t messages_read_ = 0;
   std::uint32_t chunks_skipped_ = 0;
 
-  std::uint32_t data_crc_ = 0;      // running CRC of the data section so far (up to pos_ outside chunks)
-  std::uint64_t data_crc_pos_ = 0;  // bytes covered by data_crc_
-  std::uint64_t summary_start_ = 0;
-  std::uint32_t summary_crc_ = 0;
+  bool io_failed_ = false;
   bool data_crc_checked_ = false;
   bool summary_crc_checked_ = false;
 

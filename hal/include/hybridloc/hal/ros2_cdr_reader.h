@@ -107,12 +107,12 @@ struct CdrOdometryPose {
   double yaw_rad() const;    // the orientation's rotation about z, (-pi, pi]
 };
 
-// sensor_msgs/msg/JointState, at most kCdrJointCapacity joints.
-constexpr std::size_t kCdrJointCapacity = 16;
+// sensor_msgs/msg/JointState, at most kCdrReaderJointCapacity joints.
+constexpr std::size_t kCdrReaderJointCapacity = 16;
 struct CdrJointState {
   CdrHeader header;
   std::size_t joints = 0;  // names
-  Span<const char> names[kCdrJointCapacity];
+  Span<const char> names[kCdrReaderJointCapacity];
   CdrF64Array position, velocity, effort;  // each empty or one per name
   // The position of the joint named `name`; false when absent.
   bool position_of(const char* name, double* out) const;
@@ -163,7 +163,7 @@ struct CdrNodeMark {
 
 // Each decodes a whole message (trailing bytes past the last field are allowed, as CDR pads). On error
 // *out is unspecified: kProtocolError (not little-endian CDR, a string without its zero, counts that
-// disagree, more joints than kCdrJointCapacity: kCapacityExceeded) or kParseError (cut short).
+// disagree, more joints than kCdrReaderJointCapacity: kCapacityExceeded) or kParseError (cut short).
 Status decode_laser_scan(Span<const std::uint8_t> bytes, CdrLaserScan* out);
 Status decode_odometry_pose(Span<const std::uint8_t> bytes, CdrOdometryPose* out);
 Status decode_joint_state(Span<const std::uint8_t> bytes, CdrJointState* out);
