@@ -93,6 +93,8 @@ Status build_map_from_recording(const Recording& rec, const RecordingMapOptions&
     report->steps_matched = graph.stats().steps_matched;
     report->steps_odometry = graph.stats().steps_odometry;
     report->steps_turned = graph.stats().steps_turned;
+    report->steps_blind = graph.stats().steps_blind;
+    report->steps_searched = graph.stats().steps_searched;
     report->closures = graph.stats().closures;
   }
 

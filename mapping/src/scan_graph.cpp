@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "hybridloc/algo/fine_pose.h"
+#include "hybridloc/algo/laser_search.h"
 #include "hybridloc/algo/map_model.h"
 
 namespace hybridloc::mapping::detail {
@@ -36,6 +37,14 @@ constexpr double kStepRetryTurnsDeg[] = {8.0, -8.0, 16.0, -16.0, 24.0, -24.0};
 // Link costs for the shortest chain: a refused match (odometry) counts as many matched links.
 constexpr double kMatchedCost = 1.0;
 constexpr double kOdometryCost = 8.0;
+// Without odometry (RecordedScan::has_odometry false) a step has no guess: it is matched from the step
+// before it (the robot keeps going) and from the identity (it stood still); when neither gives this
+// share of inliers, from the best poses of a laser grid search of the square kBlindSearchHalfMm around
+// the scan before (the localizer's laser-only search on a one-node map), and the best match wins.
+constexpr float kBlindAcceptInliers = 0.75f;
+constexpr float kBlindSearchHalfMm = 1500.0f;
+constexpr std::size_t kBlindSearchSeeds = 6;
+constexpr double kBlindMaxShiftDeg = 15.0;
 
 class Matcher {
  public:
@@ -43,9 +52,42 @@ class Matcher {
 
   bool set_reference(const std::vector<algo::Point2>& scan) {
     map_->clear();
+    reference_ = &scan;
+    searchable_ = false;
     if (scan.empty()) return false;
     return map_->add_node("ref", Span<const algo::Point2>(scan.data(), scan.size())) == Status::kOk &&
            map_->finalize() == Status::kOk;
+  }
+
+  // The best poses of `scan` in the reference frame by the laser grid search (no guess), best first.
+  std::vector<algo::Pose2> search(const std::vector<algo::Point2>& scan) {
+    std::vector<algo::Pose2> out;
+    if (scan.empty() || reference_ == nullptr || reference_->empty()) return out;
+    if (!searchable_) {
+      if (search_map_ == nullptr) search_map_ = std::make_unique<algo::Map>();
+      search_map_->clear();
+      const algo::Point2 square[4] = {{-kBlindSearchHalfMm, -kBlindSearchHalfMm},
+                                      {kBlindSearchHalfMm, -kBlindSearchHalfMm},
+                                      {kBlindSearchHalfMm, kBlindSearchHalfMm},
+                                      {-kBlindSearchHalfMm, kBlindSearchHalfMm}};
+      if (search_map_->add_node("ref", Span<const algo::Point2>(reference_->data(), reference_->size())) !=
+              Status::kOk ||
+          search_map_->set_node_region(0, Span<const algo::Point2>(square)) != Status::kOk ||
+          search_map_->finalize() != Status::kOk) {
+        return out;
+      }
+      searchable_ = true;
+    }
+    if (laser_search_ == nullptr) laser_search_ = std::make_unique<algo::LaserGlobalSearch>();
+    algo::LaserSearchConfig cfg;
+    cfg.seeds_per_node = kBlindSearchSeeds;
+    StaticVector<algo::LaserSearchSeed, kBlindSearchSeeds> seeds;
+    if (laser_search_->search(*search_map_, Span<const algo::Point2>(scan.data(), scan.size()), cfg, *est_,
+                              seeds) != Status::kOk) {
+      return out;
+    }
+    for (const algo::LaserSearchSeed& s : seeds) out.push_back(s.seed.coarse);
+    return out;
   }
 
   // b's frame in the reference frame, from a guess; false when refused.
@@ -73,7 +115,40 @@ class Matcher {
  private:
   std::unique_ptr<algo::Map> map_;
   std::unique_ptr<algo::FinePoseEstimator> est_;
+  const std::vector<algo::Point2>* reference_ = nullptr;
+  std::unique_ptr<algo::Map> search_map_;  // the reference with a square region, for search()
+  bool searchable_ = false;
+  std::unique_ptr<algo::LaserGlobalSearch> laser_search_;
 };
+
+// A step without odometry (the matcher's reference is the scan before): see kBlindAcceptInliers.
+// `previous`: the step before, when it was matched. Sets l->b_in_a and l->matched.
+void match_without_guess(Matcher& matcher, const std::vector<algo::Point2>& scan, const algo::Pose2* previous,
+                         std::uint64_t seed, ScanLink* l, ScanGraphStats* stats) {
+  std::vector<algo::Pose2> guesses;
+  if (previous != nullptr) guesses.push_back(*previous);
+  guesses.push_back(algo::Pose2{});
+  float best = 0.0f;
+  auto try_from = [&](const algo::Pose2& guess, std::uint64_t s, double max_deg) {
+    algo::Pose2 pose;
+    float inliers = 0.0f;
+    if (matcher.match(scan, guess, s, kStepMaxShiftMm, max_deg, kStepMinInliers, &pose, &inliers) &&
+        inliers > best) {
+      best = inliers;
+      l->b_in_a = pose;
+      l->inlier_fraction = inliers;
+      l->matched = true;
+    }
+  };
+  for (std::size_t i = 0; i < guesses.size() && best < kBlindAcceptInliers; ++i) {
+    try_from(guesses[i], seed + 15485863 * i, kStepMaxShiftDeg);
+  }
+  if (best >= kBlindAcceptInliers) return;
+  const std::vector<algo::Pose2> seeds = matcher.search(scan);
+  for (std::size_t i = 0; i < seeds.size(); ++i)
+    try_from(seeds[i], seed + 32452843 * (i + 1), kBlindMaxShiftDeg);
+  if (!seeds.empty()) ++stats->steps_searched;
+}
 
 }  // namespace
 
@@ -94,14 +169,24 @@ void ScanGraph::build(const Recording& rec, std::uint64_t seed) {
     ScanLink l;
     l.a = k - 1;
     l.b = k;
-    const algo::Pose2 odo = algo::compose(algo::inverse(rec.scans[k - 1].odometry), rec.scans[k].odometry);
+    const bool guessed = rec.scans[k - 1].has_odometry && rec.scans[k].has_odometry;
+    const algo::Pose2 odo =
+        guessed ? algo::compose(algo::inverse(rec.scans[k - 1].odometry), rec.scans[k].odometry)
+                : algo::Pose2{};
     l.b_in_a = odo;
     const bool reference = matcher.set_reference(rec.scans[k - 1].points_mm);
-    if (reference && matcher.match(rec.scans[k].points_mm, odo, seed + k, kStepMaxShiftMm, kStepMaxShiftDeg,
-                                   kStepMinInliers, &l.b_in_a, &l.inlier_fraction)) {
+    if (!guessed) {
+      ++stats_.steps_blind;
+      const bool previous = k > 1 && links_.back().matched;
+      if (reference) {
+        match_without_guess(matcher, rec.scans[k].points_mm, previous ? &links_.back().b_in_a : nullptr,
+                            seed + k, &l, &stats_);
+      }
+    } else if (reference && matcher.match(rec.scans[k].points_mm, odo, seed + k, kStepMaxShiftMm,
+                                          kStepMaxShiftDeg, kStepMinInliers, &l.b_in_a, &l.inlier_fraction)) {
       l.matched = true;
     }
-    if (reference && !l.matched) {
+    if (guessed && reference && !l.matched) {
       float best = 0.0f;  // every turn is tried: the best of them, not the first that passes
       for (std::size_t t = 0; t < std::size(kStepRetryTurnsDeg); ++t) {
         const algo::Pose2 turned{

@@ -1,5 +1,6 @@
 // The scans of a recording joined by scan matching: each scan matched to the one before it (the
-// odometry step as the first guess), and node scans matched to every scan the walk took near them
+// odometry step as the first guess; without odometry, the step before, the identity and a laser grid
+// search), and node scans matched to every scan the walk took near them
 // (loop closures). Relative poses of any two scans come from the shortest chain of links between them.
 // Private to the mapping layer; used by recording_map.cpp.
 #pragma once
@@ -16,13 +17,15 @@ struct ScanLink {
   std::size_t a = 0, b = 0;
   algo::Pose2 b_in_a;            // scan b's frame in scan a's frame
   float inlier_fraction = 0.0f;  // of b's points within 50 mm of a's layout at b_in_a
-  bool matched = false;          // false: the odometry step, when matching failed
+  bool matched = false;          // false: the odometry step (identity without odometry), when matching failed
 };
 
 struct ScanGraphStats {
   std::size_t steps_matched = 0;
   std::size_t steps_odometry = 0;  // consecutive scans whose match was refused
   std::size_t steps_turned = 0;    // of the matched: kept only from a guess turned off the odometry's
+  std::size_t steps_blind = 0;     // consecutive scans without odometry (matched without a guess)
+  std::size_t steps_searched = 0;  // of those: the laser grid search was needed
   std::size_t closures_tried = 0;
   std::size_t closures = 0;
 };

@@ -45,6 +45,8 @@ struct RecordingMapReport {
   std::size_t steps_matched = 0;   // consecutive scans joined by a match
   std::size_t steps_odometry = 0;  // ... by odometry alone (the match was refused)
   std::size_t steps_turned = 0;    // of the matched: only from a guess turned off the odometry's
+  std::size_t steps_blind = 0;     // steps between scans without odometry (matched without a guess)
+  std::size_t steps_searched = 0;  // of those: by the laser grid search
   std::size_t closures = 0;        // node scans matched to walk scans near them
   std::size_t duplicates_dropped = 0;
   std::size_t computed_regions = 0;  // nodes the mapper drew no region for
