@@ -231,6 +231,28 @@ class McapWalkWriter {
     message(kScan, stamp_ns, cdr_laser_scan(stamp_ns, ranges_of_points(points_mm)));
   }
 
+  // One view of a sweep: joints, the images and camera infos (when given), the features.
+  void view(std::uint64_t stamp_ns, const char* node, std::uint32_t station, std::uint32_t k, double pan_rad,
+            double tilt_rad, const std::vector<TestFeature>& features,
+            const std::vector<std::uint8_t>* image = nullptr, int width = 0, int height = 0) {
+    message(kJoints, stamp_ns, cdr_joint_state(stamp_ns, pan_rad, tilt_rad));
+    if (image != nullptr) {
+      message(kLeft, stamp_ns, cdr_image(stamp_ns, "stereo_left_optical", width, height, *image));
+      message(kRight, stamp_ns, cdr_image(stamp_ns, "stereo_right_optical", width, height, *image));
+      message(kLeftInfo, stamp_ns,
+              cdr_camera_info(stamp_ns, "stereo_left_optical", width, height, 100, 2, 2, 0));
+      message(kRightInfo, stamp_ns,
+              cdr_camera_info(stamp_ns, "stereo_right_optical", width, height, 100, 2, 2, 0.12));
+    }
+    message(kFeatures, stamp_ns,
+            cdr_view_features(stamp_ns, node, station, k, pan_rad, tilt_rad, 36, features));
+  }
+
+  void mark(std::uint64_t stamp_ns, const char* node, std::uint32_t station, std::uint32_t views,
+            std::uint64_t scan_stamp_ns) {
+    message(kNode, stamp_ns, cdr_node_mark(scan_stamp_ns, node, station, views));
+  }
+
   McapBytes close() {
     (void)writer_.close();
     return sink_.bytes_;

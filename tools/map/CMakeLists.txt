@@ -1,11 +1,11 @@
 # hybridloc-map: the mapper's tool for map images (build, check, info, draw, export-grid);
 # docs/map-image.md. A library (the whole tool behind run_map_tool()) and a thin main.
 add_library(hybridloc_map_tool STATIC map_tool.cpp map_file.cpp map_build.cpp map_info.cpp map_draw.cpp
-                                      map_grid.cpp)
+                                      map_grid.cpp map_recording.cpp)
 target_include_directories(hybridloc_map_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # --recording needs the mapping layer only; --world and --builtin record in the simulator first (host_sim).
 target_link_libraries(hybridloc_map_tool PUBLIC hybridloc_algo hybridloc_mapping hybridloc_host_sim
-                                         PRIVATE hybridloc_warnings)
+                                         PRIVATE hybridloc_nlohmann_json hybridloc_warnings)
 add_executable(hybridloc-map main.cpp)
 target_link_libraries(hybridloc-map PRIVATE hybridloc_map_tool hybridloc_warnings)
 

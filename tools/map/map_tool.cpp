@@ -10,8 +10,15 @@ namespace {
 void usage(std::FILE* f) {
   std::fprintf(f,
                "usage: hybridloc-map COMMAND ...\n"
-               "  build --recording FILE --out FILE [--seed N]\n"
-               "                         the map of a mapper's recording (docs/recording-format.md)\n"
+               "  build --recording FILE --out FILE [--seed N] [--labels FILE] [--no-odometry]\n"
+               "        [--scan-topic T] [--odom-topic T] [--features-topic T] [--node-topic T]\n"
+               "        [--joints-topic T] [--left-image-topic T] [--right-image-topic T]\n"
+               "        [--left-info-topic T] [--right-info-topic T]\n"
+               "                         the map of a mapper's recording: an MCAP walk (a ROS 2 bag) or\n"
+               "                         the text recording (docs/recording-format.md)\n"
+               "  recording info FILE [--json] [topic options]\n"
+               "                         an MCAP recording's topics, counts, duration, nodes, views and\n"
+               "                         whether it is complete\n"
                "  build (--world FILE | --builtin home) --out FILE [--seed N]\n"
                "        [--camera rendered|features] [--textures DIR] [--eigenspace FILE]\n"
                "                         record the mapper's walk in the simulator, then its map (default:\n"
@@ -53,6 +60,7 @@ int run_map_tool(int argc, char** argv, std::FILE* out, std::FILE* err) {
     return kMapOk;
   }
   if (command == "build") return build_command(args, out, err);
+  if (command == "recording") return recording_command(args, out, err);
   if (command != "check" && command != "info" && command != "draw" && command != "export-grid") {
     std::fprintf(err, "hybridloc-map: unknown command '%s'\n", command.c_str());
     usage(err);

@@ -1,6 +1,8 @@
 // hybridloc-map, the mapper's tool for map images (docs/map-image.md), behind one
 // entry point (main.cpp is a thin wrapper; the parts live in map_*.cpp):
 //   hybridloc-map build (--world FILE | --builtin home) --out FILE [--seed N]
+//   hybridloc-map build --recording FILE [--labels FILE] [--no-odometry] [topic options] --out FILE
+//   hybridloc-map recording info FILE [--json] [topic options]
 //   hybridloc-map check FILE
 //   hybridloc-map info FILE [--json]
 //   hybridloc-map draw FILE --svg OUT
@@ -15,6 +17,7 @@
 
 #include "hybridloc/algo/map_image.h"
 #include "hybridloc/algo/map_model.h"
+#include "hybridloc/mapping/mcap_recording.h"
 
 namespace hybridloc::tools {
 
@@ -39,6 +42,19 @@ int load_map_file(const std::string& path, LoadedMap* loaded, std::FILE* err);
 
 // The commands (each in its own file).
 int build_command(const std::vector<std::string>& args, std::FILE* out, std::FILE* err);
+int recording_command(const std::vector<std::string>& args, std::FILE* out, std::FILE* err);
+
+// `build --recording`'s options (map_build.cpp).
+struct RecordingBuildOptions {
+  std::string labels;  // a labels file (mapping/labels_file.h); empty: none
+  mapping::McapTopicNames topics;
+  bool topics_given = false;
+  bool odometry = true;  // false: the scans are matched without odometry
+};
+// A topic option (--scan-topic T, ...; map_recording.cpp) at args[*i]: true when it is one (then *i is
+// moved past its value; *bad when the value is missing or not a topic name).
+bool take_topic_option(const std::vector<std::string>& args, std::size_t* i, mapping::McapTopicNames* topics,
+                       bool* bad);
 int info_command(const LoadedMap& m, const std::string& path, bool json, std::FILE* out);
 int draw_command(const LoadedMap& m, const std::string& svg_path, std::FILE* out, std::FILE* err);
 int export_grid_command(const LoadedMap& m, const std::string& prefix, double resolution_m, std::FILE* out,
@@ -50,6 +66,8 @@ int export_grid_command(const LoadedMap& m, const std::string& prefix, double re
 inline constexpr std::size_t kMaxMapFileBytes = std::size_t{8} << 20;
 inline constexpr std::size_t kMaxWorldFileBytes = std::size_t{64} << 20;
 inline constexpr std::size_t kMaxRecordingFileBytes = std::size_t{1} << 30;
+// An MCAP recording is streamed, not read whole: images of a long walk may make tens of gigabytes.
+inline constexpr std::size_t kMaxMcapFileBytes = std::size_t{64} << 30;
 inline constexpr std::size_t kMaxEigenspaceFileBytes = std::size_t{64} << 20;
 
 // Whole-file input: regular files only (a directory, a FIFO, a device is refused by name, without

@@ -21,11 +21,11 @@ struct RecordedScan {
   // The robot pose by odometry when the scan was taken (the odometry frame: where odometry started).
   // Drifts; the map builder only trusts its increments between consecutive scans as a first guess.
   algo::Pose2 odometry;
+  std::vector<algo::Point2> points_mm;  // both lasers, robot frame
   // false: recorded without odometry (an MCAP recording without /odom); `odometry` is then meaningless
   // and the scan graph matches the scan to the one before it without a guess. The text format always
-  // has odometry.
+  // has odometry. (Last, so that RecordedScan{odometry, points} still initializes.)
   bool has_odometry = true;
-  std::vector<algo::Point2> points_mm;  // both lasers, robot frame
 };
 
 struct RecordedView {
