@@ -224,7 +224,9 @@ bool parse_labels(const std::string& json, Labels* out, std::string* error) {
     try {
       const Json again = Json::parse(json);  // throws, with the position
       why = std::string("not JSON (") + again.type_name() + ")";
-    } catch (const Json::parse_error& e) {
+    } catch (const Json::out_of_range& e) {
+      why = std::string("a number is not finite: ") + e.what();  // 1e999: number overflow
+    } catch (const Json::exception& e) {
       why = std::string("not JSON: ") + e.what();
     }
   } else if (parse_document(j, &labels, &why)) {
