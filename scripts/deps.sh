@@ -21,7 +21,7 @@ usage() {
 # Packages per group. An `:arch` suffix names a foreign architecture (multiarch).
 group_packages() {
   case "$1" in
-    build) echo "cmake ninja-build g++ pkg-config libeigen3-dev libcpputest-dev libstb-dev" ;;
+    build) echo "cmake ninja-build g++ pkg-config libeigen3-dev libcpputest-dev libstb-dev nlohmann-json3-dev" ;;
     aarch64) echo "g++-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libcpputest-dev:arm64 libstb-dev:arm64" ;;
     fuzz) echo "clang libclang-rt-14-dev" ;;
     format) echo "clang-format" ;;

@@ -140,7 +140,8 @@ TEST(LabelsFile, RefusesAnUnknownFormatOrVersion) {
 TEST(LabelsFile, RefusesAPolygonWithFewerThanThreeVertices) {
   check_refused(with_object(R"({"label": "clock", "polygon_px": [[0, 0], [10, 0]]})"),
                 "nodes[0].views[0].objects[0].polygon_px has 2 vertices (3-256)");
-  check_refused(with_object(R"({"label": "clock", "polygon_px": [[0, 0], [10, 0], [5]]})"), "is not an [x, y] pair");
+  check_refused(with_object(R"({"label": "clock", "polygon_px": [[0, 0], [10, 0], [5]]})"),
+                "is not an [x, y] pair");
   check_refused(with_object(R"({"label": "clock"})"), "polygon_px is missing");
 }
 
@@ -149,25 +150,30 @@ TEST(LabelsFile, RefusesALabelTooLongOrEmpty) {
                 "label \"a-very-long-label\" is 17 bytes (1-15)");
   check_refused(with_object(R"({"label": "", "polygon_px": [[0, 0], [10, 0], [5, 5]]})"), "is 0 bytes");
   check_refused(with_object(R"({"label": "two words", "polygon_px": [[0, 0], [10, 0], [5, 5]]})"), "a space");
-  CHECK(refusal(with_object(R"({"label": "fifteen-bytes-x", "polygon_px": [[0, 0], [10, 0], [5, 5]]})")).empty());
+  CHECK(refusal(with_object(R"({"label": "fifteen-bytes-x", "polygon_px": [[0, 0], [10, 0], [5, 5]]})"))
+            .empty());
 }
 
 TEST(LabelsFile, RefusesANumberThatIsNotFinite) {
   check_refused(with_object(R"({"label": "clock", "polygon_px": [[0, 0], [1e999, 0], [5, 5]]})"),
                 "a number is not finite");
-  check_refused(R"({"format": "hybridloc-labels", "version": 1, "origin": {"x_mm": 1e400, "y_mm": 0, "theta_deg": 0},
+  check_refused(
+      R"({"format": "hybridloc-labels", "version": 1, "origin": {"x_mm": 1e400, "y_mm": 0, "theta_deg": 0},
       "nodes": []})",
-                "a number is not finite");
-  check_refused(R"({"format": "hybridloc-labels", "version": 1, "origin": {"x_mm": 0, "y_mm": "3", "theta_deg": 0},
+      "a number is not finite");
+  check_refused(
+      R"({"format": "hybridloc-labels", "version": 1, "origin": {"x_mm": 0, "y_mm": "3", "theta_deg": 0},
       "nodes": []})",
-                "origin.y_mm is not a number");
-  check_refused(R"({"format": "hybridloc-labels", "version": 1, "nodes": [{"name": "a", "views": [{"view": -1}]}]})",
-                "view is not a whole number");
+      "origin.y_mm is not a number");
+  check_refused(
+      R"({"format": "hybridloc-labels", "version": 1, "nodes": [{"name": "a", "views": [{"view": -1}]}]})",
+      "view is not a whole number");
 }
 
 TEST(LabelsFile, RefusesARegionOutOfItsVertexRange) {
-  check_refused(R"({"format": "hybridloc-labels", "version": 1, "nodes": [{"name": "a", "region_mm": [[0, 0], [1, 1]]}]})",
-                "nodes[0].region_mm has 2 vertices (3-64)");
+  check_refused(
+      R"({"format": "hybridloc-labels", "version": 1, "nodes": [{"name": "a", "region_mm": [[0, 0], [1, 1]]}]})",
+      "nodes[0].region_mm has 2 vertices (3-64)");
   check_refused(R"({"format": "hybridloc-labels", "version": 1, "nodes": [{"name": "a"}, {"name": "a"}]})",
                 "listed twice");
 }
@@ -176,9 +182,10 @@ TEST(LabelsFile, RefusesAnUnknownNodeAndAViewOutOfRangeAndLeavesTheRecording) {
   Recording rec = kitchen({{70.0f, 50.0f}});
   Labels l;
   std::string error;
-  CHECK(parse_labels(R"({"format": "hybridloc-labels", "version": 1, "origin": {"x_mm": 5, "y_mm": 0, "theta_deg": 0},
+  CHECK(parse_labels(
+      R"({"format": "hybridloc-labels", "version": 1, "origin": {"x_mm": 5, "y_mm": 0, "theta_deg": 0},
       "nodes": [{"name": "hall", "views": []}]})",
-                     &l, &error));
+      &l, &error));
   CHECK_FALSE(apply_labels(l, &rec, &error));
   STRCMP_EQUAL("labels: node \"hall\" is not in the recording", error.c_str());
   DOUBLES_EQUAL(0.0, rec.origin.x_mm, 0.0);  // unchanged
