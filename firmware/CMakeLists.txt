@@ -42,7 +42,7 @@ target_link_libraries(hybridloc_fw_channels PUBLIC hybridloc_firmware PRIVATE hy
 
 # hybridloc-fw: the service with every board this build has. The allocation counter interposes
 # malloc in this program only.
-add_executable(hybridloc-fw app/main.cpp app/storage.cpp app/allocation_counter.cpp)
+add_executable(hybridloc-fw app/main.cpp app/storage.cpp app/allocation_counter.cpp app/record_file.cpp)
 target_link_libraries(hybridloc-fw PRIVATE hybridloc_fw_channels hybridloc_firmware hybridloc_hal_linux
                       hybridloc_warnings hybridloc_firmware_flags)
 target_link_libraries(hybridloc-fw PRIVATE hybridloc_fw_files)

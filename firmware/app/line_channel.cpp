@@ -27,9 +27,11 @@ bool LineChannel::wait_readable() {
   for (;;) {
     if (stop_signal(stop_fd_) != 0) return false;
     pollfd p[2] = {{in_, POLLIN, 0}, {stop_fd_, POLLIN, 0}};
-    const int r = ::poll(p, stop_fd_ >= 0 ? 2 : 1, -1);
+    const int wait_ms = idle_ != nullptr ? idle_->idle_wait_ms() : -1;
+    const int r = ::poll(p, stop_fd_ >= 0 ? 2 : 1, wait_ms);
     if (r < 0 && errno != EINTR) return true;  // the read reports the error
     if (r > 0 && p[0].revents != 0) return true;
+    if (r == 0 && idle_ != nullptr) idle_->idle();  // no request for a scan period: record a scan
   }
 }
 
@@ -69,6 +71,7 @@ bool LineChannel::write_line(const char* text, std::size_t size) {
 
 bool serve(LineChannel& channel, LocalizationService& service, char* answer, std::size_t answer_capacity) {
   JsonWriter out{Span<char>(answer, answer_capacity)};
+  channel.set_idle(&service);
   while (!service.stop_requested()) {
     const char* line = nullptr;
     std::size_t size = 0;

@@ -26,6 +26,9 @@ class LineChannel {
   Next next(const char** line, std::size_t* size);
   // Writes the text and a newline; false when the peer is gone or the write fails.
   bool write_line(const char* text, std::size_t size);
+  // While `service` records, waiting for input is cut into its idle_wait_ms() and service.idle() runs
+  // between (the recorded scans); nullptr: waits for input only.
+  void set_idle(LocalizationService* service) { idle_ = service; }
 
  private:
   bool wait_readable();  // false: a stop signal came
@@ -33,6 +36,7 @@ class LineChannel {
   int in_;
   int out_;
   int stop_fd_;
+  LocalizationService* idle_ = nullptr;
   LineFramer framer_;
 };
 

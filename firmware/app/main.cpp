@@ -3,8 +3,9 @@
 //   hybridloc-fw --board robot|sim --map FILE [--config FILE] [--sim-world FILE|home]
 //                [--sim-camera rendered|features] [--eigenspace FILE] (--stdio | --socket PATH)
 //                [--socket-mode OCTAL] [--socket-group NAME] [--client-idle-s S] [--line-timeout-s S]
+//                [--record-dir DIR]
 //   hybridloc-fw --help | -h | --version     (usage / version on stdout, exit 0)
-//                [--socket-mode OCTAL] [--socket-group NAME] [--client-idle-s S] [--line-timeout-s S]
+// --record-dir: where record_start creates its recordings (default: the working directory).
 // --eigenspace: the PCA-SIFT eigenspace the map's descriptors were made with (default: the source
 // tree's data/pca_sift/eigenspace.bin; on the robot, where the package installs it).
 //
@@ -47,6 +48,7 @@ struct Args {
   const char* socket_group = nullptr;
   const char* client_idle_s = nullptr;
   const char* line_timeout_s = nullptr;
+  const char* record_dir = ".";
   bool use_stdio = false;
 };
 
@@ -56,7 +58,7 @@ void print_usage(std::FILE* f) {
                "                    [--sim-camera rendered|features] [--eigenspace FILE]\n"
                "                    (--stdio | --socket PATH)\n"
                "                    [--socket-mode OCTAL] [--socket-group NAME] [--client-idle-s S]\n"
-               "                    [--line-timeout-s S]\n"
+               "                    [--line-timeout-s S] [--record-dir DIR]\n"
                "       hybridloc-fw --help | -h | --version\n"
                "boards linked into this program:\n");
   for (std::size_t i = 0; i < board_count(); ++i) {
@@ -104,6 +106,8 @@ bool parse_args(int argc, char** argv, Args* a, const char** why) {
       a->client_idle_s = v;
     } else if (std::strcmp(k, "--line-timeout-s") == 0) {
       a->line_timeout_s = v;
+    } else if (std::strcmp(k, "--record-dir") == 0) {
+      a->record_dir = v;
     } else {
       *why = "unknown option";
       return false;
@@ -115,6 +119,11 @@ bool parse_args(int argc, char** argv, Args* a, const char** why) {
   }
   if (a->use_stdio == (a->socket_path != nullptr)) {
     *why = "exactly one of --stdio and --socket PATH";
+    return false;
+  }
+  struct stat st{};
+  if (::stat(a->record_dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
+    *why = "--record-dir needs an existing directory";
     return false;
   }
   return true;
@@ -188,6 +197,8 @@ void boot(const Args& a, Board* board, FirmwareStorage& s) {
     }
   }
   ServiceConfig config;
+  s.record_file.set_dir(a.record_dir);
+  s.service.set_record_file(&s.record_file, Span<std::uint8_t>(s.record_message, sizeof s.record_message));
   s.service.boot(*board, config, a.map, Span<const std::uint8_t>(s.map_image, map_bytes), map_error, camera);
   std::fprintf(
       stderr,
@@ -197,6 +208,10 @@ void boot(const Args& a, Board* board, FirmwareStorage& s) {
       a.board, a.map, s.service.map_loaded() ? "loaded" : "NOT loaded", sizeof(FirmwareStorage),
       sizeof s.service, sizeof(CameraPipeline), sizeof s.map_image, sizeof s.eigenspace, sizeof s.calibration,
       sizeof s.line, sizeof s.answer, sizeof s.server);
+  std::fprintf(stderr,
+               "hybridloc-fw: recorder: file buffer %zu, message buffer %zu, recorder %zu (in the service), "
+               "record dir %s\n",
+               sizeof s.record_buffer, sizeof s.record_message, sizeof(Recorder), a.record_dir);
 }
 
 // Answers on the command channel until stop, a stop signal or the end of input; the exit code.

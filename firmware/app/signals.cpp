@@ -26,6 +26,7 @@ bool standard_fds_open() {
 
 int stop_signals_open() {
   ::signal(SIGPIPE, SIG_IGN);
+  ::signal(SIGXFSZ, SIG_IGN);  // a file-size limit: the recording's write fails with EFBIG instead
   sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGTERM);

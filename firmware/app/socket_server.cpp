@@ -241,18 +241,25 @@ bool SocketServer::serve(LocalizationService& service, char* answer, std::size_t
                          int stop_fd) {
   JsonWriter out{Span<char>(answer, answer_capacity)};
   bool answered = false;
+  std::uint64_t idle_ms = now_ms();
   while (!service.stop_requested()) {
-    if (poll_round(stop_fd, answered) < 0) return false;
+    const int idle_wait = service.idle_wait_ms();
+    if (poll_round(stop_fd, answered, idle_wait) < 0) return false;
     if (stop_signal(stop_fd) != 0) break;
     answered = false;
     for (Client& c : clients_) answered = answered || (c.fd >= 0 && c.framer.ready());
     if (answered && !answer_round(service, out, stop_fd)) break;
+    // While recording: a scan every idle_wait ms, between the rounds of requests.
+    if (idle_wait >= 0 && now_ms() - idle_ms >= static_cast<std::uint64_t>(idle_wait)) {
+      service.idle();
+      idle_ms = now_ms();
+    }
     check_time_limits(now_ms());
   }
   return true;
 }
 
-int SocketServer::poll_round(int stop_fd, bool lines_waiting) {
+int SocketServer::poll_round(int stop_fd, bool lines_waiting, int idle_wait_ms) {
   pollfd p[2 + kMaxClients];
   std::size_t slot[kMaxClients];
   p[0] = pollfd{listener_, POLLIN, 0};
@@ -267,7 +274,8 @@ int SocketServer::poll_round(int stop_fd, bool lines_waiting) {
     slot[n - 2] = i;
     p[n++] = pollfd{c.fd, POLLIN, 0};
   }
-  const int timeout = lines_waiting ? 0 : next_deadline_ms(now_ms());
+  int timeout = lines_waiting ? 0 : next_deadline_ms(now_ms());
+  if (idle_wait_ms >= 0 && idle_wait_ms < timeout) timeout = idle_wait_ms;
   const int r = ::poll(p, n, timeout);
   if (r < 0) return errno == EINTR ? 0 : -1;
   const std::uint64_t now = now_ms();

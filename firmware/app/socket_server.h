@@ -82,7 +82,7 @@ class SocketServer {
 
   bool claim(char* error, std::size_t cap);
   bool bind_and_listen(char* error, std::size_t cap);
-  int poll_round(int stop_fd, bool lines_waiting);
+  int poll_round(int stop_fd, bool lines_waiting, int idle_wait_ms);  // idle_wait_ms -1: none
   void accept_clients();
   bool peer_ok(int fd);
   void read_client(Client& c, std::uint64_t now_ms);

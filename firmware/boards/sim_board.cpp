@@ -34,10 +34,12 @@
 #include "hybridloc/hal/canopen_pan_tilt.h"
 #include "hybridloc/hal/clock.h"
 #include "hybridloc/hal/lms2xx_scanner.h"
+#include "hybridloc/hal/odometry.h"
 #include "hybridloc/hal/socketcan_bus.h"
 #include "hybridloc/hal/termios_serial_port.h"
 #include "hybridloc/hal/v4l2_stereo_camera.h"
 #include "hybridloc/sim/rendered_frame_source.h"
+#include "hybridloc/sim/mapper_walk.h"
 #include "hybridloc/sim/renderer.h"
 #include "hybridloc/sim/sim_cia402_drive.h"
 #include "hybridloc/sim/sim_lms2xx.h"
@@ -184,6 +186,8 @@ class SimBoard final : public Board, public SimControls {
       return Status::kIoError;
     }
     dir_ = tmpl;
+    odometry_truth_ = pose_;  // the odometry starts at zero where the robot boots
+    (void)odometry_.push(hal::OdometryPose{clock_.now_us(), 0.0, 0.0, 0.0});
     return start_lasers();
   }
 
@@ -211,6 +215,7 @@ class SimBoard final : public Board, public SimControls {
   FeatureCamera* feature_camera() override { return rendered_ ? nullptr : &camera_; }
   const BoardGeometry& geometry() const override { return geometry_; }
   std::uint64_t now_us() const override { return clock_.now_us(); }
+  const hal::Odometry* odometry() const override { return &odometry_; }
 
   void pump(std::uint32_t ms) override {
     for (std::uint32_t i = 0; i < (ms == 0 ? 1 : ms); ++i) {
@@ -251,8 +256,11 @@ class SimBoard final : public Board, public SimControls {
         return Status::kOutOfRange;
       }
     }
-    std::lock_guard<std::mutex> lock(pose_mutex_);
-    pose_ = algo::Pose2{x_mm, y_mm, theta_rad};
+    {
+      std::lock_guard<std::mutex> lock(pose_mutex_);
+      pose_ = algo::Pose2{x_mm, y_mm, theta_rad};
+    }
+    drive_odometry(algo::Pose2{x_mm, y_mm, theta_rad});
     message_[0] = '\0';
     return Status::kOk;
   }
@@ -281,6 +289,23 @@ class SimBoard final : public Board, public SimControls {
   }
 
  private:
+  // The drifting odometry: the true step from the last pose with the noise of the simulator's mapper
+  // walk (sim::MapperWalkOptions), integrated and stamped with the board's clock.
+  void drive_odometry(const algo::Pose2& truth) {
+    const sim::MapperWalkOptions noise;
+    const algo::Pose2 step = algo::compose(algo::inverse(odometry_truth_), truth);
+    const double d = std::hypot(step.x_mm, step.y_mm);
+    const double s_xy = d * noise.odometry_trans_per_mm + 2.0;
+    const double s_th = noise.odometry_rot_rad + d * noise.odometry_rot_per_mm +
+                        std::fabs(step.theta_rad) * noise.odometry_rot_per_rad;
+    const algo::Pose2 noisy{step.x_mm + odometry_rng_.normal(0.0, s_xy), step.y_mm + odometry_rng_.normal(0.0, s_xy),
+                            algo::wrap_angle_rad(step.theta_rad + odometry_rng_.normal(0.0, s_th))};
+    odometry_pose_ = algo::compose(odometry_pose_, noisy);
+    odometry_truth_ = truth;
+    (void)odometry_.push(
+        hal::OdometryPose{clock_.now_us(), odometry_pose_.x_mm, odometry_pose_.y_mm, odometry_pose_.theta_rad});
+  }
+
   // The simulated units on ptys (links in the board's folder), one per world laser, and their drivers.
   Status start_lasers() {
     for (std::size_t u = 0; u < world_.lasers.size(); ++u) {
@@ -365,6 +390,11 @@ class SimBoard final : public Board, public SimControls {
   std::optional<hal::CanopenPanTilt> pan_tilt_;
   bool reboot_pending_ = false;
   std::uint32_t reboot_after_set_points_ = 0;
+
+  hal::OdometryBuffer odometry_;
+  algo::Pose2 odometry_pose_;   // odom frame
+  algo::Pose2 odometry_truth_;  // the true pose of the last odometry step
+  algo::Rng odometry_rng_{20261222};
 
   hal::MonotonicClock laser_clock_;  // the simulated lasers run in real time on their threads
   std::string dir_;

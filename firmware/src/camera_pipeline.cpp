@@ -83,7 +83,8 @@ Status CameraPipeline::init(Span<const std::uint8_t> eigenspace, Span<const char
 }
 
 Status CameraPipeline::view(hal::StereoCamera& camera, double pan_rad, double tilt_rad,
-                            std::uint32_t timeout_ms, VectorRef<algo::Feature>& out) {
+                            std::uint32_t timeout_ms, VectorRef<algo::Feature>& out,
+                            VectorRef<std::uint16_t>* keypoint_of) {
   if (!ready_) return Status::kInvalidArgument;
   counters_.keypoints = 0;
   counters_.features = 0;
@@ -116,7 +117,7 @@ Status CameraPipeline::view(hal::StereoCamera& camera, double pan_rad, double ti
   algo::CaptureAngles angles;
   angles.pan_rad = pan_rad;
   angles.tilt_rad = tilt_rad;
-  const Status s = view_.extract(frame->left(), frame->right(), geometry_, mount_, angles, view_config_, out);
+  const Status s = view_.extract(frame->left(), frame->right(), geometry_, mount_, angles, view_config_, out, keypoint_of);
   counters_.keypoints = view_.counts().keypoints;
   counters_.features = view_.counts().kept;
   if (s != Status::kOk && s != Status::kCapacityExceeded) ++counters_.refused_frames;

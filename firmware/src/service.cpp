@@ -63,8 +63,10 @@ void LocalizationService::boot(Board& board, const ServiceConfig& config, const 
 
 Status LocalizationService::view_features(FeatureCamera* fc, double pan_rad, double tilt_rad) {
   view_features_.clear();
+  keypoint_of_.clear();
   if (fc != nullptr) return fc->features(pan_rad, tilt_rad, view_features_);
-  return camera_.view(*board_->camera(), pan_rad, tilt_rad, config_.capture_timeout_ms, view_features_);
+  return camera_.view(*board_->camera(), pan_rad, tilt_rad, config_.capture_timeout_ms, view_features_,
+                      sweep_records_ ? &keypoint_of_ : nullptr);
 }
 
 void LocalizationService::start_pan_tilt() {
@@ -120,6 +122,16 @@ void LocalizationService::answer(JsonWriter& out) {
     sim_place(out);
   } else if (std::strcmp(cmd, "sim_fault") == 0) {
     sim_fault(out);
+  } else if (std::strcmp(cmd, "record_start") == 0) {
+    record_start(out);
+  } else if (std::strcmp(cmd, "record_node") == 0) {
+    record_node(out);
+  } else if (std::strcmp(cmd, "record_stop") == 0) {
+    record_stop(out);
+  } else if (std::strcmp(cmd, "record_status") == 0) {
+    record_status(out);
+  } else if (std::strcmp(cmd, "odom") == 0) {
+    odom(out);
   } else {
     ++counters_.unknown;
     error(out, "unknown command", cmd);
@@ -156,6 +168,7 @@ void LocalizationService::sim_place(JsonWriter& out) {
     error(out, "bad sim_place", board_->message()[0] != '\0' ? board_->message() : status_message(s));
     return;
   }
+  if (recorder_.recording() && record_scan(true) != Status::kOk) recorder_.count_dropped();
   out.begin_object();
   out.field("status", "placed");
   out.field("x_mm", x, 1);
@@ -218,6 +231,16 @@ Status LocalizationService::move_and_settle(double pan_rad, double tilt_rad) {
   return Status::kOk;
 }
 
+Status LocalizationService::latest_scan(hal::LaserScanner& laser, hal::LaserScan* scan) {
+  // The newest scan buffered (a failed read leaves *scan as it was), or the next one.
+  bool got = false;
+  for (std::size_t i = 0; i < kMaxStaleScans; ++i) {
+    if (laser.read_scan(scan, 1) != Status::kOk) break;
+    got = true;
+  }
+  return got ? Status::kOk : laser.read_scan(scan, config_.laser_timeout_ms);
+}
+
 Status LocalizationService::fresh_scan(hal::LaserScanner& laser, hal::LaserScan* scan) {
   // Scans queue up in the serial line while nobody reads: drop what is buffered, then skip one scan
   // (it may have been measured before the request), and keep the next.
@@ -248,13 +271,13 @@ void LocalizationService::make_laser_notes() {
   }
 }
 
-std::size_t LocalizationService::read_lasers(bool (&got)[kMaxLasers]) {
+std::size_t LocalizationService::read_lasers(bool (&got)[kMaxLasers], bool fresh) {
   std::size_t read = 0;
   for (std::size_t u = 0; u < laser_count(); ++u) {
     got[u] = false;
     hal::LaserScanner* l = board_->laser(u);
     if (l == nullptr) continue;
-    Status s = fresh_scan(*l, &scans_[u]);
+    Status s = fresh ? fresh_scan(*l, &scans_[u]) : latest_scan(*l, &scans_[u]);
     if (s != Status::kOk) {
       ++counters_.scans_failed;
       // Recovery: re-initialize (after silence) or reopen (after an unplug), then try again.
@@ -287,22 +310,26 @@ Status LocalizationService::merge_all() {
 }
 
 void LocalizationService::collect_scan() {
+  if (merged_scan(true, true) != Status::kOk) return;
+  for (const hal::MergedPoint& p : merged_.points) {
+    if (observation_.scan_mm.push_back(algo::Point2{p.x_mm, p.y_mm}) != Status::kOk) break;
+  }
+}
+
+Status LocalizationService::merged_scan(bool fresh, bool allow_single) {
   bool got[kMaxLasers] = {};
-  const std::size_t read = read_lasers(got);
+  const std::size_t read = read_lasers(got, fresh);
   merged_.points.clear();
   Status s = Status::kEmptyInput;
   if (read == laser_count() && read > 0) s = merge_all();
-  if (s != Status::kOk && read > 0) {
+  if (s != Status::kOk && read > 0 && allow_single) {
     // One unit alone: the first that gave a scan.
     std::uint8_t unit = 0;
     while (!got[unit]) ++unit;
     s = merger_.single(scans_[unit], unit, &merged_);
     note_degraded(laser_only_note_[unit]);
   }
-  if (s != Status::kOk) return;
-  for (const hal::MergedPoint& p : merged_.points) {
-    if (observation_.scan_mm.push_back(algo::Point2{p.x_mm, p.y_mm}) != Status::kOk) break;
-  }
+  return s;
 }
 
 void LocalizationService::collect_features() {
@@ -355,6 +382,10 @@ void LocalizationService::collect_features() {
       break;
     }
     ++views_taken_;
+    if (sweep_records_) {
+      record_view(k, pan_rad, tilt_rad);
+      continue;
+    }
     for (const algo::Feature& f : view_features_) {
       if (observation_.features.push_back(f) != Status::kOk) ++counters_.features_dropped;
     }
@@ -534,6 +565,7 @@ void LocalizationService::health(JsonWriter& out) {
   out.end_object();
   write_devices(out);
   write_counters(out);
+  write_recorder(out);
   out.key("allocations_after_boot");
   if (allocation_probe_ != nullptr) {
     out.integer(static_cast<std::int64_t>(allocation_probe_()));

@@ -12,6 +12,7 @@
 #include "hybridloc/base/status.h"
 #include "hybridloc/firmware/camera_pipeline.h"
 #include "hybridloc/hal/laser_scanner.h"
+#include "hybridloc/hal/odometry.h"
 #include "hybridloc/hal/pan_tilt.h"
 #include "hybridloc/hal/scan_merger.h"
 #include "hybridloc/hal/stereo_camera.h"
@@ -87,6 +88,10 @@ class Board {
   // Lets the devices make progress for about `ms` (serves the pan/tilt's bus; on the simulated
   // board also steps the simulated devices and their clock).
   virtual void pump(std::uint32_t ms) = 0;
+
+  // The board's own odometry (odom frame -> base_link on the board's clock), nullptr when it has none
+  // (the service then uses the poses of its `odom` command).
+  virtual const hal::Odometry* odometry() const { return nullptr; }
 
   // The simulation's controls; nullptr on a board of real devices (the sim board provides them).
   virtual SimControls* sim_controls() { return nullptr; }

@@ -68,8 +68,16 @@ class CameraPipeline {
   // what fitted is kept). Errors: the camera's (kTimeout, kDeviceUnavailable, ...), kInvalidArgument
   // when not ready, kBufferTooSmall for an eye larger than kEyeMaxWidthPx x kEyeMaxHeightPx, or not
   // the calibrated size.
+  // `keypoint_of` (optional, the record mode's): per appended feature its keypoint's index in
+  // keypoints().
   Status view(hal::StereoCamera& camera, double pan_rad, double tilt_rad, std::uint32_t timeout_ms,
-              VectorRef<algo::Feature>& out);
+              VectorRef<algo::Feature>& out, VectorRef<std::uint16_t>* keypoint_of = nullptr);
+  // The last view's SIFT keypoints and the rectified pair it was taken from (valid until the next view).
+  Span<const algo::Keypoint> keypoints() const { return sift_.keypoints(); }
+  const hal::StereoFrameRef& last_frame() const {
+    if (rectify_) return rectified_;
+    return raw_;
+  }
 
   const CameraPipelineCounters& counters() const { return counters_; }
   const algo::StereoCalibration& geometry() const { return geometry_; }

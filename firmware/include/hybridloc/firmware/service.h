@@ -23,6 +23,8 @@
 #include "hybridloc/firmware/camera_pipeline.h"
 #include "hybridloc/firmware/json_request.h"
 #include "hybridloc/firmware/json_writer.h"
+#include "hybridloc/firmware/recorder.h"
+#include "hybridloc/hal/odometry.h"
 #include "hybridloc/hal/scan_merger.h"
 
 namespace hybridloc::firmware {
@@ -44,6 +46,9 @@ struct ServiceConfig {
   std::uint32_t enable_timeout_ms = 10000;  // pan/tilt bring-up at boot
   std::uint32_t capture_timeout_ms = 2000;  // one stereo frame
   double pan_min_rad = -kPi;                // directions are wrapped into [min, max)
+  // While recording: the command channel calls idle() when no request came for this long, and each
+  // idle() records the lasers' newest merged scan.
+  std::uint32_t record_scan_period_ms = 20;
 };
 
 // Counters the service reports in `health`.
@@ -105,6 +110,20 @@ class LocalizationService {
   bool map_loaded() const { return map_loaded_; }
   const ServiceCounters& counters() const { return counters_; }
 
+  // Record mode (docs/firmware.md): where recordings go (the program's file in its record directory)
+  // and the encode buffer (at least record_message_max_bytes(kEyeMaxWidthPx * kEyeMaxHeightPx)).
+  // Without it record_start answers that the program cannot record.
+  void set_record_file(RecordFile* file, Span<std::uint8_t> message_buffer) {
+    recorder_.attach(file, message_buffer);
+  }
+  bool recording() const { return recorder_.recording(); }
+  // How long the command channel may wait for a request before calling idle() (-1: for ever).
+  int idle_wait_ms() const {
+    return recorder_.recording() ? static_cast<int>(config_.record_scan_period_ms) : -1;
+  }
+  // Between requests: while recording, one merged scan (and its odometry) into the recording.
+  void idle();
+
  private:
   void answer(JsonWriter& out);
   // One localization: collect the sensors, localize, write the answer.
@@ -130,6 +149,26 @@ class LocalizationService {
   void sim_fault(JsonWriter& out);
   void error(JsonWriter& out, const char* what, const char* detail);
 
+  // Record mode (recorder_service.cpp).
+  void record_start(JsonWriter& out);
+  void record_node(JsonWriter& out);
+  void record_stop(JsonWriter& out);
+  void record_status(JsonWriter& out);
+  void odom(JsonWriter& out);
+  void write_recorder(JsonWriter& out);
+  void write_record_counts(JsonWriter& out);
+  // One merged scan and its odometry pose into the recording (fresh: measured after this call, as
+  // after a move; otherwise the lasers' newest). *stamp_us: the scan's stamp. kOk when written.
+  Status record_scan(bool fresh, std::uint64_t* stamp_us = nullptr);
+  // The odometry pose at stamp_us: the board's, else the one the `odom` command fed; false: none.
+  bool odometry_at(std::uint64_t stamp_us, hal::OdometryPose* out) const;
+  // The views of a record_node sweep (collect_features calls it for each view it takes).
+  void record_view(std::size_t k, double pan_rad, double tilt_rad);
+  std::uint64_t next_stamp_us();  // the board's now, after the last stamp recorded
+  const char* odometry_source() const;
+  // record_node's answer when it could not record (the recording's failure, or `detail`).
+  void record_refused(JsonWriter& out, const char* detail);
+
   void start_pan_tilt();
   // The sweep: every direction the mount reaches (or the one it points at when it is down).
   void collect_features();
@@ -138,13 +177,18 @@ class LocalizationService {
   Status move_and_settle(double pan_rad, double tilt_rad);
   void collect_scan();
   // Reads a fresh scan of every laser (got[u]: unit u's is in scans_[u]); the number read.
-  std::size_t read_lasers(bool (&got)[kMaxLasers]);
+  // fresh: measured after the call (fresh_scan); otherwise the newest one buffered (latest_scan).
+  std::size_t read_lasers(bool (&got)[kMaxLasers], bool fresh = true);
   // Merges every unit's scan into merged_ (re-reading the older ones while the stamps are too far
   // apart); kOutOfRange when they stay apart.
   Status merge_all();
   std::size_t laser_count() const;
   void make_laser_notes();
   Status fresh_scan(hal::LaserScanner& laser, hal::LaserScan* scan);
+  Status latest_scan(hal::LaserScanner& laser, hal::LaserScan* scan);
+  // The merged scan of every laser into merged_ (with allow_single, one unit alone when the others
+  // are down or the set stays skewed); kOk when there is one.
+  Status merged_scan(bool fresh, bool allow_single);
   void note_degraded(const char* what);
 
   Board* board_ = nullptr;
@@ -180,6 +224,20 @@ class LocalizationService {
   bool laser_ok_[kMaxLasers] = {};
   // Per unit: the degraded note when its scan is the only one used.
   char laser_only_note_[kMaxLasers][kLaserNoteCapacity] = {};
+
+  // Record mode: the recording, the poses of the `odom` command, the sweep's per-view state.
+  Recorder recorder_;
+  hal::OdometryBuffer odometry_;
+  bool sweep_records_ = false;  // collect_features is recording a node's views
+  const char* sweep_node_ = "";
+  std::uint32_t sweep_station_ = 0;
+  std::uint32_t sweep_features_ = 0;
+  Status sweep_status_ = Status::kOk;  // the first recording error of the sweep
+  std::uint64_t last_stamp_us_ = 0;
+  StaticVector<std::uint16_t, algo::kMaxSceneFeatures> keypoint_of_;
+  float view_u_px_[algo::kMaxSceneFeatures] = {};
+  float view_v_px_[algo::kMaxSceneFeatures] = {};
+  float view_strength_[algo::kMaxSceneFeatures] = {};
 };
 
 }  // namespace hybridloc::firmware
