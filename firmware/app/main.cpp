@@ -121,7 +121,7 @@ bool parse_args(int argc, char** argv, Args* a, const char** why) {
     *why = "exactly one of --stdio and --socket PATH";
     return false;
   }
-  struct stat st{};
+  struct stat st {};
   if (::stat(a->record_dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
     *why = "--record-dir needs an existing directory";
     return false;

@@ -13,8 +13,8 @@ namespace hybridloc::firmware {
 // Opens /dev/null on each of fds 0, 1 and 2 that is closed; false when that fails.
 bool standard_fds_open();
 
-// Blocks SIGTERM, SIGINT and SIGHUP, ignores SIGPIPE and SIGXFSZ and opens the signalfd (non-blocking); -1 on failure.
-// Call before the board starts threads: they inherit the mask.
+// Blocks SIGTERM, SIGINT and SIGHUP, ignores SIGPIPE and SIGXFSZ and opens the signalfd (non-blocking); -1 on
+// failure. Call before the board starts threads: they inherit the mask.
 int stop_signals_open();
 // The stop signal received so far (SIGTERM, SIGINT or SIGHUP), or 0; reads the descriptor without waiting.
 int stop_signal(int fd);

@@ -298,12 +298,13 @@ class SimBoard final : public Board, public SimControls {
     const double s_xy = d * noise.odometry_trans_per_mm + 2.0;
     const double s_th = noise.odometry_rot_rad + d * noise.odometry_rot_per_mm +
                         std::fabs(step.theta_rad) * noise.odometry_rot_per_rad;
-    const algo::Pose2 noisy{step.x_mm + odometry_rng_.normal(0.0, s_xy), step.y_mm + odometry_rng_.normal(0.0, s_xy),
+    const algo::Pose2 noisy{step.x_mm + odometry_rng_.normal(0.0, s_xy),
+                            step.y_mm + odometry_rng_.normal(0.0, s_xy),
                             algo::wrap_angle_rad(step.theta_rad + odometry_rng_.normal(0.0, s_th))};
     odometry_pose_ = algo::compose(odometry_pose_, noisy);
     odometry_truth_ = truth;
-    (void)odometry_.push(
-        hal::OdometryPose{clock_.now_us(), odometry_pose_.x_mm, odometry_pose_.y_mm, odometry_pose_.theta_rad});
+    (void)odometry_.push(hal::OdometryPose{clock_.now_us(), odometry_pose_.x_mm, odometry_pose_.y_mm,
+                                           odometry_pose_.theta_rad});
   }
 
   // The simulated units on ptys (links in the board's folder), one per world laser, and their drivers.

@@ -117,7 +117,8 @@ Status CameraPipeline::view(hal::StereoCamera& camera, double pan_rad, double ti
   algo::CaptureAngles angles;
   angles.pan_rad = pan_rad;
   angles.tilt_rad = tilt_rad;
-  const Status s = view_.extract(frame->left(), frame->right(), geometry_, mount_, angles, view_config_, out, keypoint_of);
+  const Status s =
+      view_.extract(frame->left(), frame->right(), geometry_, mount_, angles, view_config_, out, keypoint_of);
   counters_.keypoints = view_.counts().keypoints;
   counters_.features = view_.counts().kept;
   if (s != Status::kOk && s != Status::kCapacityExceeded) ++counters_.refused_frames;

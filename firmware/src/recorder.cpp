@@ -110,7 +110,8 @@ Status Recorder::declare() {
   for (std::size_t t = 0; t < kRecordTopicCount; ++t) {
     if (kTopics[t].image && !images_) continue;
     if (s == Status::kOk) {
-      s = writer_->add_channel(static_cast<std::uint16_t>(t + 1), kTopics[t].schema_id, kTopics[t].name, "cdr");
+      s = writer_->add_channel(static_cast<std::uint16_t>(t + 1), kTopics[t].schema_id, kTopics[t].name,
+                               "cdr");
     }
   }
   if (s == Status::kOk) s = file_->sync();
@@ -128,7 +129,8 @@ Status Recorder::fail(Status s, const char* what) {
 }
 
 Status Recorder::stop() {
-  if (state_ != RecordState::kRecording) return state_ == RecordState::kFailed ? Status::kIoError : Status::kOk;
+  if (state_ != RecordState::kRecording)
+    return state_ == RecordState::kFailed ? Status::kIoError : Status::kOk;
   Status s = writer_->close();
   if (s != Status::kOk) return fail(s, "writing the summary");
   s = file_->sync();

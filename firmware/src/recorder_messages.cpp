@@ -97,8 +97,9 @@ Status Recorder::image_pair(std::uint64_t stamp_us, const RecordImages& pair) {
   return camera_info(RecordTopic::kRightInfo, stamp_us, frames[1], w, h, pair.geometry, tx_m);
 }
 
-Status Recorder::camera_info(RecordTopic topic, std::uint64_t stamp_us, const char* frame, std::uint32_t width,
-                             std::uint32_t height, const algo::StereoCalibration& g, double tx_m) {
+Status Recorder::camera_info(RecordTopic topic, std::uint64_t stamp_us, const char* frame,
+                             std::uint32_t width, std::uint32_t height, const algo::StereoCalibration& g,
+                             double tx_m) {
   static const double kNoDistortion[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
   hal::Ros2CameraInfo c;
   c.header = header_at(stamp_us, frame);
@@ -138,8 +139,8 @@ void Recorder::fill_feature_arrays(const RecordView& view, const algo::StereoCal
 
 Status Recorder::view_features(const RecordView& view, const algo::StereoCalibration& geometry,
                                const algo::CameraMount& mount) {
-  const std::size_t n = view.features.size() < kRecordViewFeaturesMax ? view.features.size()
-                                                                      : kRecordViewFeaturesMax;
+  const std::size_t n =
+      view.features.size() < kRecordViewFeaturesMax ? view.features.size() : kRecordViewFeaturesMax;
   RecordView v = view;
   v.features = Span<const algo::Feature>(view.features.data(), n);
   fill_feature_arrays(v, geometry, mount);

@@ -16,7 +16,8 @@ const char* record_name_problem(const char* name) {
   const std::size_t n = std::strlen(name);
   if (n == 0) return "\"path\" is empty";
   if (n >= kRecordNameCapacity) return "\"path\" is longer than 63 bytes";
-  if (std::strchr(name, '/') != nullptr) return "\"path\" must be a file name in the record directory (no '/')";
+  if (std::strchr(name, '/') != nullptr)
+    return "\"path\" must be a file name in the record directory (no '/')";
   if (std::strcmp(name, ".") == 0 || std::strcmp(name, "..") == 0) return "\"path\" must not be . or ..";
   return nullptr;
 }

@@ -30,7 +30,7 @@ inline constexpr std::size_t kRecordNameCapacity = 64;     // file name in the r
 inline constexpr std::size_t kRecordReasonCapacity = 160;  // why the recording failed, incl. the zero
 inline constexpr std::size_t kRecordMaxNodes = 64;         // node names of one recording
 inline constexpr std::size_t kRecordNodeNameCapacity = hal::kCdrNodeNameCapacity + 1;  // incl. the zero
-inline constexpr std::size_t kRecordViewFeaturesMax = algo::kMaxSceneFeatures;  // features of one view
+inline constexpr std::size_t kRecordViewFeaturesMax = algo::kMaxSceneFeatures;         // features of one view
 
 // The largest message the recorder encodes: one eye's image at the firmware's largest eye size, or a
 // view's features at kRecordViewFeaturesMax.
