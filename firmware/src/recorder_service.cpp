@@ -26,7 +26,15 @@ const char* record_name_problem(const char* name) {
 
 void LocalizationService::idle() {
   if (!recorder_.recording()) return;
-  if (record_scan(false) != Status::kOk) recorder_.count_dropped();
+  // After a failed scan (a laser down: its read and recovery take up to seconds) the next ones wait,
+  // so that requests are still answered while the lasers are down.
+  if (idle_backoff_ > 0) {
+    --idle_backoff_;
+    return;
+  }
+  if (record_scan(false) == Status::kOk) return;
+  recorder_.count_dropped();
+  idle_backoff_ = kIdleBackoffCalls;
 }
 
 std::uint64_t LocalizationService::next_stamp_us() {
@@ -142,7 +150,10 @@ void LocalizationService::record_node(JsonWriter& out) {
   out.begin_array("degraded");
   for (const char* d : degraded_) out.string(d);
   out.end_array();
+  out.key("recording");  // the counts of the whole recording so far
+  out.begin_object();
   write_record_counts(out);
+  out.end_object();
   out.end_object();
 }
 
@@ -271,6 +282,7 @@ void LocalizationService::odom(JsonWriter& out) {
   out.field_int("stamp_us", static_cast<std::int64_t>(p.stamp_us));
   out.field_int("now_us", static_cast<std::int64_t>(board_->now_us()));
   out.field_int("poses", static_cast<std::int64_t>(odometry_.size()));
+  out.field("source", odometry_source());  // what recordings use
   out.end_object();
 }
 

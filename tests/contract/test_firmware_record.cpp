@@ -239,7 +239,7 @@ TEST(FirmwareRecord, KillMinusNineLeavesWholeRecordsUpToTheCut) {
   CHECK_TEXT(w.error.empty(), w.error.c_str());
   CHECK(!w.footer);
   CHECK(!w.data_end);
-  CHECK(w.messages >= static_cast<std::uint64_t>(number(a0, "messages")));  // the first node is whole
+  CHECK(w.messages > static_cast<std::uint64_t>(number(a0, "messages")));  // the first node whole, then more
   LONGS_EQUAL(1, w.count("/hybridloc/node"));
 }
 

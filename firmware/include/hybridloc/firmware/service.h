@@ -37,6 +37,7 @@ inline constexpr std::size_t kMaxSkewRereads = 4;       // re-reads of the older
 inline constexpr std::size_t kMaxStaleScans = 64;       // buffered scans dropped before a fresh one
 inline constexpr double kReachedToleranceRad = 0.0087;  // 0.5 deg: read-back vs target after a move
 inline constexpr std::size_t kLaserNoteCapacity = 96;   // "<units> down: <part> scan only", incl. the zero
+inline constexpr std::uint32_t kIdleBackoffCalls = 50;  // idle() calls skipped after a failed recorded scan
 
 struct ServiceConfig {
   algo::LocalizerConfig localizer;
@@ -234,6 +235,7 @@ class LocalizationService {
   std::uint32_t sweep_features_ = 0;
   Status sweep_status_ = Status::kOk;  // the first recording error of the sweep
   std::uint64_t last_stamp_us_ = 0;
+  std::uint32_t idle_backoff_ = 0;  // idle() calls still to skip
   StaticVector<std::uint16_t, algo::kMaxSceneFeatures> keypoint_of_;
   float view_u_px_[algo::kMaxSceneFeatures] = {};
   float view_v_px_[algo::kMaxSceneFeatures] = {};
