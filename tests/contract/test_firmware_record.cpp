@@ -241,6 +241,14 @@ TEST(FirmwareRecord, KillMinusNineLeavesWholeRecordsUpToTheCut) {
   CHECK(!w.data_end);
   CHECK(w.messages > static_cast<std::uint64_t>(number(a0, "messages")));  // the first node whole, then more
   LONGS_EQUAL(1, w.count("/hybridloc/node"));
+  if (!reference_reader_installed()) return;
+  // @mcap/core's stream reader reads the same messages and stops at the cut (not done: no footer).
+  const hybridloc::test::ToolRun ref = hybridloc::test::run_tool(
+      "node", std::string(HYBRIDLOC_SOURCE_DIR) + "/tests/mcap_reference/read.mjs " + dir.file("cut.mcap"));
+  LONGS_EQUAL_TEXT(0, ref.exit_code, ref.output.c_str());
+  const std::string first = ref.output.substr(0, ref.output.find('\n'));
+  STRCMP_CONTAINS("\"footer\":false,\"done\":false", first.c_str());
+  LONGS_EQUAL(static_cast<long>(w.messages), number(first, "messages"));
 }
 
 // A file-size limit reached mid-sweep: the answer, record_status and health say "File too large",
