@@ -59,6 +59,8 @@ endforeach()
 function(hybridloc_fw_attach_e2e)
   if(TARGET hybridloc_contract_tests)
     target_compile_definitions(hybridloc_contract_tests PRIVATE HYBRIDLOC_FW_BINARY="$<TARGET_FILE:hybridloc-fw>")
+    # tests/contract/test_firmware_record_service.cpp: the service's record mode in-process.
+    target_link_libraries(hybridloc_contract_tests PRIVATE hybridloc_firmware)
     add_dependencies(hybridloc_contract_tests hybridloc-fw)
   endif()
   if(TARGET hybridloc_firmware_tests)  # tests/firmware/test_line_channel.cpp, the socket peer check

@@ -84,6 +84,7 @@ void LocalizationService::record_start(JsonWriter& out) {
     error(out, "record_start failed", "this program has no record directory");
     return;
   }
+  idle_backoff_ = 0;
   if (recorder_.start(path, images == nullptr || images->boolean) != Status::kOk) {
     error(out, "record_start failed", recorder_.reason());
     return;
