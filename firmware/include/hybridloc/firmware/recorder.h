@@ -17,6 +17,7 @@
 #include "hybridloc/algo/features.h"
 #include "hybridloc/algo/stereo_geometry.h"
 #include "hybridloc/base/gray_image.h"
+#include "hybridloc/base/result.h"
 #include "hybridloc/base/span.h"
 #include "hybridloc/base/status.h"
 #include "hybridloc/hal/mcap_writer.h"
