@@ -42,7 +42,7 @@ target_link_libraries(hybridloc_fw_channels PUBLIC hybridloc_firmware PRIVATE hy
 
 # hybridloc-fw: the service with every board this build has. The allocation counter interposes
 # malloc in this program only.
-add_executable(hybridloc-fw app/main.cpp app/storage.cpp app/allocation_counter.cpp)
+add_executable(hybridloc-fw app/main.cpp app/storage.cpp app/allocation_counter.cpp app/record_file.cpp)
 target_link_libraries(hybridloc-fw PRIVATE hybridloc_fw_channels hybridloc_firmware hybridloc_hal_linux
                       hybridloc_warnings hybridloc_firmware_flags)
 target_link_libraries(hybridloc-fw PRIVATE hybridloc_fw_files)
@@ -59,6 +59,8 @@ endforeach()
 function(hybridloc_fw_attach_e2e)
   if(TARGET hybridloc_contract_tests)
     target_compile_definitions(hybridloc_contract_tests PRIVATE HYBRIDLOC_FW_BINARY="$<TARGET_FILE:hybridloc-fw>")
+    # tests/contract/test_firmware_record_service.cpp: the service's record mode in-process.
+    target_link_libraries(hybridloc_contract_tests PRIVATE hybridloc_firmware)
     add_dependencies(hybridloc_contract_tests hybridloc-fw)
   endif()
   if(TARGET hybridloc_firmware_tests)  # tests/firmware/test_line_channel.cpp, the socket peer check
