@@ -1,6 +1,7 @@
-// record_mapping (mapper_walk.h): plan a free path between consecutive node points on a grid, drive it
-// with scans every waypoint_step_mm and a noisy odometry, and take the camera at each node point and at
-// the node's stations (the places its region needs besides the node point to be seen from close by).
+// plan_mapping_walk and record_mapping (mapper_walk.h): plan a free path between consecutive node points
+// on a grid with a scan every waypoint_step_mm, the camera at each node point and at the node's stations
+// (the places its region needs besides the node point to be seen from close by); then drive the plan
+// with a noisy odometry.
 #include "hybridloc/sim/mapper_walk.h"
 
 #include <algorithm>
@@ -53,7 +54,7 @@ Grid free_grid(const Simulator& sim, double cell_mm, double clearance_mm) {
 }
 
 // Breadth-first 8-connected path of cell centres from a to b (both made passable); empty when none.
-std::vector<Vec2> plan(Grid g, const Vec2& a, const Vec2& b) {
+std::vector<Vec2> plan_path(Grid g, const Vec2& a, const Vec2& b) {
   int ax, ay, bx, by;
   if (!g.cell_of(a, &ax, &ay) || !g.cell_of(b, &bx, &by)) return {};
   g.free[g.index(ax, ay)] = 1;
@@ -161,26 +162,87 @@ std::vector<Vec2> stations_of(const Simulator& sim, const Grid& g, const NodeSpe
   return out;
 }
 
-}  // namespace
+// The plan being made: where the robot is, the heading of the last leg driven, the steps so far.
+struct Planner {
+  const Simulator& sim;
+  const MapperWalkOptions& options;
+  Grid grid;
+  WalkPlan* plan;
+  Vec2 at;
+  double arrival_heading = 0.0;
 
-Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, Recording* out,
-                      MapperWalkReport* report) {
-  if (out == nullptr) return Status::kInvalidArgument;
-  *out = Recording{};
-  if (report != nullptr) *report = MapperWalkReport{};
-  const World& w = sim.world();
-  out->source = w.name;
-  out->origin = w.nodes.empty() ? algo::Pose2{} : w.nodes[0].pose;
-  if (w.nodes.empty()) {
-    if (report != nullptr) report->failure = "the world has no 'node' record";
-    return Status::kNoNodes;
+  // Drive from where the robot is to b along a planned free path, a scan on the way (facing where it
+  // drives) from one stream of way_seed; false when no free path joins them.
+  bool drive_to(const Vec2& b, std::size_t node, std::uint64_t way_seed) {
+    const std::vector<Vec2> path = plan_path(grid, at, b);
+    if (path.empty() && std::hypot(at.x_mm - b.x_mm, at.y_mm - b.y_mm) > 2.0 * options.grid_mm) return false;
+    Vec2 from = at;
+    bool first = true;
+    for (const Vec2& p : waypoints(at, path, b, options.waypoint_step_mm)) {
+      const double heading = std::atan2(p.y_mm - from.y_mm, p.x_mm - from.x_mm);
+      WalkStep step;
+      step.kind = WalkStepKind::kWaypoint;
+      step.pose = algo::Pose2{p.x_mm, p.y_mm, heading};
+      step.node = node;
+      step.seed = way_seed;
+      step.new_stream = first;
+      plan->steps.push_back(step);
+      first = false;
+      from = p;
+    }
+    if (std::hypot(b.x_mm - from.x_mm, b.y_mm - from.y_mm) > 1.0)
+      arrival_heading = std::atan2(b.y_mm - from.y_mm, b.x_mm - from.x_mm);
+    at = b;
+    return true;
   }
-  const Grid grid = free_grid(sim, options.grid_mm, options.clearance_mm);
-  algo::Rng walk_rng(options.seed ^ 0x5DEECE66Dull);
+
+  void stand(WalkStepKind kind, const algo::Pose2& pose, std::size_t node, std::uint32_t station,
+             std::uint64_t seed) {
+    WalkStep step;
+    step.kind = kind;
+    step.pose = pose;
+    step.node = node;
+    step.station = station;
+    step.seed = seed;
+    plan->steps.push_back(step);
+  }
+};
+
+// One node: drive to its point (unless it is the first), stand there at the node heading (the node
+// frame is the robot frame there), then at each station facing the way it came (no turn on the spot: a
+// large turn is where odometry errs most), each with a stream of its own (the node point's recording
+// does not depend on the stations). False when the node point cannot be reached.
+bool plan_node(Planner* p, std::size_t n, double reach_mm) {
+  const World& w = p->sim.world();
+  const NodeSpec& node = w.nodes[n];
+  const std::uint64_t seed = node_seed(p->options.seed, n);
+  if (n > 0 && !p->drive_to(Vec2{node.pose.x_mm, node.pose.y_mm}, n, seed ^ 0xA5A5A5A5ull)) return false;
+  p->stand(WalkStepKind::kNodePoint, node.pose, n, 0, seed);
+  p->arrival_heading = node.pose.theta_rad;
+  const std::vector<Vec2> stations = stations_of(p->sim, p->grid, node, reach_mm);
+  std::uint32_t reached = 0;
+  for (std::size_t k = 0; k < stations.size(); ++k) {
+    const std::uint64_t station_seed = seed ^ (0xC2B2AE3D27D4EB4Full * (k + 1));
+    if (!p->drive_to(stations[k], n, station_seed)) continue;  // not reachable: the mapper skips it
+    const algo::Pose2 pose{stations[k].x_mm, stations[k].y_mm, p->arrival_heading};
+    p->stand(WalkStepKind::kStation, pose, n, ++reached, station_seed ^ 0x5157A710ull);
+    ++p->plan->stations;
+  }
+  return true;
+}
+
+// Walks a plan: scans with a drifting odometry, views and the mapper's labels at node points and stations.
+struct Walker {
+  const Simulator& sim;
+  const MapperWalkOptions& options;
+  Recording* out;
+  MapperWalkReport* report;
+  algo::Rng walk_rng;
   algo::Pose2 truth_prev, odometry;  // odometry starts at zero at the first node point
   bool first = true;
+
   // One scan at a true pose: the odometry follows the true step with noise.
-  auto take_scan = [&](const algo::Pose2& truth, algo::Rng& rng) {
+  void take_scan(const algo::Pose2& truth, algo::Rng& rng) {
     if (!first) {
       const algo::Pose2 step = algo::compose(algo::inverse(truth_prev), truth);
       const double d = std::hypot(step.x_mm, step.y_mm);
@@ -198,35 +260,16 @@ Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, Re
     s.odometry = odometry;
     s.points_mm = sim.scan(truth, rng);
     out->scans.push_back(std::move(s));
-  };
+  }
 
-  // Drive from where the robot is to b along a planned free path, scanning on the way (facing where
-  // it drives); false when no free path joins them.
-  Vec2 at{w.nodes[0].pose.x_mm, w.nodes[0].pose.y_mm};
-  double arrival_heading = w.nodes[0].pose.theta_rad;  // the heading of the last leg driven
-  auto drive_to = [&](const Vec2& b, std::uint64_t way_seed) {
-    const std::vector<Vec2> path = plan(grid, at, b);
-    if (path.empty() && std::hypot(at.x_mm - b.x_mm, at.y_mm - b.y_mm) > 2.0 * options.grid_mm) return false;
-    algo::Rng way_rng(way_seed);
-    Vec2 from = at;
-    for (const Vec2& p : waypoints(at, path, b, options.waypoint_step_mm)) {
-      const double heading = std::atan2(p.y_mm - from.y_mm, p.x_mm - from.x_mm);
-      take_scan(algo::Pose2{p.x_mm, p.y_mm, heading}, way_rng);
-      from = p;
-    }
-    if (std::hypot(b.x_mm - from.x_mm, b.y_mm - from.y_mm) > 1.0)
-      arrival_heading = std::atan2(b.y_mm - from.y_mm, b.x_mm - from.x_mm);
-    at = b;
-    return true;
-  };
-  const int directions = std::max(1, w.camera.directions);
-  // The camera's pan directions standing at `pose` (the scan just taken there): views and features
-  // of the node, the mapper labelling the features on objects.
-  // At a station (own_only) the mapper labels only the objects that stand in the node's region: the
-  // station is there to see the node's own far parts, and what it sees through a door belongs to the
-  // place behind the door.
-  auto take_views = [&](RecordedNode* rn, const NodeSpec& node, const algo::Pose2& pose, bool own_only,
-                        algo::Rng& rng) -> Status {
+  // The camera's pan directions standing at `pose` (the scan just taken there): views and features of
+  // the node, the mapper labelling the features on objects. At a station (own_only) the mapper labels
+  // only the objects that stand in the node's region: the station is there to see the node's own far
+  // parts, and what it sees through a door belongs to the place behind the door.
+  Status take_views(RecordedNode* rn, const NodeSpec& node, const algo::Pose2& pose, bool own_only,
+                    algo::Rng& rng) {
+    const World& w = sim.world();
+    const int directions = std::max(1, w.camera.directions);
     const std::size_t first_view = rn->views.size();
     for (int k = 0; k < directions; ++k) {
       rn->views.push_back(RecordedView{2.0 * algo::kPi * k / directions, 0.0,
@@ -252,28 +295,11 @@ Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, Re
       rn->features.push_back(std::move(f));
     }
     return Status::kOk;
-  };
+  }
 
-  // At most the camera's range: a station settles what it sees within that range.
-  const double reach_mm =
-      std::min(w.camera.max_range_mm,
-               options.station_reach_mm >= 0.0 ? options.station_reach_mm : 0.5 * w.camera.max_range_mm);
-  for (std::size_t n = 0; n < w.nodes.size(); ++n) {
-    const NodeSpec& node = w.nodes[n];
-    algo::Rng rng(node_seed(options.seed, n));
-    if (n > 0 &&
-        !drive_to(Vec2{node.pose.x_mm, node.pose.y_mm}, node_seed(options.seed, n) ^ 0xA5A5A5A5ull)) {
-      if (report != nullptr) {
-        report->failure = "no free path (clearance " +
-                          std::to_string(static_cast<int>(options.clearance_mm)) + " mm) to node '" +
-                          node.name + "' from where the walk was (node '" + w.nodes[n - 1].name +
-                          "' or one of its stations)";
-      }
-      return Status::kInvalidArgument;
-    }
-    // At the node point it turns to the node heading: the node frame is the robot frame there.
-    take_scan(node.pose, rng);
-    arrival_heading = node.pose.theta_rad;
+  // A node point: a new node of the recording, with its region as the mapper drew it.
+  Status at_node_point(const NodeSpec& node, const algo::Pose2& pose, algo::Rng& rng) {
+    take_scan(pose, rng);
     RecordedNode rn;
     rn.name = node.name;
     rn.scan = out->scans.size() - 1;
@@ -282,21 +308,77 @@ Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, Re
         rn.region_mm.push_back(algo::Point2{static_cast<float>(v.x_mm), static_cast<float>(v.y_mm)});
       }
     }
-    HL_TRY(take_views(&rn, node, node.pose, false, rng));
-    // Then at each station, facing the way it came (no turn on the spot: a large turn is where
-    // odometry errs most), with a stream of its own (the node point's recording does not depend on
-    // the stations).
-    const std::vector<Vec2> stations = stations_of(sim, grid, node, reach_mm);
-    for (std::size_t k = 0; k < stations.size(); ++k) {
-      const std::uint64_t station_seed = node_seed(options.seed, n) ^ (0xC2B2AE3D27D4EB4Full * (k + 1));
-      if (!drive_to(stations[k], station_seed)) continue;  // not reachable: the mapper skips it
-      const algo::Pose2 pose{stations[k].x_mm, stations[k].y_mm, arrival_heading};
-      algo::Rng station_rng(station_seed ^ 0x5157A710ull);
-      take_scan(pose, station_rng);
-      HL_TRY(take_views(&rn, node, pose, true, station_rng));
+    out->nodes.push_back(std::move(rn));
+    return take_views(&out->nodes.back(), node, pose, false, rng);
+  }
+};
+
+}  // namespace
+
+Status plan_mapping_walk(const Simulator& sim, const MapperWalkOptions& options, WalkPlan* out) {
+  if (out == nullptr) return Status::kInvalidArgument;
+  *out = WalkPlan{};
+  const World& w = sim.world();
+  if (w.nodes.empty()) {
+    out->failure = "the world has no 'node' record";
+    return Status::kNoNodes;
+  }
+  Planner p{sim,
+            options,
+            free_grid(sim, options.grid_mm, options.clearance_mm),
+            out,
+            Vec2{w.nodes[0].pose.x_mm, w.nodes[0].pose.y_mm},
+            w.nodes[0].pose.theta_rad};
+  // At most the camera's range: a station settles what it sees within that range.
+  const double reach_mm =
+      std::min(w.camera.max_range_mm,
+               options.station_reach_mm >= 0.0 ? options.station_reach_mm : 0.5 * w.camera.max_range_mm);
+  for (std::size_t n = 0; n < w.nodes.size(); ++n) {
+    if (plan_node(&p, n, reach_mm)) continue;
+    out->failure = "no free path (clearance " + std::to_string(static_cast<int>(options.clearance_mm)) +
+                   " mm) to node '" + w.nodes[n].name + "' from where the walk was (node '" +
+                   w.nodes[n - 1].name + "' or one of its stations)";
+    return Status::kInvalidArgument;
+  }
+  return Status::kOk;
+}
+
+const WalkStep* find_sweep(const WalkPlan& plan, std::size_t node, std::uint32_t station) {
+  for (const WalkStep& s : plan.steps) {
+    if (s.kind != WalkStepKind::kWaypoint && s.node == node && s.station == station) return &s;
+  }
+  return nullptr;
+}
+
+Status record_mapping(const Simulator& sim, const MapperWalkOptions& options, Recording* out,
+                      MapperWalkReport* report) {
+  if (out == nullptr) return Status::kInvalidArgument;
+  *out = Recording{};
+  if (report != nullptr) *report = MapperWalkReport{};
+  const World& w = sim.world();
+  out->source = w.name;
+  out->origin = w.nodes.empty() ? algo::Pose2{} : w.nodes[0].pose;
+  WalkPlan plan;
+  const Status planned = plan_mapping_walk(sim, options, &plan);
+  if (planned != Status::kOk) {
+    if (report != nullptr) report->failure = plan.failure;
+    return planned;
+  }
+  Walker walker{sim,           options,       out, report, algo::Rng(options.seed ^ 0x5DEECE66Dull),
+                algo::Pose2{}, algo::Pose2{}, true};
+  algo::Rng stream;
+  for (const WalkStep& step : plan.steps) {
+    if (step.new_stream) stream = algo::Rng(step.seed);
+    const NodeSpec& node = w.nodes[step.node];
+    if (step.kind == WalkStepKind::kWaypoint) {
+      walker.take_scan(step.pose, stream);
+    } else if (step.kind == WalkStepKind::kNodePoint) {
+      HL_TRY(walker.at_node_point(node, step.pose, stream));
+    } else {
+      walker.take_scan(step.pose, stream);
+      HL_TRY(walker.take_views(&out->nodes.back(), node, step.pose, true, stream));
       if (report != nullptr) ++report->stations;
     }
-    out->nodes.push_back(std::move(rn));
   }
   if (report != nullptr) report->scans = out->scans.size();
   return Status::kOk;
