@@ -5,6 +5,9 @@
 //   hybridloc-sim poses [--world FILE] --count N --seed S          (poses_command.h)
 //   hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE   (generate_command.h)
 //   hybridloc-sim record (--world FILE | --builtin home) --out FILE ...            (record_command.h)
+//   hybridloc-sim walk (--world FILE | --builtin home) --out walk.jsonl ...          (walk_command.h)
+//   hybridloc-sim label-truth (--world FILE | --builtin home) --recording walk.mcap --out labels.json
+//                                                                      (label_truth_command.h)
 //   hybridloc-sim [COMMAND] --help | -h | --version    (usage / version on stdout, exit 0)
 // --camera: rendered (default) renders the stereo images and extracts PCA-SIFT features with stereo
 // depth; features is the idealized feature-level camera (fast).
@@ -21,6 +24,7 @@
 #include "generate_command.h"
 #include "record_command.h"
 #include "render_command.h"
+#include "walk_command.h"
 
 namespace {
 
@@ -38,6 +42,8 @@ void print_usage(std::ostream& os) {
         "       hybridloc-sim generate --kind apartment|office --seed N [--people N] --out FILE\n"
         "       hybridloc-sim record (--world FILE | --builtin home) --out FILE [--seed N] [--camera "
         "rendered|features] [--textures DIR] [--eigenspace FILE] [--no-regions] [--no-stations]\n"
+        "       hybridloc-sim walk (--world FILE | --builtin home) --out walk.jsonl [--seed N] [--path "
+        "walk.mcap] [--no-stations]\n"
         "       hybridloc-sim [COMMAND] --help | -h | --version\n"
         "--fine-ablate names (hybridloc-sim ablations says what each switches off):\n ";
   for (std::size_t k = 0; k < hybridloc::algo::ablation_count(); ++k)
@@ -107,6 +113,7 @@ int main(int argc, char** argv) {
   if (cmd == "poses") return hybridloc::sim::run_poses(argc - 2, argv + 2);
   if (cmd == "generate") return hybridloc::sim::run_generate(argc - 2, argv + 2);
   if (cmd == "record") return hybridloc::sim::run_record(argc - 2, argv + 2);
+  if (cmd == "walk") return hybridloc::sim::run_walk(argc - 2, argv + 2);
   if (cmd == "steps") return print_post_filter_steps();
   if (cmd == "ablations") {  // the --fine-ablate names, one a line, with what switching each off leaves
     for (std::size_t k = 0; k < hybridloc::algo::ablation_count(); ++k) {
