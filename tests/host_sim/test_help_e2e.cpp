@@ -31,7 +31,8 @@ struct Program {
 };
 const Program kPrograms[] = {
     {"hybridloc-fw", {}},
-    {"hybridloc-sim", {"experiments", "render", "poses", "generate", "record", "ablations", "steps"}},
+    {"hybridloc-sim",
+     {"experiments", "render", "poses", "generate", "record", "walk", "label-truth", "ablations", "steps"}},
     {"hybridloc-map", {"build", "check", "info", "draw", "export-grid"}},
     {"hybridloc-vision", {"match", "find", "stereo"}},
     {"hybridloc-carmen", {"eval", "info"}},
