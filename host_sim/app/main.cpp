@@ -22,6 +22,7 @@
 #include "hybridloc/sim/experiments.h"
 #include "poses_command.h"
 #include "generate_command.h"
+#include "label_truth_command.h"
 #include "record_command.h"
 #include "render_command.h"
 #include "walk_command.h"
@@ -44,6 +45,8 @@ void print_usage(std::ostream& os) {
         "rendered|features] [--textures DIR] [--eigenspace FILE] [--no-regions] [--no-stations]\n"
         "       hybridloc-sim walk (--world FILE | --builtin home) --out walk.jsonl [--seed N] [--path "
         "walk.mcap] [--no-stations]\n"
+        "       hybridloc-sim label-truth (--world FILE | --builtin home) --recording walk.mcap --out "
+        "labels.json [--seed N]\n"
         "       hybridloc-sim [COMMAND] --help | -h | --version\n"
         "--fine-ablate names (hybridloc-sim ablations says what each switches off):\n ";
   for (std::size_t k = 0; k < hybridloc::algo::ablation_count(); ++k)
@@ -114,6 +117,7 @@ int main(int argc, char** argv) {
   if (cmd == "generate") return hybridloc::sim::run_generate(argc - 2, argv + 2);
   if (cmd == "record") return hybridloc::sim::run_record(argc - 2, argv + 2);
   if (cmd == "walk") return hybridloc::sim::run_walk(argc - 2, argv + 2);
+  if (cmd == "label-truth") return hybridloc::sim::run_label_truth(argc - 2, argv + 2);
   if (cmd == "steps") return print_post_filter_steps();
   if (cmd == "ablations") {  // the --fine-ablate names, one a line, with what switching each off leaves
     for (std::size_t k = 0; k < hybridloc::algo::ablation_count(); ++k) {

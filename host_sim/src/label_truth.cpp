@@ -145,7 +145,7 @@ bool label_truth(const Simulator& sim, const Renderer& renderer, const WalkPlan&
     lv.view = tv.view;
     outline_view(world, image, tv.station > 0 ? &node.region : nullptr, options, &lv, &rep);
     ++rep.views;
-    if (!lv.objects.empty()) out->nodes[it->second].views.push_back(std::move(lv));
+    out->nodes[it->second].views.push_back(std::move(lv));  // also when it shows no object: looked at
   }
   return true;
 }

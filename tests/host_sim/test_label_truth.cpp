@@ -10,10 +10,12 @@
 #include <string>
 
 #include "CppUTest/TestHarness.h"
+#include "hybridloc/mapping/labels_file.h"
 #include "hybridloc/sim/label_truth.h"
 #include "hybridloc/sim/mapper_walk.h"
 #include "hybridloc/sim/rendered_camera.h"
 #include "hybridloc/sim/walk_requests.h"
+#include "hybridloc/sim/textures.h"
 #include "hybridloc/sim/world_generator.h"
 
 using namespace hybridloc;
@@ -43,15 +45,17 @@ struct Agreement {
   std::string wrong_examples;
 };
 
-// Every node point view's features of rec (recorded on world), labelled by `labels`.
-Agreement agreement(const World& world, const mapping::Recording& rec, const mapping::Labels& labels) {
+// Every node point view's features of rec (recorded on world), labelled by `labels` (stations too:
+// with_stations).
+Agreement agreement(const World& world, const mapping::Recording& rec, const mapping::Labels& labels,
+                    bool with_stations = false) {
   Agreement a;
   for (const mapping::RecordedNode& rn : rec.nodes) {
     const mapping::LabelNode* ln = nullptr;
     for (const mapping::LabelNode& n : labels.nodes) ln = n.name == rn.name ? &n : ln;
     for (const mapping::RecordedFeature& f : rn.features) {
       const mapping::RecordedView& view = rn.views[f.view];
-      if (view.scan != mapping::RecordedView::kAtNodePoint) continue;
+      if (view.scan != mapping::RecordedView::kAtNodePoint && !with_stations) continue;
       double u = 0, v = 0;
       if (!project_to_view(world.camera, view.pan_rad, view.tilt_rad, f.feature.position_mm, &u, &v))
         continue;
@@ -173,5 +177,69 @@ TEST(LabelTruth, TheDrawnPolygonsGiveTheNodePointFeaturesTheirTruthLabels) {
   UT_PRINT(what.str().c_str());
   CHECK_TEXT(a.features > 1000, what.str().c_str());
   LONGS_EQUAL_TEXT(0, a.wrong, what.str().c_str());
-  CHECK_TEXT(a.agree >= 0.97 * a.features, what.str().c_str());
+  LONGS_EQUAL_TEXT(a.features, a.agree, what.str().c_str());  // measured: all 1664 agree
+}
+
+// The labels file's reader takes what label-truth writes, and apply_labels gives the features the
+// labels the polygons say (here with their pixels projected from their points, as the MCAP walk has
+// them), stations too: an office with stations, the rendered camera.
+TEST(LabelTruth, TheLabelsFileLabelsAnOfficeWalkWithStations) {
+  GeneratorOptions g;
+  g.kind = WorldKind::kOffice;
+  World office;
+  std::string error;
+  CHECK_TRUE_TEXT(generate_world(g, &office, &error), error.c_str());
+  const Simulator sim(office);
+  RenderedRig rig;
+  CHECK_TRUE_TEXT(make_rendered_rig(office, "", "", &rig, &error), error.c_str());
+  MapperWalkOptions walk;
+  walk.rendered = rig.camera.get();
+  mapping::Recording rec;
+  CHECK(record_mapping(sim, walk, &rec) == Status::kOk);
+  WalkPlan plan;
+  CHECK(plan_mapping_walk(sim, MapperWalkOptions{}, &plan) == Status::kOk);
+  std::vector<TruthView> views;
+  CHECK_TRUE_TEXT(recording_views(office, rec, &views, &error), error.c_str());
+  LONGS_EQUAL(plan_views(office, plan).size(), views.size());
+  const TextureSet no_pictures;  // as label-truth: the object-id image does not depend on the pictures
+  const Renderer renderer(office, no_pictures);
+  mapping::Labels labels, parsed;
+  CHECK_TRUE_TEXT(label_truth(sim, renderer, plan, views, OutlineOptions{}, &labels, nullptr, &error),
+                  error.c_str());
+  CHECK_TRUE_TEXT(mapping::parse_labels(mapping::format_labels(labels), &parsed, &error), error.c_str());
+  mapping::Recording relabelled = rec;
+  for (mapping::RecordedNode& rn : relabelled.nodes) {
+    for (mapping::RecordedFeature& f : rn.features) {
+      const mapping::RecordedView& view = rn.views[f.view];
+      double u = -1, v = -1;
+      if (project_to_view(office.camera, view.pan_rad, view.tilt_rad, f.feature.position_mm, &u, &v)) {
+        f.u_px = static_cast<float>(u);
+        f.v_px = static_cast<float>(v);
+      }
+      f.label = "stale";
+    }
+  }
+  CHECK_TRUE_TEXT(mapping::apply_labels(parsed, &relabelled, &error), error.c_str());
+  std::size_t features = 0, agree = 0, wrong = 0, at_stations = 0;
+  for (std::size_t n = 0; n < rec.nodes.size(); ++n) {
+    for (std::size_t i = 0; i < rec.nodes[n].features.size(); ++i) {
+      const std::string& truth = rec.nodes[n].features[i].label;
+      const std::string& drawn = relabelled.nodes[n].features[i].label;
+      ++features;
+      agree += truth == drawn ? 1 : 0;
+      wrong += !drawn.empty() && drawn != truth ? 1 : 0;
+      at_stations +=
+          rec.nodes[n].views[rec.nodes[n].features[i].view].scan != mapping::RecordedView::kAtNodePoint;
+    }
+  }
+  const Agreement a = agreement(office, rec, labels, true);
+  std::ostringstream what;
+  what << "office, rendered camera: " << features << " features (" << at_stations << " at stations), agree "
+       << agree << ", wrong " << wrong << " (by the test's own polygon lookup: agree " << a.agree
+       << ", wrong " << a.wrong << ")\n"
+       << a.wrong_examples.substr(0, 600);
+  UT_PRINT(what.str().c_str());
+  LONGS_EQUAL_TEXT(a.agree, agree, what.str().c_str());
+  CHECK_TEXT(at_stations > 0, what.str().c_str());
+  LONGS_EQUAL_TEXT(features, agree, what.str().c_str());  // measured: all 3681 agree
 }
