@@ -22,6 +22,11 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boards/robot_board.cpp)
   target_link_libraries(hybridloc_board_robot PUBLIC hybridloc_firmware hybridloc_hal_linux hybridloc_fw_files
                         PRIVATE hybridloc_warnings hybridloc_firmware_flags)
 endif()
+#   replay: an MCAP recording of the robot's walk (--recording), on any build.
+add_library(hybridloc_board_replay OBJECT boards/replay_board.cpp boards/replay_recording.cpp
+            boards/replay_devices.cpp)
+target_link_libraries(hybridloc_board_replay PUBLIC hybridloc_firmware hybridloc_hal_linux
+                      PRIVATE hybridloc_warnings hybridloc_firmware_flags)
 if(TARGET hybridloc_host_sim)
   # The simulated pan/tilt's wiring: the sim board's and `hybridloc-ptu --sim`'s (tools/ptu).
   add_library(hybridloc_sim_pan_tilt STATIC boards/sim_pan_tilt.cpp)
@@ -48,7 +53,7 @@ target_link_libraries(hybridloc-fw PRIVATE hybridloc_fw_channels hybridloc_firmw
 target_link_libraries(hybridloc-fw PRIVATE hybridloc_fw_files)
 # The eigenspace's default path: the source tree's (a robot install passes --eigenspace).
 target_compile_definitions(hybridloc-fw PRIVATE HYBRIDLOC_PCA_EIGENSPACE_PATH="${HYBRIDLOC_PCA_EIGENSPACE_PATH}")
-foreach(board robot sim)
+foreach(board robot sim replay)
   if(TARGET hybridloc_board_${board})
     target_link_libraries(hybridloc-fw PRIVATE hybridloc_board_${board})
   endif()

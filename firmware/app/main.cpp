@@ -1,7 +1,8 @@
 // hybridloc-fw: the localization service of the robot (docs/firmware.md).
 //
-//   hybridloc-fw --board robot|sim --map FILE [--config FILE] [--sim-world FILE|home]
-//                [--sim-camera rendered|features] [--eigenspace FILE] (--stdio | --socket PATH)
+//   hybridloc-fw --board robot|sim|replay --map FILE [--config FILE] [--sim-world FILE|home]
+//                [--sim-camera rendered|features] [--recording FILE.mcap] [--eigenspace FILE]
+//                (--stdio | --socket PATH)
 //                [--socket-mode OCTAL] [--socket-group NAME] [--client-idle-s S] [--line-timeout-s S]
 //   hybridloc-fw --help | -h | --version     (usage / version on stdout, exit 0)
 //                [--socket-mode OCTAL] [--socket-group NAME] [--client-idle-s S] [--line-timeout-s S]
@@ -41,6 +42,7 @@ struct Args {
   const char* config = nullptr;
   const char* sim_world = nullptr;
   const char* sim_camera = nullptr;
+  const char* recording = nullptr;
   const char* eigenspace = HYBRIDLOC_PCA_EIGENSPACE_PATH;
   const char* socket_path = nullptr;
   const char* socket_mode = nullptr;
@@ -53,7 +55,8 @@ struct Args {
 void print_usage(std::FILE* f) {
   std::fprintf(f,
                "usage: hybridloc-fw --board NAME --map FILE [--config FILE] [--sim-world FILE|home]\n"
-               "                    [--sim-camera rendered|features] [--eigenspace FILE]\n"
+               "                    [--sim-camera rendered|features] [--recording FILE.mcap]\n"
+               "                    [--eigenspace FILE]\n"
                "                    (--stdio | --socket PATH)\n"
                "                    [--socket-mode OCTAL] [--socket-group NAME] [--client-idle-s S]\n"
                "                    [--line-timeout-s S]\n"
@@ -92,6 +95,8 @@ bool parse_args(int argc, char** argv, Args* a, const char** why) {
       a->sim_world = v;
     } else if (std::strcmp(k, "--sim-camera") == 0) {
       a->sim_camera = v;
+    } else if (std::strcmp(k, "--recording") == 0) {
+      a->recording = v;
     } else if (std::strcmp(k, "--eigenspace") == 0) {
       a->eigenspace = v;
     } else if (std::strcmp(k, "--socket") == 0) {
@@ -243,6 +248,7 @@ int run(int argc, char** argv) {
   options.config_path = a.config;
   options.sim_world = a.sim_world;
   options.sim_camera = a.sim_camera;
+  options.recording = a.recording;
   const char* board_error = "";
   Board* board = entry->make(options, &board_error);
   if (board == nullptr) {

@@ -120,6 +120,8 @@ void LocalizationService::answer(JsonWriter& out) {
     sim_place(out);
   } else if (std::strcmp(cmd, "sim_fault") == 0) {
     sim_fault(out);
+  } else if (std::strcmp(cmd, "replay_goto") == 0) {
+    replay_goto(out);
   } else {
     ++counters_.unknown;
     error(out, "unknown command", cmd);
@@ -182,6 +184,39 @@ void LocalizationService::sim_fault(JsonWriter& out) {
   out.begin_object();
   out.field("status", "injected");
   out.field("fault", fault);
+  out.end_object();
+}
+
+// The replay board stands at a recorded node point or station: its devices deliver what was recorded
+// there.
+void LocalizationService::replay_goto(JsonWriter& out) {
+  const char* node = request_.string("node");
+  double station = 0.0;
+  const Status st = request_.number("station", &station);
+  if (node == nullptr || (st != Status::kOk && st != Status::kEmptyInput) || !(station >= 0.0) ||
+      station > 65535.0 || station != std::floor(station)) {
+    error(out, "bad replay_goto", "needs a string \"node\" and optionally an integer \"station\" >= 0");
+    return;
+  }
+  ReplayControls* replay = board_->replay_controls();
+  if (replay == nullptr) {
+    error(out, "bad replay_goto", "only the replay board replays a recording");
+    return;
+  }
+  ReplayMark mark;
+  const Status s = replay->goto_mark(node, static_cast<std::uint32_t>(station), &mark);
+  if (s != Status::kOk) {
+    error(out, "bad replay_goto", board_->message()[0] != '\0' ? board_->message() : status_message(s));
+    return;
+  }
+  out.begin_object();
+  out.field("status", "at_mark");
+  out.field("node", mark.node);
+  out.field_int("station", mark.station);
+  out.field_int("stations", mark.stations);
+  out.field_int("views", mark.views);
+  out.field_int("scan_points", mark.scan_points);
+  out.field_int("stamp_us", static_cast<std::int64_t>(mark.stamp_ns / 1000u));
   out.end_object();
 }
 

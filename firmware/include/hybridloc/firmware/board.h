@@ -65,6 +65,26 @@ class SimControls {
   virtual Status inject_fault(const char* fault) = 0;
 };
 
+// The recorded place a replay board stands at (ReplayControls::goto_mark).
+struct ReplayMark {
+  const char* node = "";          // the node's name as recorded
+  std::uint32_t station = 0;      // 0: the node point; k >= 1: its k-th station
+  std::uint32_t stations = 0;     // stations recorded of that node (node point included)
+  std::uint32_t views = 0;        // camera views recorded there
+  std::uint32_t scan_points = 0;  // returns of the recorded scan
+  std::uint64_t stamp_ns = 0;     // the recorded scan's stamp
+};
+
+// What only a replay board can do: stand the robot at a recorded node point or station, so that its
+// devices deliver what was recorded there.
+class ReplayControls {
+ public:
+  virtual ~ReplayControls() = default;
+  // kOk with *mark; kOutOfRange for a node or station the recording does not hold, kDeviceUnavailable
+  // when the recording could not be read (Board::message() says why).
+  virtual Status goto_mark(const char* node, std::uint32_t station, ReplayMark* mark) = 0;
+};
+
 class Board {
  public:
   virtual ~Board() = default;
@@ -90,6 +110,8 @@ class Board {
 
   // The simulation's controls; nullptr on a board of real devices (the sim board provides them).
   virtual SimControls* sim_controls() { return nullptr; }
+  // The replay's controls; nullptr unless the board replays a recording (the replay board).
+  virtual ReplayControls* replay_controls() { return nullptr; }
 
   // Stops the devices and removes every temporary file the board made (the sim board's pty links
   // and their folder). The program calls it on every exit path, signals included; idempotent.

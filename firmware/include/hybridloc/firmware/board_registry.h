@@ -16,6 +16,7 @@ struct BoardOptions {
   const char* config_path = nullptr;  // --config: the robot's device and mounting file
   const char* sim_world = nullptr;    // --sim-world: a world file, or "home"
   const char* sim_camera = nullptr;   // --sim-camera: rendered (default) or features
+  const char* recording = nullptr;    // --recording: the MCAP file the replay board replays
 };
 
 // Makes (once) and returns the board, in the board file's static storage; nullptr with *error set

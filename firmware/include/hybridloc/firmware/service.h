@@ -128,6 +128,7 @@ class LocalizationService {
   void write_counters(JsonWriter& out);
   void sim_place(JsonWriter& out);
   void sim_fault(JsonWriter& out);
+  void replay_goto(JsonWriter& out);
   void error(JsonWriter& out, const char* what, const char* detail);
 
   void start_pan_tilt();
