@@ -48,13 +48,13 @@ class ReplayBoard final : public Board, public ReplayControls {
     if (started_) return usable_ ? Status::kOk : Status::kDeviceUnavailable;
     started_ = true;
     if (source_.open(path_) != Status::kOk) {
-      std::snprintf(state_, sizeof state_, "recording %s: cannot open: %s", path_,
+      std::snprintf(state_, sizeof state_, "recording %.80s: cannot open: %.64s", path_,
                     std::strerror(source_.error_number()));
       return Status::kDeviceUnavailable;
     }
     const Status s = recording_.index(source_);
     if (s != Status::kOk && s != Status::kCapacityExceeded) {
-      std::snprintf(state_, sizeof state_, "recording %s: %s", path_, recording_.reason());
+      std::snprintf(state_, sizeof state_, "recording %.80s: %.140s", path_, recording_.reason());
       return Status::kDeviceUnavailable;
     }
     usable_ = true;
@@ -67,7 +67,7 @@ class ReplayBoard final : public Board, public ReplayControls {
     geometry_.directions = static_cast<std::uint8_t>(m.views > 0 && m.views <= 255 ? m.views : 8);
     const Span<const ReplayView> views = recording_.views(first);
     geometry_.tilt_rad = views.empty() ? 0.0 : views[0].tilt_rad;
-    std::snprintf(state_, sizeof state_, "recording %s: %zu node points and stations%s%s", path_,
+    std::snprintf(state_, sizeof state_, "recording %.80s: %zu node points and stations%s%.100s", path_,
                   recording_.mark_count(), recording_.reason()[0] != '\0' ? "; " : "", recording_.reason());
     return Status::kOk;
   }
@@ -89,7 +89,7 @@ class ReplayBoard final : public Board, public ReplayControls {
     return stand_at(*e, mark);
   }
 
-  hal::PanTilt* pan_tilt() override { return &pan_tilt_; }
+  hal::PanTilt* pan_tilt() override { return usable_ ? &pan_tilt_ : nullptr; }
   hal::LaserScanner* laser(std::size_t unit) override {
     return unit < kReplayLaserUnits ? &lasers_[unit] : nullptr;
   }
@@ -109,8 +109,8 @@ class ReplayBoard final : public Board, public ReplayControls {
     Status s = recording_.read_scan(e, &scan);
     if (s == Status::kOk) s = split_recorded_scan(scan, scans_, &beams);
     if (s != Status::kOk) {
-      std::snprintf(goto_error_, sizeof goto_error_, "the scan of '%s' station %u cannot be read: %s", e.node,
-                    e.station, status_message(s));
+      std::snprintf(goto_error_, sizeof goto_error_, "the scan of '%.15s' station %u cannot be read: %.64s",
+                    e.node, e.station, status_message(s));
       return s;
     }
     mark_ = &e;

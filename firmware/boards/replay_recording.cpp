@@ -38,7 +38,7 @@ Status ReplayRecording::index(hal::ByteSource& source) {
   options.check_crcs = false;  // a replay reads what is there; the map builder checks the CRCs
   hal::McapReader* reader = new (reader_storage_) hal::McapReader(source, options);  // no heap
   if (reader->open() != Status::kOk) {
-    std::snprintf(reason_, sizeof reason_, "not a readable MCAP file: %s", reader->end_reason());
+    std::snprintf(reason_, sizeof reason_, "not a readable MCAP file: %.200s", reader->end_reason());
     return reader->end() == hal::McapReadEnd::kIoError ? Status::kIoError : Status::kParseError;
   }
   hal::McapRecord r;
@@ -53,13 +53,13 @@ Status ReplayRecording::finish(const hal::McapReader& reader) {
   drop_pending();
   const hal::McapReadEnd end = reader.end();
   if (end != hal::McapReadEnd::kComplete && end != hal::McapReadEnd::kTruncated) {
-    std::snprintf(reason_, sizeof reason_, "MCAP file refused after %zu marks: %s", marks_.size(),
+    std::snprintf(reason_, sizeof reason_, "MCAP file refused after %zu marks: %.180s", marks_.size(),
                   reader.end_reason());
     return end == hal::McapReadEnd::kIoError ? Status::kIoError : Status::kParseError;
   }
   truncated_ = end == hal::McapReadEnd::kTruncated;
   if (marks_.empty()) {
-    std::snprintf(reason_, sizeof reason_, "no node mark (%s) in the recording (%llu messages%s%s)",
+    std::snprintf(reason_, sizeof reason_, "no node mark (%s) in the recording (%llu messages%s%.160s)",
                   kNodeTopic, static_cast<unsigned long long>(counters_.messages), truncated_ ? "; " : "",
                   truncated_ ? reader.end_reason() : "");
     return Status::kParseError;
@@ -71,7 +71,7 @@ Status ReplayRecording::finish(const hal::McapReader& reader) {
                   counters_.marks_dropped, kReplayMarkCapacity, counters_.views_dropped, kReplayViewCapacity);
     return Status::kCapacityExceeded;
   }
-  if (truncated_) std::snprintf(reason_, sizeof reason_, "%s", reader.end_reason());
+  if (truncated_) std::snprintf(reason_, sizeof reason_, "%.200s", reader.end_reason());
   return Status::kOk;
 }
 

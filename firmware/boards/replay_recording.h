@@ -19,12 +19,12 @@
 
 namespace hybridloc::firmware {
 
-inline constexpr std::size_t kReplayMarkCapacity = 256;                 // node points and stations
-inline constexpr std::size_t kReplayViewCapacity = 4096;                // views of every mark together
-inline constexpr std::size_t kReplayNodeNameCapacity = 16;              // bytes of a node name, zero included
-inline constexpr std::size_t kReplayRecentScans = 64;                   // /scan kept while a mark is recorded
-inline constexpr std::size_t kReplayMessageBytes = 2u * 1024u * 1024u;  // one message read from the file
-inline constexpr std::size_t kReplayReasonCapacity = 256;               // reason(), zero included
+inline constexpr std::size_t kReplayMarkCapacity = 256;            // node points and stations
+inline constexpr std::size_t kReplayViewCapacity = 4096;           // views of every mark together
+inline constexpr std::size_t kReplayNodeNameCapacity = 16;         // bytes of a node name, zero included
+inline constexpr std::size_t kReplayRecentScans = 64;              // /scan kept while a mark is recorded
+inline constexpr std::size_t kReplayMessageBytes = 1024u * 1024u;  // one message read from the file
+inline constexpr std::size_t kReplayReasonCapacity = 256;          // reason(), zero included
 
 struct ReplayView {
   std::uint32_t view = 0;  // its index in the sweep
