@@ -299,6 +299,12 @@ std::string text(const std::string& answer, const char* key) {
   return answer.substr(at + k.size(), end - at - k.size());
 }
 
+// The answer without its "ms" (the time it took).
+std::string without_ms(const std::string& answer) {
+  const std::size_t at = answer.find("\"ms\":");
+  return at == std::string::npos ? answer : answer.substr(0, at);
+}
+
 std::string goto_request(const Mark& m) {
   return "{\"cmd\":\"replay_goto\",\"node\":\"" + m.node + "\",\"station\":" + std::to_string(m.station) +
          "}";
@@ -327,8 +333,9 @@ void difference(const std::string& a, const std::string& b, double* mm, double* 
 TEST_GROUP(FirmwareReplay){};
 
 // Each mark of the recorded walk localized by the replay board (twice: again and again the same) and
-// by the live sim board standing at the same pose: the same node, places within 30 mm and 1 deg of
-// each other and 50 mm / 2 deg of the truth; no heap after boot.
+// by the live sim board standing at the same pose: the same answer (status, node), places within 10 mm
+// and 0.5 deg of each other and 50 mm / 2 deg of the truth; every node point localized; no heap after
+// boot.
 TEST(FirmwareReplay, ReplayedMarksAnswerAsLive) {
   const std::vector<Mark> marks = walk_marks();
   const std::string rec = write_temp(record_walk(marks), "walk");
@@ -354,10 +361,12 @@ TEST(FirmwareReplay, ReplayedMarksAnswerAsLive) {
     const std::string& again = replay.answers[3 + 3 * i];
     const std::string& l = live.answers[2 * i + 1];
     CHECK_TEXT(has(at, "\"status\":\"at_mark\"") && text(at, "node") == marks[i].node, at.c_str());
-    CHECK_TEXT(has(a, "\"status\":\"localized\"") && has(a, "\"degraded\":[]"), a.c_str());
-    CHECK_TEXT(has(l, "\"status\":\"localized\""), l.c_str());
+    // The same answer as live; at the node points themselves: localized.
+    CHECK_TEXT(text(a, "status") == text(l, "status"), (a + "\nlive: " + l).c_str());
+    CHECK_TEXT(marks[i].station != 0 || text(a, "status") == "localized", a.c_str());
+    CHECK_TEXT(has(a, "\"degraded\":[]") && has(a, "\"views\":8"), a.c_str());
     CHECK_TEXT(text(a, "node") == text(l, "node"), (a + "\nlive: " + l).c_str());
-    CHECK_TEXT(a == again || text(a, "node") == text(again, "node"), again.c_str());
+    CHECK_TEXT(without_ms(a) == without_ms(again), (a + "\nagain: " + again).c_str());
     double mm = 0.0, deg = 0.0;
     difference(a, l, &mm, &deg);
     worst_mm = std::max(worst_mm, mm);
@@ -372,8 +381,8 @@ TEST(FirmwareReplay, ReplayedMarksAnswerAsLive) {
   std::printf(
       "\nreplay vs live over %zu marks: worst %.1f mm, %.2f deg; replay vs truth: worst %.1f mm, %.2f deg\n",
       marks.size(), worst_mm, worst_deg, worst_truth_mm, worst_truth_deg);
-  CHECK(worst_mm <= 30.0);
-  CHECK(worst_deg <= 1.0);
+  CHECK(worst_mm <= 10.0);
+  CHECK(worst_deg <= 0.5);
   CHECK(worst_truth_mm <= 50.0);
   CHECK(worst_truth_deg <= 2.0);
   CHECK_TEXT(has(replay.answers[replay_q.size() - 2], "\"allocations_after_boot\":0"),
