@@ -389,6 +389,69 @@ TEST(FirmwareReplay, ReplayedMarksAnswerAsLive) {
              replay.answers[replay_q.size() - 2].c_str());
 }
 
+// The firmware's own recording: the sim board (features camera) walks to each mark, records it
+// (record_node; the second of a name is its station) and localizes there live; the replay board then
+// localizes the recorded marks. The same answers (status, node), places within 20 mm and 0.5 deg of
+// each other (measured: 11.1 mm, 0.12 deg; two live localizations at one place differ by up to 8.4 mm:
+// each reads new scans and features, the recording holds one of each), every node point localized.
+TEST(FirmwareReplay, ReplaysTheWalkTheSimBoardRecorded) {
+  const std::vector<Mark> marks = walk_marks();
+  char dir[] = "/tmp/hybridloc-replay-dir-XXXXXX";
+  CHECK(mkdtemp(dir) != nullptr);
+  std::vector<std::string> live_q{"{\"cmd\":\"record_start\",\"path\":\"walk.mcap\",\"images\":false}"};
+  std::vector<std::string> replay_q;
+  for (const Mark& m : marks) {
+    live_q.insert(live_q.end(),
+                  {place_request(m.pose), "{\"cmd\":\"record_node\",\"name\":\"" + m.node + "\"}", kLocalize,
+                   kLocalize});
+    replay_q.insert(replay_q.end(), {goto_request(m), kLocalize});
+  }
+  live_q.insert(live_q.end(), {"{\"cmd\":\"record_stop\"}", kStop});
+  replay_q.insert(replay_q.end(), {kHealth, kStop});
+  const std::string rec = std::string(dir) + "/walk.mcap";
+  const Run live =
+      run_fw(std::string("--board sim --sim-world home --sim-camera features --record-dir ") + dir, live_q);
+  const Run replay = run_fw("--board replay --recording " + rec, replay_q);
+  unlink(rec.c_str());
+  rmdir(dir);
+  LONGS_EQUAL_TEXT(live_q.size(), live.answers.size(), live.errors.c_str());
+  LONGS_EQUAL_TEXT(replay_q.size(), replay.answers.size(), replay.errors.c_str());
+  CHECK_TEXT(has(live.answers[live_q.size() - 2], "\"status\":\"closed\""),
+             live.answers[live_q.size() - 2].c_str());
+  double worst_mm = 0.0, worst_deg = 0.0, live_mm = 0.0, live_deg = 0.0;
+  for (std::size_t i = 0; i < marks.size(); ++i) {
+    const std::string& recorded = live.answers[2 + 4 * i];
+    const std::string& l = live.answers[3 + 4 * i];
+    const std::string& l2 = live.answers[4 + 4 * i];
+    const std::string& at = replay.answers[2 * i];
+    const std::string& a = replay.answers[2 * i + 1];
+    CHECK_TEXT(has(recorded, "\"status\":\"recorded\"") && has(recorded, "\"views\":8"), recorded.c_str());
+    CHECK_TEXT(number(recorded, "station") == marks[i].station, recorded.c_str());
+    CHECK_TEXT(has(at, "\"status\":\"at_mark\"") && has(at, "\"views\":8"), at.c_str());
+    CHECK_TEXT(text(a, "status") == text(l, "status") && text(a, "node") == text(l, "node"),
+               (a + "\nlive: " + l).c_str());
+    CHECK_TEXT(marks[i].station != 0 || text(a, "status") == "localized", a.c_str());
+    double mm = 0.0, deg = 0.0;
+    difference(a, l, &mm, &deg);
+    worst_mm = std::max(worst_mm, mm);
+    worst_deg = std::max(worst_deg, deg);
+    std::printf("\n  %s/%u: replayed vs live %.1f mm %.2f deg", marks[i].node.c_str(), marks[i].station, mm,
+                deg);
+    difference(l2, l, &mm, &deg);
+    live_mm = std::max(live_mm, mm);
+    live_deg = std::max(live_deg, deg);
+    std::printf(", live vs live %.1f mm %.2f deg", mm, deg);
+  }
+  std::printf(
+      "\nrecorded by the sim board, over %zu marks: replayed vs live worst %.1f mm, %.2f deg; live vs live "
+      "worst %.1f mm, %.2f deg\n",
+      marks.size(), worst_mm, worst_deg, live_mm, live_deg);
+  CHECK(worst_mm <= 20.0);
+  CHECK(worst_deg <= 0.5);
+  CHECK_TEXT(has(replay.answers[replay_q.size() - 2], "\"allocations_after_boot\":0"),
+             replay.answers[replay_q.size() - 2].c_str());
+}
+
 // replay_goto of a node, a station or a cut sweep the recording does not hold says so by name; the
 // robot stays where it was.
 TEST(FirmwareReplay, UnknownNodeOrStationIsRefusedByName) {
