@@ -97,6 +97,7 @@ class ReplayBoard final : public Board, public ReplayControls {
   FeatureCamera* feature_camera() override { return &camera_; }
   const BoardGeometry& geometry() const override { return geometry_; }
   std::uint64_t now_us() const override { return clock_.now_us(); }
+  void shutdown() override { source_.close(); }
   void pump(std::uint32_t ms) override {
     clock_.advance_us(static_cast<std::uint64_t>(ms == 0 ? 1 : ms) * 1000u);
   }
