@@ -66,6 +66,10 @@ function(hybridloc_fw_attach_e2e)
     target_compile_definitions(hybridloc_contract_tests PRIVATE HYBRIDLOC_FW_BINARY="$<TARGET_FILE:hybridloc-fw>")
     add_dependencies(hybridloc_contract_tests hybridloc-fw)
   endif()
+  if(TARGET hybridloc_contract_tests)  # tests/contract/test_firmware_replay.cpp also reads the replay's index
+    target_link_libraries(hybridloc_contract_tests PRIVATE hybridloc_board_replay)
+    target_include_directories(hybridloc_contract_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/boards)
+  endif()
   if(TARGET hybridloc_firmware_tests)  # tests/firmware/test_line_channel.cpp, the socket peer check
     target_link_libraries(hybridloc_firmware_tests PRIVATE hybridloc_fw_channels)
   endif()

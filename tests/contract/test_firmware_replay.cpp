@@ -26,6 +26,7 @@
 #include "hybridloc/sim/map_builder.h"
 #include "hybridloc/sim/simulator.h"
 #include "hybridloc/sim/world.h"
+#include "replay_recording.h"
 #include "support/run_tool.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
@@ -35,7 +36,8 @@ using namespace hybridloc;
 
 namespace {
 
-char g_map_path[64];  // plain buffers: CppUTest's leak check sees no test-owned string
+firmware::ReplayRecording g_index;  // the replay board's index, 1.3 MB: static storage
+char g_map_path[64];                // plain buffers: CppUTest's leak check sees no test-owned string
 algo::Map g_map;
 
 // The home's map from the feature-level camera, written once per run into a temporary file.
@@ -518,4 +520,52 @@ TEST(FirmwareReplay, CutRecordingKeepsItsCompleteMarks) {
   CHECK_TEXT(has(r.answers[1], "\"status\":\"at_mark\""), r.answers[1].c_str());
   CHECK_TEXT(has(r.answers[2], "\"status\":\"localized\""), r.answers[2].c_str());
   CHECK_TEXT(has(r.answers[3], ("no node '" + marks[1].node + "'").c_str()), r.answers[3].c_str());
+}
+
+// The index itself (firmware/boards/replay_recording.h) over the hand-written walk: every mark with
+// its views, the mark's own scan, the cut sweep left out and counted.
+TEST(FirmwareReplay, IndexKeepsMarksWithTheirScanAndViews) {
+  const std::vector<Mark> marks = walk_marks();
+  const std::vector<std::uint8_t> bytes = record_walk(marks);
+  hal::MemoryByteSource source(Span<const std::uint8_t>(bytes.data(), bytes.size()));
+  CHECK_TEXT(g_index.index(source) == Status::kOk, g_index.reason());
+  LONGS_EQUAL(marks.size(), g_index.mark_count());
+  LONGS_EQUAL(1, g_index.counters().sweeps_without_mark);
+  LONGS_EQUAL(0, g_index.counters().messages_refused);
+  CHECK(!g_index.truncated());
+  std::uint32_t stations = 0;
+  const firmware::ReplayMarkEntry* e = g_index.find(marks[0].node.c_str(), 1, &stations);
+  CHECK(e != nullptr);
+  LONGS_EQUAL(2, stations);
+  LONGS_EQUAL(8, e->views);
+  hal::CdrLaserScan scan;
+  CHECK(g_index.read_scan(*e, &scan) == Status::kOk);
+  CHECK(scan.header.stamp_ns() == e->stamp_ns);  // the scan taken there, not the one on the way
+  LONGS_EQUAL(hal::kScanBins, scan.ranges_m.size());
+  const Span<const firmware::ReplayView> views = g_index.views(*e);
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    LONGS_EQUAL(k, views[k].view);
+    DOUBLES_EQUAL(0.0, std::remainder(views[k].pan_rad - 2.0 * kPi * k / 8.0, 2.0 * kPi), 1e-9);
+    CHECK(views[k].joints_size > 0);
+  }
+  CHECK(g_index.find("cut", 0, &stations) == nullptr);
+  LONGS_EQUAL(0, stations);
+}
+
+// More marks than kReplayMarkCapacity: the ones that fit are kept, the rest counted and named.
+TEST(FirmwareReplay, IndexOverflowIsAnErrorAndACount) {
+  const sim::Simulator sim(sim::builtin_home());
+  WalkWriter w;
+  for (std::size_t i = 0; i <= firmware::kReplayMarkCapacity; ++i) {
+    const std::uint64_t t_ns = 1000000000u + 1000000u * i;
+    w.scan(sim, sim.world().nodes[0].pose, t_ns);
+    w.node_mark(Mark{"n" + std::to_string(i), 0, sim.world().nodes[0].pose}, 0, t_ns, t_ns + 1000u);
+  }
+  const std::vector<std::uint8_t> bytes = w.bytes(true);
+  hal::MemoryByteSource source(Span<const std::uint8_t>(bytes.data(), bytes.size()));
+  CHECK(g_index.index(source) == Status::kCapacityExceeded);
+  LONGS_EQUAL(firmware::kReplayMarkCapacity, g_index.mark_count());
+  LONGS_EQUAL(1, g_index.counters().marks_dropped);
+  CHECK_TEXT(std::string(g_index.reason()).find("1 marks dropped (capacity 256)") != std::string::npos,
+             g_index.reason());
 }
