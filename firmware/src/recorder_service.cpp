@@ -16,7 +16,8 @@ const char* record_name_problem(const char* name) {
   const std::size_t n = std::strlen(name);
   if (n == 0) return "\"path\" is empty";
   if (n >= kRecordNameCapacity) return "\"path\" is longer than 63 bytes";
-  if (std::strchr(name, '/') != nullptr) return "\"path\" must be a file name in the record directory (no '/')";
+  if (std::strchr(name, '/') != nullptr)
+    return "\"path\" must be a file name in the record directory (no '/')";
   if (std::strcmp(name, ".") == 0 || std::strcmp(name, "..") == 0) return "\"path\" must not be . or ..";
   return nullptr;
 }
@@ -25,7 +26,15 @@ const char* record_name_problem(const char* name) {
 
 void LocalizationService::idle() {
   if (!recorder_.recording()) return;
-  if (record_scan(false) != Status::kOk) recorder_.count_dropped();
+  // After a failed scan (a laser down: its read and recovery take up to seconds) the next ones wait,
+  // so that requests are still answered while the lasers are down.
+  if (idle_backoff_ > 0) {
+    --idle_backoff_;
+    return;
+  }
+  if (record_scan(false) == Status::kOk) return;
+  recorder_.count_dropped();
+  idle_backoff_ = kIdleBackoffCalls;
 }
 
 std::uint64_t LocalizationService::next_stamp_us() {
@@ -141,7 +150,10 @@ void LocalizationService::record_node(JsonWriter& out) {
   out.begin_array("degraded");
   for (const char* d : degraded_) out.string(d);
   out.end_array();
+  out.key("recording");  // the counts of the whole recording so far
+  out.begin_object();
   write_record_counts(out);
+  out.end_object();
   out.end_object();
 }
 
@@ -270,6 +282,7 @@ void LocalizationService::odom(JsonWriter& out) {
   out.field_int("stamp_us", static_cast<std::int64_t>(p.stamp_us));
   out.field_int("now_us", static_cast<std::int64_t>(board_->now_us()));
   out.field_int("poses", static_cast<std::int64_t>(odometry_.size()));
+  out.field("source", odometry_source());  // what recordings use
   out.end_object();
 }
 
