@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -24,6 +25,9 @@
 #include "hybridloc/hal/ros2_cdr.h"
 #include "hybridloc/hal/scan_merger.h"
 #include "hybridloc/sim/map_builder.h"
+#include "hybridloc/sim/rendered_camera.h"
+#include "hybridloc/sim/renderer.h"
+#include "hybridloc/sim/textures.h"
 #include "hybridloc/sim/simulator.h"
 #include "hybridloc/sim/world.h"
 #include "replay_recording.h"
@@ -37,14 +41,28 @@ using namespace hybridloc;
 namespace {
 
 firmware::ReplayRecording g_index;  // the replay board's index, 1.3 MB: static storage
-char g_map_path[64];                // plain buffers: CppUTest's leak check sees no test-owned string
+enum class Camera { kFeatures, kRendered };
+char g_map_path[2][64];  // plain buffers: CppUTest's leak check sees no test-owned string
 algo::Map g_map;
 
-// The home's map from the feature-level camera, written once per run into a temporary file.
-std::string features_map_path() {
-  if (g_map_path[0] != '\0') return g_map_path;
-  const sim::Simulator simulator(sim::builtin_home());
+// The home's map from the camera the sim board will use, written once per run into a temporary file.
+std::string map_path(Camera camera) {
+  char* path = g_map_path[camera == Camera::kFeatures ? 0 : 1];
+  if (path[0] != '\0') return path;
+  const sim::World world = sim::builtin_home();
+  const sim::Simulator simulator(world);
   sim::MapBuildOptions options;
+  sim::TextureSet textures;
+  std::string error;
+  std::unique_ptr<sim::Renderer> renderer;
+  std::unique_ptr<sim::RenderedCamera> rendered;
+  if (camera == Camera::kRendered) {
+    CHECK_TEXT(sim::load_textures(world, "", &textures, &error), error.c_str());
+    renderer = std::make_unique<sim::Renderer>(world, textures);
+    rendered = std::make_unique<sim::RenderedCamera>(*renderer);
+    CHECK_TEXT(rendered->init(sim::default_eigenspace_path(), &error), error.c_str());
+    options.rendered = rendered.get();
+  }
   CHECK(sim::build_map(simulator, options, &g_map) == Status::kOk);
   std::vector<std::uint8_t> bytes(algo::map_image_bytes(g_map));
   std::size_t written = 0;
@@ -55,8 +73,8 @@ std::string features_map_path() {
   CHECK(fd >= 0);
   CHECK(write(fd, bytes.data(), written) == static_cast<ssize_t>(written));
   close(fd);
-  std::snprintf(g_map_path, sizeof g_map_path, "%s", tmpl);
-  return g_map_path;
+  std::snprintf(path, sizeof g_map_path[0], "%s", tmpl);
+  return path;
 }
 
 // One place of the walk: a node point (station 0) or a station of that node.
@@ -256,8 +274,9 @@ struct Run {
   std::string errors;
 };
 
-// hybridloc-fw with `board_args` on the features map, the requests on stdin.
-Run run_fw(const std::string& board_args, const std::vector<std::string>& requests) {
+// hybridloc-fw with `board_args` on the map of `camera`, the requests on stdin.
+Run run_fw(const std::string& board_args, const std::vector<std::string>& requests,
+           Camera camera = Camera::kFeatures) {
   Run r;
 #ifdef HYBRIDLOC_FW_BINARY
   std::string text;
@@ -265,8 +284,8 @@ Run run_fw(const std::string& board_args, const std::vector<std::string>& reques
   const std::string in = write_temp(std::vector<std::uint8_t>(text.begin(), text.end()), "req");
   char err_tmpl[] = "/tmp/hybridloc-replay-err-XXXXXX";
   close(mkstemp(err_tmpl));
-  const std::string cmd = std::string(HYBRIDLOC_FW_BINARY) + " " + board_args + " --map " +
-                          features_map_path() + " --stdio < " + in + " 2> " + err_tmpl;
+  const std::string cmd = std::string(HYBRIDLOC_FW_BINARY) + " " + board_args + " --map " + map_path(camera) +
+                          " --stdio < " + in + " 2> " + err_tmpl;
   r.answers = hybridloc::test::run_lines(cmd, &r.exit_code);
   std::ifstream e(err_tmpl);
   std::stringstream ss;
@@ -277,6 +296,7 @@ Run run_fw(const std::string& board_args, const std::vector<std::string>& reques
 #else
   (void)board_args;
   (void)requests;
+  (void)camera;
   FAIL("HYBRIDLOC_FW_BINARY is not defined: the end-to-end test cannot find hybridloc-fw");
 #endif
   return r;
@@ -391,16 +411,21 @@ TEST(FirmwareReplay, ReplayedMarksAnswerAsLive) {
              replay.answers[replay_q.size() - 2].c_str());
 }
 
-// The firmware's own recording: the sim board (features camera) walks to each mark, records it
+namespace {
+
+// The firmware's own recording: the sim board (`camera`) walks to each mark, records it
 // (record_node; the second of a name is its station) and localizes there live; the replay board then
 // localizes the recorded marks. The same answers (status, node), places within 20 mm and 0.5 deg of
-// each other (measured: 11.1 mm, 0.12 deg; two live localizations at one place differ by up to 8.4 mm:
-// each reads new scans and features, the recording holds one of each), every node point localized.
-TEST(FirmwareReplay, ReplaysTheWalkTheSimBoardRecorded) {
+// each other, every node point localized. Measured: features camera 11.1 mm, 0.12 deg (two live
+// localizations at one place differ by up to 8.4 mm, 0.18 deg: each reads new scans and features, the
+// recording holds one of each); rendered camera 8.6 mm, 0.24 deg (live vs live 8.6 mm, 0.17 deg).
+void replay_recorded_walk(Camera camera) {
   const std::vector<Mark> marks = walk_marks();
   char dir[] = "/tmp/hybridloc-replay-dir-XXXXXX";
   CHECK(mkdtemp(dir) != nullptr);
-  std::vector<std::string> live_q{"{\"cmd\":\"record_start\",\"path\":\"walk.mcap\",\"images\":false}"};
+  std::vector<std::string> live_q{
+      std::string("{\"cmd\":\"record_start\",\"path\":\"walk.mcap\",\"images\":") +
+      (camera == Camera::kRendered ? "true}" : "false}")};
   std::vector<std::string> replay_q;
   for (const Mark& m : marks) {
     live_q.insert(live_q.end(),
@@ -412,8 +437,10 @@ TEST(FirmwareReplay, ReplaysTheWalkTheSimBoardRecorded) {
   replay_q.insert(replay_q.end(), {kHealth, kStop});
   const std::string rec = std::string(dir) + "/walk.mcap";
   const Run live =
-      run_fw(std::string("--board sim --sim-world home --sim-camera features --record-dir ") + dir, live_q);
-  const Run replay = run_fw("--board replay --recording " + rec, replay_q);
+      run_fw(std::string("--board sim --sim-world home --sim-camera ") +
+                 (camera == Camera::kRendered ? "rendered" : "features") + " --record-dir " + dir,
+             live_q, camera);
+  const Run replay = run_fw("--board replay --recording " + rec, replay_q, camera);
   unlink(rec.c_str());
   rmdir(dir);
   LONGS_EQUAL_TEXT(live_q.size(), live.answers.size(), live.errors.c_str());
@@ -445,13 +472,27 @@ TEST(FirmwareReplay, ReplaysTheWalkTheSimBoardRecorded) {
     std::printf(", live vs live %.1f mm %.2f deg", mm, deg);
   }
   std::printf(
-      "\nrecorded by the sim board, over %zu marks: replayed vs live worst %.1f mm, %.2f deg; live vs live "
+      "\nrecorded by the sim board (%s camera), over %zu marks: replayed vs live worst %.1f mm, %.2f deg; "
+      "live vs live "
       "worst %.1f mm, %.2f deg\n",
-      marks.size(), worst_mm, worst_deg, live_mm, live_deg);
+      camera == Camera::kRendered ? "rendered" : "features", marks.size(), worst_mm, worst_deg, live_mm,
+      live_deg);
   CHECK(worst_mm <= 20.0);
   CHECK(worst_deg <= 0.5);
   CHECK_TEXT(has(replay.answers[replay_q.size() - 2], "\"allocations_after_boot\":0"),
              replay.answers[replay_q.size() - 2].c_str());
+}
+
+}  // namespace
+
+TEST(FirmwareReplay, ReplaysTheWalkTheSimBoardRecorded) {
+  replay_recorded_walk(Camera::kFeatures);
+}
+
+// The same with the rendered camera (the default): the service's image path took the features, the
+// recording holds the images too.
+TEST(FirmwareReplay, ReplaysARenderedWalkWithItsImages) {
+  replay_recorded_walk(Camera::kRendered);
 }
 
 // replay_goto of a node, a station or a cut sweep the recording does not hold says so by name; the
