@@ -384,6 +384,7 @@ void LocalizationService::collect_features() {
     ++views_taken_;
     if (sweep_records_) {
       record_view(k, pan_rad, tilt_rad);
+      if (!recorder_.recording()) break;  // the file failed: the rest of the sweep is not recorded
       continue;
     }
     for (const algo::Feature& f : view_features_) {
