@@ -2,7 +2,7 @@
 # Installs the Debian packages a task needs, and only those that are missing.
 #
 # Usage: scripts/deps.sh GROUP...
-#   build    compiler, CMake, Ninja, pkg-config, Eigen, CppUTest, stb  (host build and tests)
+#   build    compiler, CMake, Ninja, pkg-config, Eigen, CppUTest, stb, nlohmann-json (host build, tests)
 #   aarch64  aarch64 cross compiler, qemu-user, arm64 CppUTest, stb (cross build, tests under qemu)
 #   fuzz     clang with its sanitizer/libFuzzer runtime
 #   format   clang-format                                            (scripts/format.sh)

@@ -42,9 +42,16 @@ constexpr double kOdometryCost = 8.0;
 // share of inliers, from the best poses of a laser grid search of the square kBlindSearchHalfMm around
 // the scan before (the localizer's laser-only search on a one-node map), and the best match wins.
 constexpr float kBlindAcceptInliers = 0.75f;
-constexpr float kBlindSearchHalfMm = 1500.0f;
+constexpr float kBlindSearchHalfMm = 800.0f;
 constexpr std::size_t kBlindSearchSeeds = 6;
+// From the search's poses and the grid, the filter may move further than from an odometry guess (the
+// grid is coarse; there is no odometry to disagree with): the inliers decide.
+constexpr double kBlindMaxShiftMm = 600.0;
 constexpr double kBlindMaxShiftDeg = 15.0;
+constexpr double kBlindSeedTurnsDeg[] = {12.0, -12.0, 24.0, -24.0};
+constexpr std::size_t kBlindGridHeadings = 24;
+constexpr double kBlindGridStepsMm[][2] = {
+    {0.0, 0.0}, {450.0, 0.0}, {-450.0, 0.0}, {0.0, 450.0}, {0.0, -450.0}};
 
 class Matcher {
  public:
@@ -129,11 +136,10 @@ void match_without_guess(Matcher& matcher, const std::vector<algo::Point2>& scan
   if (previous != nullptr) guesses.push_back(*previous);
   guesses.push_back(algo::Pose2{});
   float best = 0.0f;
-  auto try_from = [&](const algo::Pose2& guess, std::uint64_t s, double max_deg) {
+  auto try_from = [&](const algo::Pose2& guess, std::uint64_t s, double max_mm, double max_deg) {
     algo::Pose2 pose;
     float inliers = 0.0f;
-    if (matcher.match(scan, guess, s, kStepMaxShiftMm, max_deg, kStepMinInliers, &pose, &inliers) &&
-        inliers > best) {
+    if (matcher.match(scan, guess, s, max_mm, max_deg, kStepMinInliers, &pose, &inliers) && inliers > best) {
       best = inliers;
       l->b_in_a = pose;
       l->inlier_fraction = inliers;
@@ -141,13 +147,34 @@ void match_without_guess(Matcher& matcher, const std::vector<algo::Point2>& scan
     }
   };
   for (std::size_t i = 0; i < guesses.size() && best < kBlindAcceptInliers; ++i) {
-    try_from(guesses[i], seed + 15485863 * i, kStepMaxShiftDeg);
+    try_from(guesses[i], seed + 15485863 * i, kStepMaxShiftMm, kStepMaxShiftDeg);
   }
   if (best >= kBlindAcceptInliers) return;
   const std::vector<algo::Pose2> seeds = matcher.search(scan);
-  for (std::size_t i = 0; i < seeds.size(); ++i)
-    try_from(seeds[i], seed + 32452843 * (i + 1), kBlindMaxShiftDeg);
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    try_from(seeds[i], seed + 32452843 * (i + 1), kBlindMaxShiftMm, kBlindMaxShiftDeg);
+  }
   if (!seeds.empty()) ++stats->steps_searched;
+  // The search's headings are a few degrees apart and the best of them may lie beside the truth (a
+  // corridor scores well turned off it): the seeds turned by kBlindSeedTurnsDeg too.
+  for (std::size_t t = 0; t < std::size(kBlindSeedTurnsDeg) && !l->matched; ++t) {
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+      const algo::Pose2 turned{
+          seeds[i].x_mm, seeds[i].y_mm,
+          algo::wrap_angle_rad(seeds[i].theta_rad + algo::deg_to_rad(kBlindSeedTurnsDeg[t]))};
+      try_from(turned, seed + 49979687 * (i + 1) + t, kBlindMaxShiftMm, kBlindMaxShiftDeg);
+    }
+  }
+  // Last: a coarse grid of guesses (a U-turn in a corridor can score worse in the search than the
+  // corridor's other turns).
+  for (std::size_t h = 0; h < kBlindGridHeadings && !l->matched; ++h) {
+    for (std::size_t g = 0; g < std::size(kBlindGridStepsMm); ++g) {
+      const algo::Pose2 guess{
+          kBlindGridStepsMm[g][0], kBlindGridStepsMm[g][1],
+          algo::wrap_angle_rad(2.0 * algo::kPi * static_cast<double>(h) / kBlindGridHeadings)};
+      try_from(guess, seed + 86028121 * (h + 1) + g, kBlindMaxShiftMm, kBlindMaxShiftDeg);
+    }
+  }
 }
 
 }  // namespace
