@@ -1,5 +1,6 @@
 #include "hybridloc/hal/mcap_reader.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -464,6 +465,12 @@ TEST(McapReader, AFileSourceReadsByPread) {
   LONGS_EQUAL(ENOENT, missing.error_number());
   FileByteSource dir;
   CHECK(dir.open("/tmp") == Status::kIoError);
+  // A FIFO nobody writes: refused at once, not waited on.
+  const std::string fifo = std::string(path) + ".fifo";
+  CHECK(mkfifo(fifo.c_str(), 0600) == 0);
+  FileByteSource pipe;
+  CHECK(pipe.open(fifo.c_str()) == Status::kIoError);
+  unlink(fifo.c_str());
 }
 
 TEST_GROUP(CdrReader){};

@@ -15,7 +15,8 @@ FileByteSource::~FileByteSource() {
 Status FileByteSource::open(const char* path) {
   close();
   errno_ = 0;
-  const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: a FIFO opens at once (and is refused below) instead of waiting for a writer.
+  const int fd = ::open(path, O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) {
     errno_ = errno;
     return Status::kDeviceUnavailable;

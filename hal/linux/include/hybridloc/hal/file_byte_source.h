@@ -16,8 +16,8 @@ class FileByteSource final : public ByteSource {
   FileByteSource(const FileByteSource&) = delete;
   FileByteSource& operator=(const FileByteSource&) = delete;
 
-  // O_RDONLY|O_CLOEXEC. kDeviceUnavailable when the file cannot be opened (error_number() keeps errno),
-  // kIoError when it is not a regular file or fstat fails.
+  // O_RDONLY|O_CLOEXEC|O_NONBLOCK (a FIFO does not block; it is refused). kDeviceUnavailable when the file
+  // cannot be opened (error_number() keeps errno), kIoError when it is not a regular file or fstat fails.
   Status open(const char* path);
   void close();
   bool is_open() const { return fd_ >= 0; }
