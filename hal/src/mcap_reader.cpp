@@ -201,6 +201,22 @@ Status McapReader::open() {
   return Status::kOk;
 }
 
+Status McapReader::rewind() {
+  end_ = McapReadEnd::kReading;
+  opened_ = false;
+  profile_[0] = library_[0] = '\0';
+  window_size_ = 0;
+  window_offset_ = 0;
+  pos_ = limit_ = chunk_end_ = 0;
+  chunk_cut_ = in_summary_ = io_failed_ = false;
+  last_complete_offset_ = messages_read_ = 0;
+  chunks_skipped_ = 0;
+  data_crc_checked_ = summary_crc_checked_ = false;
+  statistics_ = McapStatistics();
+  schema_count_ = channel_count_ = 0;
+  return open();
+}
+
 bool McapReader::next(McapRecord* out) {
   if (!opened_ || end_ != McapReadEnd::kReading) return false;
   McapRecord record;

@@ -235,6 +235,12 @@ TEST(McapReader, ReadsWhatTheWriterWrote) {
   CHECK(r.statistics().present);
   LONGS_EQUAL(7, r.statistics().message_count);
   CHECK(r.last_complete_offset() == file.size());
+  // Again from the start: the same records.
+  CHECK(ok(r.rewind()));
+  std::uint64_t again = 0;
+  while (r.next(&rec)) again += rec.opcode == kOpMessage ? 1 : 0;
+  LONGS_EQUAL(7, again);
+  CHECK(r.end() == McapReadEnd::kComplete);
   const McapChannelEntry* scan = nullptr;
   for (const McapChannelEntry& c : r.channels()) {
     if (std::strcmp(c.topic, "/scan") == 0) scan = &c;

@@ -152,6 +152,9 @@ class McapReader {
   Status open();
   // The next record, or false at the end of the file (end() says how it ended).
   bool next(McapRecord* out);
+  // Forgets everything read and opens the source again (a replay that starts over; the source may have
+  // grown). Same results as open().
+  Status rewind();
 
   // The message's bytes into out; returns their count. kBufferTooSmall when out is shorter (nothing
   // read); kIoError, or kOutOfRange when the source no longer holds them.
