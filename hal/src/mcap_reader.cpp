@@ -45,7 +45,8 @@ Result<std::size_t> MemoryByteSource::read_at(std::uint64_t offset, Span<std::ui
   return n;
 }
 
-McapReader::McapReader(ByteSource& source, McapReaderOptions options) : source_(source), options_(options) {
+McapReader::McapReader(ByteSource& source, McapReaderOptions options)
+    : source_(source), options_(options), current_(&source) {
   copy_cstring(reason_, sizeof(reason_), "not opened");
 }
 
@@ -53,9 +54,13 @@ McapReader::McapReader(ByteSource& source, McapReaderOptions options) : source_(
 
 bool McapReader::fetch(std::uint64_t offset, std::size_t n) {
   if (n > kMcapReaderWindowSize) return false;
-  if (window_size_ > 0 && offset >= window_offset_ && offset - window_offset_ + n <= window_size_)
+  if (window_source_ == current_ && window_size_ > 0 && offset >= window_offset_ &&
+      offset - window_offset_ + n <= window_size_) {
     return true;
-  const Result<std::size_t> got = source_.read_at(offset, Span<std::uint8_t>(window_, kMcapReaderWindowSize));
+  }
+  window_source_ = current_;
+  const Result<std::size_t> got =
+      current_->read_at(offset, Span<std::uint8_t>(window_, kMcapReaderWindowSize));
   if (!got.ok()) {
     io_failed_ = true;
     window_size_ = 0;
@@ -207,6 +212,10 @@ Status McapReader::rewind() {
   profile_[0] = library_[0] = '\0';
   window_size_ = 0;
   window_offset_ = 0;
+  window_source_ = nullptr;
+  current_ = &source_;
+  in_decompressed_ = false;
+  chunks_decompressed_ = 0;
   pos_ = limit_ = chunk_end_ = 0;
   chunk_cut_ = in_summary_ = io_failed_ = false;
   last_complete_offset_ = messages_read_ = 0;
@@ -235,6 +244,8 @@ bool McapReader::leave_container() {
   pos_ = chunk_end_;
   chunk_end_ = 0;
   chunk_cut_ = false;
+  current_ = &source_;
+  in_decompressed_ = false;
   limit_ = source_.size();
   if (cut) {
     return stop(McapReadEnd::kTruncated, "summary missing: the file ends inside a chunk",
@@ -268,15 +279,17 @@ bool McapReader::read_record(McapRecord* out) {
     if (out->length > room) {
       if (!cut_ok) return stop(McapReadEnd::kCorrupt, "a record overruns its chunk", pos_);
       if (out->opcode == kMcapOpChunk && !in_chunk) {
-        if (!enter_chunk(out, limit_, true)) return false;
+        bool skipped = false;
+        if (!enter_chunk(out, limit_, true, &skipped)) return false;
         continue;
       }
       return stop(McapReadEnd::kTruncated, "summary missing: the file ends inside a record", pos_);
     }
     const std::uint64_t record_end = pos_ + kMcapRecordHeaderSize + out->length;
     if (out->opcode == kMcapOpChunk && !in_chunk) {
-      if (!enter_chunk(out, record_end, false)) return false;
-      if (out->chunk.compression[0] == '\0') continue;
+      bool skipped = false;
+      if (!enter_chunk(out, record_end, false, &skipped)) return false;
+      if (!skipped) continue;
       return true;
     }
     Cursor c;
@@ -285,7 +298,7 @@ bool McapReader::read_record(McapRecord* out) {
     if (!parse_content(out, &c)) return false;
     if (end_ != McapReadEnd::kReading) return false;  // the Footer
     pos_ = record_end;
-    last_complete_offset_ = record_end;
+    if (!in_decompressed_) last_complete_offset_ = record_end;
     return true;
   }
 }
@@ -320,6 +333,7 @@ bool McapReader::parse_schema(McapRecord* out, Cursor* c) {
   get_string(c, s.encoding, sizeof(s.encoding), false);
   s.data_size = get_u32(c);
   s.data_offset = c->pos;
+  s.in_decompressed_chunk = in_decompressed_;
   if (c->status == Status::kOk && s.data_size > c->end - c->pos) c->status = Status::kParseError;
   if (c->status != Status::kOk) return stop_cursor(*c, "a Schema record's fields overrun it", out->offset);
   if (s.id == 0) return stop(McapReadEnd::kCorrupt, "a Schema record with id 0", out->offset);
@@ -366,6 +380,7 @@ bool McapReader::parse_message(McapRecord* out, Cursor* c) {
     return stop_cursor(*c, "a Message record shorter than its fields", out->offset);
   m.data_offset = c->pos;
   m.data_size = c->end - c->pos;
+  m.in_decompressed_chunk = in_decompressed_;
   for (std::size_t i = 0; i < channel_count_; ++i) {
     if (channels_[i].id == m.channel_id) {
       ++channels_[i].messages;
@@ -380,7 +395,7 @@ bool McapReader::parse_message(McapRecord* out, Cursor* c) {
 // A Chunk at the top level: its fields, then either entered (uncompressed; its CRC checked when not 0
 // and the chunk is whole) or returned to be skipped (compressed). `end`: the record's end, or the
 // file's when cut.
-bool McapReader::enter_chunk(McapRecord* out, std::uint64_t end, bool cut) {
+bool McapReader::enter_chunk(McapRecord* out, std::uint64_t end, bool cut, bool* skipped) {
   Cursor c;
   c.pos = out->offset + kMcapRecordHeaderSize;
   c.end = end;
@@ -406,10 +421,9 @@ bool McapReader::enter_chunk(McapRecord* out, std::uint64_t end, bool cut) {
   if (k.compression[0] != '\0') {
     if (cut)
       return stop(McapReadEnd::kTruncated, "summary missing: the file ends inside a chunk", out->offset);
-    ++chunks_skipped_;
-    pos_ = end;
-    last_complete_offset_ = end;
-    return true;
+    if (enter_compressed(out, end)) return true;
+    *skipped = true;  // returned to the caller, unless the chunk was refused
+    return end_ == McapReadEnd::kReading;
   }
   if (!cut && options_.check_crcs && k.uncompressed_crc != 0) {
     std::uint32_t crc = 0;
@@ -505,24 +519,56 @@ bool McapReader::parse_footer(McapRecord* out, Cursor* c) {
 }
 
 Result<std::size_t> McapReader::read_message_data(const McapMessageInfo& message, Span<std::uint8_t> out) {
-  return read_range(message.data_offset, message.data_size, out);
+  return read_range(message.in_decompressed_chunk ? chunk_source_ : source_, message.data_offset,
+                    message.data_size, out);
 }
 
 Result<std::size_t> McapReader::read_schema_data(const McapSchemaEntry& schema, Span<std::uint8_t> out) {
-  return read_range(schema.data_offset, schema.data_size, out);
+  if (schema.in_decompressed_chunk) return Status::kOutOfRange;
+  return read_range(source_, schema.data_offset, schema.data_size, out);
 }
 
-Result<std::size_t> McapReader::read_range(std::uint64_t offset, std::uint64_t size, Span<std::uint8_t> out) {
+Result<std::size_t> McapReader::read_range(ByteSource& src, std::uint64_t offset, std::uint64_t size,
+                                           Span<std::uint8_t> out) {
   if (size > out.size()) return Status::kBufferTooSmall;
   std::size_t done = 0;
   const std::size_t n = static_cast<std::size_t>(size);
   while (done < n) {
-    const Result<std::size_t> got = source_.read_at(offset + done, out.subspan(done, n - done));
+    const Result<std::size_t> got = src.read_at(offset + done, out.subspan(done, n - done));
     if (!got.ok()) return Status::kIoError;
     if (got.value() == 0) return Status::kOutOfRange;
     done += got.value();
   }
   return n;
+}
+
+// A compressed chunk: through the decompressor (true: entered), or skipped (false, end_ still kReading).
+bool McapReader::enter_compressed(McapRecord* out, std::uint64_t end) {
+  const McapChunkInfo& k = out->chunk;
+  pos_ = end;
+  last_complete_offset_ = end;
+  const Result<Span<const std::uint8_t>> d = decompressor_ != nullptr
+                                                 ? decompressor_->decompress(k, source_)
+                                                 : Result<Span<const std::uint8_t>>(Status::kInvalidArgument);
+  if (!d.ok()) {
+    ++chunks_skipped_;
+    return false;
+  }
+  if (d.value().size() != k.uncompressed_size) {
+    return stop(McapReadEnd::kCorrupt, "a compressed Chunk's size does not match", out->offset);
+  }
+  if (options_.check_crcs && k.uncompressed_crc != 0 && crc32_ieee(d.value()) != k.uncompressed_crc) {
+    return stop(McapReadEnd::kCrcMismatch, "a Chunk's CRC does not match", out->offset);
+  }
+  chunk_source_ = MemoryByteSource(d.value());
+  current_ = &chunk_source_;
+  in_decompressed_ = true;
+  ++chunks_decompressed_;
+  pos_ = 0;
+  limit_ = d.value().size();
+  chunk_end_ = end;
+  chunk_cut_ = false;
+  return true;
 }
 
 const McapChannelEntry* McapReader::find_channel(std::uint16_t id) const {

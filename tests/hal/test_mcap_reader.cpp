@@ -98,7 +98,7 @@ void append_record(McapBytes& b, std::uint8_t op, const McapBytes& content) {
 }
 
 // A file of one chunk (schema, channel, three messages inside), as @mcap/core writes them.
-McapBytes chunked_file(const std::string& compression, bool with_crc) {
+McapBytes chunked_file(const std::string& compression, bool with_crc, std::uint8_t xor_key = 0) {
   McapBytes inner;
   McapBytes schema;
   append_u16(schema, 1);
@@ -135,7 +135,7 @@ McapBytes chunked_file(const std::string& compression, bool with_crc) {
   append_u32(chunk, with_crc ? crc32_ieee(Span<const std::uint8_t>(inner.data(), inner.size())) : 0);
   append_string(chunk, compression);
   append_u64(chunk, inner.size());
-  chunk.insert(chunk.end(), inner.begin(), inner.end());
+  for (std::uint8_t b : inner) chunk.push_back(static_cast<std::uint8_t>(b ^ xor_key));
   append_record(f, 0x06, chunk);
   McapBytes index;  // a MessageIndex: returned by opcode
   append_u16(index, 7);
@@ -392,6 +392,75 @@ TEST(McapReader, SkipsACompressedChunkByName) {
   LONGS_EQUAL(1, r.chunks_skipped());
   LONGS_EQUAL(0, r.messages_read());
   CHECK(r.end() == McapReadEnd::kComplete);
+}
+
+namespace {
+// A "compression" for the test: every byte XOR 0x5A, into a fixed buffer.
+class XorDecompressor final : public McapChunkDecompressor {
+ public:
+  Result<Span<const std::uint8_t>> decompress(const McapChunkInfo& chunk, ByteSource& file) override {
+    if (std::strcmp(chunk.compression, "xor") != 0) return Status::kInvalidArgument;
+    if (chunk.records_size > sizeof(buf_)) return Status::kBufferTooSmall;
+    const Result<std::size_t> n = file.read_at(
+        chunk.records_offset, Span<std::uint8_t>(buf_, static_cast<std::size_t>(chunk.records_size)));
+    if (!n.ok()) return n.status();
+    for (std::size_t i = 0; i < n.value(); ++i) buf_[i] ^= 0x5A;
+    ++calls;
+    return Span<const std::uint8_t>(buf_, n.value());
+  }
+  int calls = 0;
+
+ private:
+  std::uint8_t buf_[4096] = {};
+};
+}  // namespace
+
+TEST(McapReader, ADecompressorOpensCompressedChunks) {
+  const McapBytes file = chunked_file("xor", true, 0x5A);
+  MemoryByteSource src(Span<const std::uint8_t>(file.data(), file.size()));
+  XorDecompressor xor_chunks;
+  McapReader r(src);
+  r.set_decompressor(&xor_chunks);
+  CHECK(ok(r.open()));
+  McapRecord rec;
+  std::uint8_t buf[256];
+  std::uint32_t stations = 0;
+  while (r.next(&rec)) {
+    if (rec.opcode != kOpMessage) continue;
+    CHECK(rec.message.in_decompressed_chunk);
+    const Result<std::size_t> n = r.read_message_data(rec.message, Span<std::uint8_t>(buf, sizeof buf));
+    CHECK(n.ok());
+    CdrNodeMark m;
+    CHECK(ok(decode_node_mark(Span<const std::uint8_t>(buf, n.value()), &m)));
+    stations += m.station;
+  }
+  CHECK_TEXT(r.end() == McapReadEnd::kComplete, r.end_reason());
+  LONGS_EQUAL(3, r.messages_read());
+  LONGS_EQUAL(3, stations);
+  LONGS_EQUAL(1, r.chunks_decompressed());
+  LONGS_EQUAL(0, r.chunks_skipped());
+  LONGS_EQUAL(1, xor_chunks.calls);
+  CHECK(r.last_complete_offset() == file.size());
+  // Another compression: skipped by name.
+  const McapBytes other = chunked_file("zstd", false);
+  MemoryByteSource src2(Span<const std::uint8_t>(other.data(), other.size()));
+  McapReader r2(src2);
+  r2.set_decompressor(&xor_chunks);
+  CHECK(ok(r2.open()));
+  while (r2.next(&rec)) {
+  }
+  LONGS_EQUAL(1, r2.chunks_skipped());
+  LONGS_EQUAL(0, r2.messages_read());
+  // A wrong CRC of the uncompressed records.
+  McapBytes bad = chunked_file("xor", true, 0x5A);
+  bad[bad.size() - 80] ^= 0x01;
+  MemoryByteSource src3(Span<const std::uint8_t>(bad.data(), bad.size()));
+  McapReader r3(src3);
+  r3.set_decompressor(&xor_chunks);
+  CHECK(ok(r3.open()));
+  while (r3.next(&rec)) {
+  }
+  CHECK(r3.end() == McapReadEnd::kCrcMismatch);
 }
 
 TEST(McapReader, ARecordOverrunningItsChunkIsCorrupt) {

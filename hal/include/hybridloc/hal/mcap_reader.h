@@ -4,7 +4,8 @@
 //   the file: read_schema_data), Channel (id, schema, topic, message encoding; metadata skipped),
 //   Message (channel, sequence, times and where its data is: read_message_data into a caller buffer),
 //   Chunk: an uncompressed chunk is entered and its records are returned as the others (in_chunk); a
-//   compressed one is returned once, its compression named, and skipped (McapRecord::chunk);
+//   compressed one too when the caller gave a McapChunkDecompressor that takes its compression (host
+//   code: zstd, lz4), else it is returned once, its compression named, and skipped (McapRecord::chunk);
 //   DataEnd (its data-section CRC checked when not 0), the summary (Statistics read; Schema and Channel
 //   records repeated there are returned with in_summary), Footer (the summary CRC checked when not 0)
 //   and the trailing magic. Other records (indexes, attachments, metadata) are returned by opcode only.
@@ -69,6 +70,7 @@ constexpr std::size_t kMcapReaderReasonCapacity = 160;
 
 struct McapSchemaEntry {
   std::uint16_t id = 0;
+  bool in_decompressed_chunk = false;               // declared in a compressed chunk: its text is not kept
   char name[kMcapReaderNameCapacity] = {};          // "sensor_msgs/msg/LaserScan"
   char encoding[kMcapReaderEncodingCapacity] = {};  // "ros2msg"
   std::uint64_t data_offset = 0;                    // the schema text in the source
@@ -89,8 +91,10 @@ struct McapMessageInfo {
   std::uint32_t sequence = 0;
   std::uint64_t log_time_ns = 0;
   std::uint64_t publish_time_ns = 0;
-  std::uint64_t data_offset = 0;  // the message bytes in the source
+  std::uint64_t data_offset = 0;  // the message bytes in the source (or in the decompressed chunk)
   std::uint64_t data_size = 0;
+  // Read from a decompressed chunk: its data can be read until the next compressed chunk is entered.
+  bool in_decompressed_chunk = false;
 };
 
 struct McapChunkInfo {
@@ -139,6 +143,17 @@ enum class McapReadEnd : std::uint8_t {
   kIoError,           // the source failed
 };
 
+// Decompresses a compressed chunk's records for the reader: the uncompressed bytes (exactly
+// chunk.uncompressed_size), which must stay valid until the next call. Any error: the chunk is skipped
+// as unsupported (kInvalidArgument for a compression it does not know). Host code (it may allocate).
+class McapChunkDecompressor {
+ public:
+  virtual Result<Span<const std::uint8_t>> decompress(const McapChunkInfo& chunk, ByteSource& file) = 0;
+
+ protected:
+  ~McapChunkDecompressor() = default;
+};
+
 struct McapReaderOptions {
   bool check_crcs = true;  // reads every byte once more to check the CRCs that are not 0
 };
@@ -159,7 +174,8 @@ class McapReader {
   // The message's bytes into out; returns their count. kBufferTooSmall when out is shorter (nothing
   // read); kIoError, or kOutOfRange when the source no longer holds them.
   Result<std::size_t> read_message_data(const McapMessageInfo& message, Span<std::uint8_t> out);
-  // A schema's text (the .msg definition), the same way.
+  // A schema's text (the .msg definition), the same way (kOutOfRange for one declared in a compressed
+  // chunk: not kept).
   Result<std::size_t> read_schema_data(const McapSchemaEntry& schema, Span<std::uint8_t> out);
 
   McapReadEnd end() const { return end_; }
@@ -170,6 +186,10 @@ class McapReader {
   std::uint64_t messages_read() const { return messages_read_; }
   // Compressed chunks skipped (their messages are not counted in messages_read()).
   std::uint32_t chunks_skipped() const { return chunks_skipped_; }
+  // Compressed chunks read through the decompressor.
+  std::uint32_t chunks_decompressed() const { return chunks_decompressed_; }
+  // Before open(): compressed chunks go through `d` (null: skipped).
+  void set_decompressor(McapChunkDecompressor* d) { decompressor_ = d; }
   const char* profile() const { return profile_; }
   const char* library() const { return library_; }
   const McapStatistics& statistics() const { return statistics_; }
@@ -201,13 +221,15 @@ class McapReader {
   bool get_string(Cursor* c, char* out, std::size_t capacity, bool cut_to_fit);
   bool skip_prefixed(Cursor* c, std::size_t prefix_size);  // a u32/u64-prefixed byte field
   bool crc_range(std::uint64_t from, std::uint64_t to, std::uint32_t* crc);
-  Result<std::size_t> read_range(std::uint64_t offset, std::uint64_t size, Span<std::uint8_t> out);
+  Result<std::size_t> read_range(ByteSource& src, std::uint64_t offset, std::uint64_t size,
+                                 Span<std::uint8_t> out);
 
   bool stop(McapReadEnd end, const char* what, std::uint64_t offset);  // always false
   bool stop_cursor(const Cursor& c, const char* what, std::uint64_t offset);
   bool read_record(McapRecord* out);
   bool leave_container();
-  bool enter_chunk(McapRecord* out, std::uint64_t end, bool cut);
+  bool enter_chunk(McapRecord* out, std::uint64_t end, bool cut, bool* skipped);
+  bool enter_compressed(McapRecord* out, std::uint64_t end);
   bool parse_content(McapRecord* out, Cursor* c);
   bool parse_schema(McapRecord* out, Cursor* c);
   bool parse_channel(McapRecord* out, Cursor* c);
@@ -218,6 +240,11 @@ class McapReader {
 
   ByteSource& source_;
   McapReaderOptions options_;
+  ByteSource* current_ = nullptr;  // source_, or chunk_source_ inside a decompressed chunk
+  MemoryByteSource chunk_source_{Span<const std::uint8_t>()};
+  McapChunkDecompressor* decompressor_ = nullptr;
+  bool in_decompressed_ = false;
+  std::uint32_t chunks_decompressed_ = 0;
   McapReadEnd end_ = McapReadEnd::kReading;
   bool opened_ = false;
   char reason_[kMcapReaderReasonCapacity] = {};
@@ -227,6 +254,7 @@ class McapReader {
   std::uint8_t window_[kMcapReaderWindowSize] = {};
   std::uint64_t window_offset_ = 0;
   std::size_t window_size_ = 0;
+  const ByteSource* window_source_ = nullptr;
 
   std::uint64_t pos_ = 0;        // the next record's offset
   std::uint64_t limit_ = 0;      // where the records of the current container end
