@@ -22,3 +22,19 @@ target_include_directories(hybridloc_mapping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
                                              PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(hybridloc_mapping PUBLIC hybridloc_algo hybridloc_base hybridloc_hal
                       PRIVATE hybridloc_nlohmann_json hybridloc_warnings)
+
+# Compressed MCAP chunks (ROS 2 bags recorded with zstd or lz4): decompressed by the host when the
+# libraries are there (Debian libzstd-dev, liblz4-dev), else such chunks are named and skipped.
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(HYBRIDLOC_ZSTD QUIET IMPORTED_TARGET libzstd)
+  pkg_check_modules(HYBRIDLOC_LZ4 QUIET IMPORTED_TARGET liblz4)
+endif()
+if(HYBRIDLOC_ZSTD_FOUND)
+  target_link_libraries(hybridloc_mapping PUBLIC PkgConfig::HYBRIDLOC_ZSTD)
+  target_compile_definitions(hybridloc_mapping PUBLIC HYBRIDLOC_HAVE_ZSTD)
+endif()
+if(HYBRIDLOC_LZ4_FOUND)
+  target_link_libraries(hybridloc_mapping PUBLIC PkgConfig::HYBRIDLOC_LZ4)
+  target_compile_definitions(hybridloc_mapping PUBLIC HYBRIDLOC_HAVE_LZ4)
+endif()

@@ -138,7 +138,7 @@ bool read_mcap_view_image(const std::string& path, const McapTopicNames& topics,
   detail::McapParsed parsed;
   McapReadOptions options;
   options.topics = topics;
-  if (!detail::parse_mcap(path, options, false, &parsed, error)) return false;
+  if (!detail::parse_mcap(path, options, false, &parsed, error, true)) return false;
   const detail::McapView* found = nullptr;
   std::size_t index = 0, views = 0;
   bool known = false;
@@ -164,6 +164,9 @@ bool read_mcap_view_image(const std::string& path, const McapTopicNames& topics,
                topics.left_image + ")";
     }
     return false;
+  }
+  if (!found->left_image_cdr.empty()) {
+    return detail::decode_mono8_image(path, found->left_image_cdr, width, height, pixels, error);
   }
   return detail::read_mono8_image(path, found->left_image_offset, found->left_image_size, width, height,
                                   pixels, error);

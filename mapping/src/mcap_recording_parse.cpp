@@ -12,6 +12,7 @@
 #include "hybridloc/hal/file_byte_source.h"
 #include "hybridloc/hal/mcap_reader.h"
 #include "hybridloc/hal/ros2_cdr_reader.h"
+#include "mcap_decompress.h"
 
 namespace hybridloc::mapping::detail {
 namespace {
@@ -65,6 +66,7 @@ class Parser {
       case Role::kLeftImage:
         left_offset_ = rec.message.data_offset;
         left_size_ = rec.message.data_size;
+        left_bytes_.assign(data.begin(), data.end());  // empty unless it came from a decompressed chunk
         break;
       case Role::kNone:
         break;
@@ -153,6 +155,8 @@ class Parser {
     }
     view.left_image_offset = left_offset_;
     view.left_image_size = left_size_;
+    view.left_image_cdr = std::move(left_bytes_);
+    left_bytes_.clear();
     left_offset_ = left_size_ = 0;
     pending_[{str(v.node), v.station}].push_back(std::move(view));
     return Status::kOk;
@@ -189,6 +193,7 @@ class Parser {
   bool points_;
   McapParsed* out_;
   std::uint64_t left_offset_ = 0, left_size_ = 0;
+  std::vector<std::uint8_t> left_bytes_;
   std::map<std::pair<std::string, std::uint32_t>, std::vector<McapView>> pending_;
 };
 
@@ -210,6 +215,7 @@ void fill_info(const hal::McapReader& reader, const hal::FileByteSource& src, Mc
   info.profile = reader.profile();
   info.library = reader.library();
   info.compressed_chunks_skipped = reader.chunks_skipped();
+  info.compressed_chunks_read = reader.chunks_decompressed();
   std::map<std::string, bool> names;
   for (const McapSweep& s : out->sweeps) {
     names[s.node] = true;
@@ -221,10 +227,12 @@ void fill_info(const hal::McapReader& reader, const hal::FileByteSource& src, Mc
 }  // namespace
 
 bool parse_mcap(const std::string& path, const McapReadOptions& options, bool points, McapParsed* out,
-                std::string* error) {
+                std::string* error, bool images) {
   auto src = std::make_unique<hal::FileByteSource>();
   if (!open_source(path, src.get(), error)) return false;
   auto reader = std::make_unique<hal::McapReader>(*src);
+  HostChunkDecompressor decompressor;
+  reader->set_decompressor(&decompressor);
   const Status opened = reader->open();
   if (reader->end() == hal::McapReadEnd::kNotMcap || reader->end() == hal::McapReadEnd::kIoError) {
     if (error != nullptr) *error = path + ": not readable as MCAP: " + reader->end_reason();
@@ -245,7 +253,9 @@ bool parse_mcap(const std::string& path, const McapReadOptions& options, bool po
     auto r = roles.find(rec.channel->id);
     if (r == roles.end())
       r = roles.emplace(rec.channel->id, role_of(options, rec.channel->topic, options.odometry)).first;
-    if (r->second == Role::kNone || r->second == Role::kLeftImage) {
+    // An image is read later from the file, unless it is in a decompressed chunk (then kept now).
+    const bool keep_image = r->second == Role::kLeftImage && images && rec.message.in_decompressed_chunk;
+    if (r->second == Role::kNone || (r->second == Role::kLeftImage && !keep_image)) {
       (void)parser.message(rec, r->second, Span<const std::uint8_t>(), error);
       continue;
     }
@@ -275,10 +285,17 @@ bool read_mono8_image(const std::string& path, std::uint64_t offset, std::uint64
   if (!open_source(path, &src, error)) return false;
   std::vector<std::uint8_t> data(static_cast<std::size_t>(size));
   const Result<std::size_t> n = src.read_at(offset, Span<std::uint8_t>(data.data(), data.size()));
+  if (!n.ok() || n.value() != data.size()) {
+    if (error != nullptr) *error = path + ": the view's image: " + status_message(Status::kIoError);
+    return false;
+  }
+  return decode_mono8_image(path, data, width, height, pixels, error);
+}
+
+bool decode_mono8_image(const std::string& path, const std::vector<std::uint8_t>& data, int* width,
+                        int* height, std::vector<std::uint8_t>* pixels, std::string* error) {
   hal::CdrImage image;
-  const Status s = n.ok() && n.value() == data.size()
-                       ? hal::decode_image(Span<const std::uint8_t>(data.data(), data.size()), &image)
-                       : Status::kIoError;
+  const Status s = hal::decode_image(Span<const std::uint8_t>(data.data(), data.size()), &image);
   if (s != Status::kOk) {
     if (error != nullptr) *error = path + ": the view's image: " + status_message(s);
     return false;

@@ -32,6 +32,7 @@ struct McapView {
   // The left image message recorded with this view (size 0: none).
   std::uint64_t left_image_offset = 0;
   std::uint64_t left_image_size = 0;
+  std::vector<std::uint8_t> left_image_cdr;  // the message itself when it was in a compressed chunk
 };
 
 // A node point (the first mark of its name) or one of its stations, confirmed by its mark.
@@ -52,9 +53,13 @@ struct McapParsed {
 
 // Reads the whole file. `points`: decode the scans' points (else their stamps only). False (with
 // "PATH: ...") when the file cannot be read or is not MCAP, or a message does not decode.
+// `images`: keep the left images that come from compressed chunks (read_mcap_view_image).
 bool parse_mcap(const std::string& path, const McapReadOptions& options, bool points, McapParsed* out,
-                std::string* error);
+                std::string* error, bool images = false);
 
+// The mono8 pixels of a sensor_msgs/msg/Image message (its CDR bytes).
+bool decode_mono8_image(const std::string& path, const std::vector<std::uint8_t>& data, int* width,
+                        int* height, std::vector<std::uint8_t>* pixels, std::string* error);
 // The mono8 image of the sensor_msgs/msg/Image message at [offset, offset + size) of the file.
 bool read_mono8_image(const std::string& path, std::uint64_t offset, std::uint64_t size, int* width,
                       int* height, std::vector<std::uint8_t>* pixels, std::string* error);

@@ -65,8 +65,11 @@ void text_info(const std::string& path, const mapping::McapRecordingInfo& info, 
         out, "Complete:          no: %s; %" PRIu64 " messages recovered (%" PRIu64 " of %" PRIu64 " bytes)\n",
         info.incomplete_reason.c_str(), info.messages, info.bytes_read, info.file_bytes);
   }
+  if (info.compressed_chunks_read > 0) {
+    std::fprintf(out, "Compressed chunks: %zu read\n", info.compressed_chunks_read);
+  }
   if (info.compressed_chunks_skipped > 0) {
-    std::fprintf(out, "Skipped:           %zu compressed chunks (not read)\n",
+    std::fprintf(out, "Skipped:           %zu compressed chunks (compression not built in: not read)\n",
                  info.compressed_chunks_skipped);
   }
 }
@@ -93,6 +96,7 @@ void json_info(const std::string& path, const mapping::McapRecordingInfo& info, 
     j["messages_recovered"] = info.messages;
     j["bytes_read"] = info.bytes_read;
   }
+  j["compressed_chunks_read"] = info.compressed_chunks_read;
   j["compressed_chunks_skipped"] = info.compressed_chunks_skipped;
   std::fprintf(out, "%s\n", j.dump().c_str());
 }

@@ -55,7 +55,8 @@ struct McapRecordingInfo {
   std::uint64_t file_bytes = 0;
   std::string profile;  // the Header's ("ros2")
   std::string library;
-  std::size_t compressed_chunks_skipped = 0;  // chunks whose compression the reader does not read
+  std::size_t compressed_chunks_read = 0;     // zstd / lz4 chunks decompressed
+  std::size_t compressed_chunks_skipped = 0;  // chunks whose compression is not built in (named, skipped)
 };
 
 struct McapReadOptions {
