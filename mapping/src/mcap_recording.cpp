@@ -13,6 +13,7 @@
 #include "hybridloc/hal/file_byte_source.h"
 #include "hybridloc/hal/mcap_reader.h"
 #include "hybridloc/hal/ros2_cdr_reader.h"
+#include "mcap_image_features.h"
 #include "mcap_recording_parse.h"
 
 namespace hybridloc::mapping {
@@ -72,6 +73,69 @@ void assemble_scans(const detail::McapParsed& parsed, const McapReadOptions& opt
   }
 }
 
+bool load_image(const std::string& path, const detail::McapImageRef& ref, int* width, int* height,
+                std::vector<std::uint8_t>* pixels, std::string* error) {
+  if (!ref.cdr.empty()) return detail::decode_mono8_image(path, ref.cdr, width, height, pixels, error);
+  return detail::read_mono8_image(path, ref.offset, ref.size, width, height, pixels, error);
+}
+
+// A bag without ViewFeatures: each sweep's image pairs become its views, with features computed from
+// them (mcap_image_features.h).
+bool compute_image_views(const std::string& path, const McapReadOptions& options, detail::McapParsed* parsed,
+                         std::string* error) {
+  bool any = false;
+  for (const detail::McapSweep& s : parsed->sweeps) any = any || !s.image_views.empty();
+  if (!any) return true;
+  detail::ImageFeatures extractor;
+  if (!extractor.init(options.eigenspace_path, error)) return false;
+  std::size_t views = 0;
+  for (detail::McapSweep& sweep : parsed->sweeps) {
+    const double directions = static_cast<double>(sweep.image_views.size());
+    for (std::size_t k = 0; k < sweep.image_views.size(); ++k) {
+      const detail::McapImageView& iv = sweep.image_views[k];
+      detail::StereoPairView pair;
+      int rw = 0, rh = 0;
+      if (!load_image(path, iv.left, &pair.width, &pair.height, &pair.left, error) ||
+          !load_image(path, iv.right, &rw, &rh, &pair.right, error)) {
+        return false;
+      }
+      if (rw != pair.width || rh != pair.height) {
+        *error = path + ": node \"" + sweep.node + "\": a view's left and right images differ in size";
+        return false;
+      }
+      pair.calib.focal_px = iv.focal_px;
+      pair.calib.focal_y_px = iv.focal_y_px;
+      pair.calib.cx_px = iv.cx_px;
+      pair.calib.cy_px = iv.cy_px;
+      pair.calib.baseline_mm = iv.baseline_mm;
+      if (pair.calib.check() != Status::kOk) {
+        *error = path + ": node \"" + sweep.node + "\": a view without a usable calibration (" +
+                 options.topics.left_info + " K, " + options.topics.right_info + " P)";
+        return false;
+      }
+      pair.angles.pan_rad = iv.pan_rad;
+      pair.angles.tilt_rad = iv.tilt_rad;
+      detail::McapView view;
+      view.view = static_cast<std::uint32_t>(k);
+      view.pan_rad = iv.pan_rad;
+      view.tilt_rad = iv.tilt_rad;
+      view.left_image_offset = iv.left.offset;
+      view.left_image_size = iv.left.size;
+      view.left_image_cdr = iv.left.cdr;
+      const double sector_px = iv.focal_px * std::tan(algo::kPi / std::max(1.0, directions));
+      std::string why;
+      if (!extractor.compute(pair, options.camera_mount, sector_px, &view.features, &why)) {
+        *error = path + ": node \"" + sweep.node + "\": " + why;
+        return false;
+      }
+      sweep.views.push_back(std::move(view));
+      ++views;
+    }
+  }
+  parsed->info.views = views;
+  return true;
+}
+
 }  // namespace
 
 bool read_mcap_info(const std::string& path, McapRecordingInfo* info, std::string* error) {
@@ -86,6 +150,10 @@ bool read_mcap_recording(const std::string& path, const McapReadOptions& options
                          McapRecordingInfo* info, std::string* error) {
   detail::McapParsed parsed;
   if (!detail::parse_mcap(path, options, true, &parsed, error)) return false;
+  if (parsed.feature_messages == 0 && !options.eigenspace_path.empty() &&
+      !compute_image_views(path, options, &parsed, error)) {
+    return false;
+  }
   if (parsed.scan_channels == 0) {
     if (error != nullptr)
       *error = path + ": no " + options.topics.scan + " topic (sensor_msgs/msg/LaserScan)";

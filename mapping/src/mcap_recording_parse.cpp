@@ -17,7 +17,18 @@
 namespace hybridloc::mapping::detail {
 namespace {
 
-enum class Role { kNone, kScan, kOdom, kLeftImage, kFeatures, kNode };
+enum class Role {
+  kNone,
+  kScan,
+  kOdom,
+  kLeftImage,
+  kRightImage,
+  kJoints,
+  kLeftInfo,
+  kRightInfo,
+  kFeatures,
+  kNode
+};
 
 std::string str(Span<const char> s) {
   return std::string(s.data(), s.size());
@@ -27,6 +38,12 @@ Role role_of(const McapReadOptions& options, const char* topic, bool odometry) {
   if (options.topics.scan == topic) return Role::kScan;
   if (odometry && options.topics.odom == topic) return Role::kOdom;
   if (options.topics.left_image == topic) return Role::kLeftImage;
+  if (!options.eigenspace_path.empty()) {  // the image pairs are wanted
+    if (options.topics.right_image == topic) return Role::kRightImage;
+    if (options.topics.joints == topic) return Role::kJoints;
+    if (options.topics.left_info == topic) return Role::kLeftInfo;
+    if (options.topics.right_info == topic) return Role::kRightInfo;
+  }
   if (options.topics.features == topic) return Role::kFeatures;
   if (options.topics.node == topic) return Role::kNode;
   return Role::kNone;
@@ -67,6 +84,17 @@ class Parser {
         left_offset_ = rec.message.data_offset;
         left_size_ = rec.message.data_size;
         left_bytes_.assign(data.begin(), data.end());  // empty unless it came from a decompressed chunk
+        image_ref(rec, data, &image_view_.left);
+        break;
+      case Role::kRightImage:
+        image_ref(rec, data, &image_view_.right);
+        break;
+      case Role::kJoints:
+        s = joints(data);
+        break;
+      case Role::kLeftInfo:
+      case Role::kRightInfo:
+        s = camera_info(data, role == Role::kRightInfo);
         break;
       case Role::kNone:
         break;
@@ -125,9 +153,49 @@ class Parser {
     return Status::kOk;
   }
 
+  static void image_ref(const hal::McapRecord& rec, Span<const std::uint8_t> data, McapImageRef* ref) {
+    ref->offset = rec.message.data_offset;
+    ref->size = rec.message.data_size;
+    ref->cdr.assign(data.begin(), data.end());
+  }
+
+  // A JointState starts the next image view (the one before is complete).
+  Status joints(Span<const std::uint8_t> data) {
+    hal::CdrJointState j;
+    HL_TRY(hal::decode_joint_state(data, &j));
+    end_image_view();
+    double pan = 0.0, tilt = 0.0;
+    if (!j.position_of("pan", &pan) && j.position.size() > 0) pan = j.position[0];
+    if (!j.position_of("tilt", &tilt) && j.position.size() > 1) tilt = j.position[1];
+    image_view_.pan_rad = pan;
+    image_view_.tilt_rad = tilt;
+    return Status::kOk;
+  }
+
+  Status camera_info(Span<const std::uint8_t> data, bool right) {
+    hal::CdrCameraInfo c;
+    HL_TRY(hal::decode_camera_info(data, &c));
+    if (right) {
+      if (c.p[0] > 0.0) image_view_.baseline_mm = -c.p[3] / c.p[0] * 1000.0;
+    } else {
+      image_view_.focal_px = c.k[0];
+      image_view_.focal_y_px = c.k[4];
+      image_view_.cx_px = c.k[2];
+      image_view_.cy_px = c.k[5];
+    }
+    return Status::kOk;
+  }
+
+  void end_image_view() {
+    if (image_view_.left.size > 0 && image_view_.right.size > 0)
+      image_views_.push_back(std::move(image_view_));
+    image_view_ = McapImageView();
+  }
+
   Status features(Span<const std::uint8_t> data, std::string* error) {
     hal::CdrViewFeatures v;
     HL_TRY(hal::decode_view_features(data, &v));
+    ++out_->feature_messages;
     if (v.descriptor_dim != algo::kDescriptorDim) {
       if (error != nullptr) {
         *error = options_.topics.features + ": descriptor_dim " + std::to_string(v.descriptor_dim) +
@@ -170,6 +238,9 @@ class Parser {
     McapSweep sweep;
     sweep.node = key.first;
     sweep.station = m.station;
+    end_image_view();
+    sweep.image_views = std::move(image_views_);
+    image_views_.clear();
     auto views = pending_.find(key);
     if (views != pending_.end()) {
       sweep.views = std::move(views->second);
@@ -194,6 +265,8 @@ class Parser {
   McapParsed* out_;
   std::uint64_t left_offset_ = 0, left_size_ = 0;
   std::vector<std::uint8_t> left_bytes_;
+  McapImageView image_view_;                // being recorded
+  std::vector<McapImageView> image_views_;  // complete, waiting for their mark
   std::map<std::pair<std::string, std::uint32_t>, std::vector<McapView>> pending_;
 };
 
@@ -254,8 +327,10 @@ bool parse_mcap(const std::string& path, const McapReadOptions& options, bool po
     if (r == roles.end())
       r = roles.emplace(rec.channel->id, role_of(options, rec.channel->topic, options.odometry)).first;
     // An image is read later from the file, unless it is in a decompressed chunk (then kept now).
-    const bool keep_image = r->second == Role::kLeftImage && images && rec.message.in_decompressed_chunk;
-    if (r->second == Role::kNone || (r->second == Role::kLeftImage && !keep_image)) {
+    const bool is_image = r->second == Role::kLeftImage || r->second == Role::kRightImage;
+    const bool keep_image =
+        is_image && (images || !options.eigenspace_path.empty()) && rec.message.in_decompressed_chunk;
+    if (r->second == Role::kNone || (is_image && !keep_image)) {
       (void)parser.message(rec, r->second, Span<const std::uint8_t>(), error);
       continue;
     }

@@ -73,6 +73,9 @@ int load_any_recording(const std::string& path, const RecordingBuildOptions& ro,
     mapping::McapReadOptions options;
     options.topics = ro.topics;
     options.odometry = ro.odometry;
+    // Used only for a bag without feature messages: features from its images.
+    options.eigenspace_path = ro.eigenspace.empty() ? sim::default_eigenspace_path() : ro.eigenspace;
+    options.camera_mount.height_mm = ro.camera_height_mm;
     mapping::McapRecordingInfo info;
     if (!mapping::read_mcap_recording(path, options, rec, &info, &error)) {
       std::fprintf(err, "hybridloc-map build: %s\n", error.c_str());
@@ -167,6 +170,14 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
     } else if (args[i] == "--labels" && has_value) {
       ro.labels = args[++i];
       recording_only = true;
+    } else if (args[i] == "--camera-height-mm" && has_value) {
+      char* end = nullptr;
+      ro.camera_height_mm = std::strtod(args[++i].c_str(), &end);
+      if (end == nullptr || *end != '\0' || !(ro.camera_height_mm >= 0.0 && ro.camera_height_mm < 5000.0)) {
+        std::fprintf(err, "hybridloc-map build: --camera-height-mm needs mm in [0, 5000)\n");
+        return kMapUsage;
+      }
+      recording_only = true;
     } else if (args[i] == "--no-odometry") {
       ro.odometry = false;
       recording_only = true;
@@ -212,13 +223,14 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
     return kMapUsage;
   }
   if (!recording_path.empty()) {
-    if (camera_given || !textures_dir.empty() || !eigenspace.empty()) {
+    if (camera_given || !textures_dir.empty()) {
       std::fprintf(
           err,
-          "hybridloc-map build: --camera, --textures and --eigenspace are for recording in the simulator; a "
-          "recording already holds its features\n");
+          "hybridloc-map build: --camera and --textures are for recording in the simulator; a recording "
+          "already holds its features (--eigenspace: for a bag without them)\n");
       return kMapUsage;
     }
+    ro.eigenspace = eigenspace;
     return build_from_recording(recording_path, out_path, options.seed, ro, out, err);
   }
   if (recording_only) {

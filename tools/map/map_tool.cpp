@@ -11,6 +11,7 @@ void usage(std::FILE* f) {
   std::fprintf(f,
                "usage: hybridloc-map COMMAND ...\n"
                "  build --recording FILE --out FILE [--seed N] [--labels FILE] [--no-odometry]\n"
+               "        [--eigenspace FILE] [--camera-height-mm H]   (a bag without feature messages)\n"
                "        [--scan-topic T] [--odom-topic T] [--features-topic T] [--node-topic T]\n"
                "        [--joints-topic T] [--left-image-topic T] [--right-image-topic T]\n"
                "        [--left-info-topic T] [--right-info-topic T]\n"

@@ -50,6 +50,10 @@ struct RecordingBuildOptions {
   mapping::McapTopicNames topics;
   bool topics_given = false;
   bool odometry = true;  // false: the scans are matched without odometry
+  // A bag without feature messages: features from its images with this eigenspace (empty: the
+  // repository's) and the stereo head this high above the robot origin.
+  std::string eigenspace;
+  double camera_height_mm = 0.0;
 };
 // A topic option (--scan-topic T, ...; map_recording.cpp) at args[*i]: true when it is one (then *i is
 // moved past its value; *bad when the value is missing or not a topic name).

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "hybridloc/algo/stereo_geometry.h"
 #include "hybridloc/mapping/recording.h"
 
 namespace hybridloc::mapping {
@@ -63,6 +64,12 @@ struct McapReadOptions {
   McapTopicNames topics;
   bool odometry = true;  // false: ignore /odom (the scans say has_odometry = false)
   bool thin = true;      // thin consecutive scans closer than 50 mm and 2 deg by odometry
+  // A bag without ViewFeatures (another robot's): with a PCA-SIFT eigenspace file here, each view's
+  // features are computed from its rectified pair (the left CameraInfo's K, the baseline from the
+  // right's P[3] = -f B), as the firmware's camera does; a view is a JointState (pan, tilt) and the
+  // image pair that follows it, a sweep the views before a NodeMark. Empty: such views are not made.
+  std::string eigenspace_path;
+  algo::CameraMount camera_mount;  // where the stereo head sits on the robot (for the 3D points)
 };
 
 // The topics, counts, times, nodes and views of a file. On failure (no such file, not MCAP): false and
