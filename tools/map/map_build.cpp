@@ -235,7 +235,8 @@ int build_command(const std::vector<std::string>& args, std::FILE* out, std::FIL
   }
   if (recording_only) {
     std::fprintf(err,
-                 "hybridloc-map build: --labels, --no-odometry and the topic options are for --recording\n");
+                 "hybridloc-map build: --labels, --no-odometry, --camera-height-mm and the topic options are "
+                 "for --recording\n");
     return kMapUsage;
   }
   sim::World world;
