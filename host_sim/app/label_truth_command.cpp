@@ -1,7 +1,7 @@
 // `hybridloc-sim label-truth`: reads the recording's views (an MCAP walk the firmware recorded, or a
 // text recording of `hybridloc-sim record`), places each on the walk's plan (the node point or the k-th
-// station of its node), renders its object-id image at the reached pan/tilt and writes the outlines of
-// the objects in it as the labels file (docs/recording-format.md, "Labels file").
+// station of its node), renders its object-id image as the simulated camera took it and writes the outlines
+// of the objects in it as the labels file (docs/recording-format.md, "Labels file").
 //   hybridloc-sim label-truth (--world FILE | --builtin home) --recording walk.mcap --out labels.json
 //                             [--seed N]
 // The walk's plan has the stations whether or not the walk stood at them (--no-stations): the node

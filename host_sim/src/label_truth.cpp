@@ -84,16 +84,10 @@ bool recording_views(const World& world, const mapping::Recording& rec, std::vec
   return true;
 }
 
-CameraPose view_camera_pose(const CameraSpec& camera, const algo::Pose2& robot_in_world, double pan_rad,
-                            double tilt_rad) {
-  double fwd[3], right[3], down[3];
-  view_axes(robot_in_world.theta_rad + pan_rad, tilt_rad, fwd, right, down);
-  CameraPose p;
-  for (int i = 0; i < 3; ++i) p.forward[i] = fwd[i], p.right[i] = right[i], p.down[i] = down[i];
-  p.origin_mm[0] = robot_in_world.x_mm;
-  p.origin_mm[1] = robot_in_world.y_mm;
-  p.origin_mm[2] = camera.height_mm;
-  return p;
+int sim_direction(const CameraSpec& camera, double pan_rad) {
+  const int directions = std::max(1, camera.directions);
+  long k = std::lround(pan_rad / (2.0 * algo::kPi / directions)) % directions;
+  return static_cast<int>(k < 0 ? k + directions : k);
 }
 
 bool project_to_view(const CameraSpec& camera, double pan_rad, double tilt_rad, const algo::Point3& robot_mm,
@@ -140,7 +134,7 @@ bool label_truth(const Simulator& sim, const Renderer& renderer, const WalkPlan&
       }
       out->nodes.push_back(std::move(ln));
     }
-    renderer.render(view_camera_pose(world.camera, step->pose, tv.pan_rad, tv.tilt_rad), render, &image);
+    renderer.render_eye(step->pose, sim_direction(world.camera, tv.pan_rad), Eye::kLeft, render, &image);
     mapping::LabelView lv;
     lv.view = tv.view;
     outline_view(world, image, tv.station > 0 ? &node.region : nullptr, options, &lv, &rep);

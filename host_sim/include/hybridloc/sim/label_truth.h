@@ -3,7 +3,8 @@
 // world's first node pose, each node's world region, and for each of the recording's views the
 // outlines of the objects it shows. The robot's true pose of a view comes from the walk's plan
 // (mapper_walk.h: the node point or the k-th station of that node); the object-id image of the view is
-// rendered there at the view's pan/tilt angles (renderer.h), and each visible part of an object's mask
+// rendered there as the simulated camera took it (the direction nearest the reached pan, sim_direction;
+// renderer.h), and each visible part of an object's mask
 // is outlined (mask_outline.h) with the object's label. As `hybridloc-sim record` labels: at a station
 // only the objects standing in the node's region; clutter never. Host code.
 #pragma once
@@ -42,10 +43,9 @@ std::vector<TruthView> plan_views(const World& world, const WalkPlan& plan);
 bool recording_views(const World& world, const mapping::Recording& rec, std::vector<TruthView>* out,
                      std::string* error);
 
-// The left eye of the robot's camera at robot_in_world, panned by pan_rad and tilted up by tilt_rad
-// (the mount of algo/stereo_geometry.h with the pivot at the robot's centre): camera_pose() at tilt 0.
-CameraPose view_camera_pose(const CameraSpec& camera, const algo::Pose2& robot_in_world, double pan_rad,
-                            double tilt_rad);
+// The pan direction the simulated camera shows for a view whose mount reached pan_rad: the nearest of
+// the world camera's directions (the sim board renders that one, level: firmware/boards/sim_board.cpp).
+int sim_direction(const CameraSpec& camera, double pan_rad);
 
 // Where a point in the robot frame (mm, z above the floor) appears in that view's left image; false
 // when it is not in front of the camera.
