@@ -9,7 +9,8 @@
 # and hybridloc-sim record + hybridloc-map build --recording (OUTDIR/map-record.map) -> OUTDIR/places-record.json.
 # Each places file: a JSON array of {"truth": {"x_mm", "y_mm", "theta_deg"}, "answer": {the localize answer}},
 # truth in the map frame (the world's: the labels' origin is the world's first node pose). Prints per map:
-# right (localized within 50 mm and 2 deg), wrong place (localized elsewhere), ambiguous, not localized.
+# right (localized within 50 mm and 2 deg), wrong place (localized elsewhere; how many of them within 250 mm
+# and 5 deg: the right place, off by the map), ambiguous, not localized.
 # Usage: scripts/map-walk.sh WORLD OUTDIR
 #   WORLD: a world file (`hybridloc-sim generate ... --out FILE`) or `home` (the built-in home).
 #   Environment: MAP_WALK_SEED (the places' seed, default 7), MAP_WALK_COUNT (default 50),
@@ -71,7 +72,7 @@ EOF
 summary() {
   python3 - "$1" "$2" <<'EOF'
 import json, math, sys
-right = wrong = ambiguous = lost = 0
+right = wrong = near = ambiguous = lost = 0
 errors = []
 for e in json.load(open(sys.argv[2])):
     t, a = e["truth"], e["answer"]
@@ -84,19 +85,21 @@ for e in json.load(open(sys.argv[2])):
             errors.append(math.hypot(dx, dy))
         else:
             wrong += 1
-            print("  wrong: (%.1f, %.1f, %.2f) -> (%.1f, %.1f, %.2f)" % (t["x_mm"], t["y_mm"], t["theta_deg"],
-                  a["map_x_mm"], a["map_y_mm"], a["map_theta_deg"]))
+            near += 1 if math.hypot(dx, dy) <= 250.0 and abs(dt) <= 5.0 else 0
+            print("  wrong: (%.1f, %.1f, %.2f) -> (%.1f, %.1f, %.2f): %.0f mm, %.2f deg off" % (t["x_mm"], t["y_mm"],
+                  t["theta_deg"], a["map_x_mm"], a["map_y_mm"], a["map_theta_deg"], math.hypot(dx, dy), dt))
     elif status == "ambiguous":
         ambiguous += 1
     else:
         lost += 1
 errors.sort()
 median = "%.1f mm" % errors[(len(errors) - 1) // 2] if errors else "-"
-print("map-walk: %-28s right %d, wrong place %d, ambiguous %d, not localized %d (median error %s)" %
-      (sys.argv[1] + ":", right, wrong, ambiguous, lost, median))
+print("map-walk: %-34s right %d, wrong place %d (%d within 250 mm and 5 deg), ambiguous %d, not localized %d"
+      " (median error of the right: %s)" % (sys.argv[1] + ":", right, wrong, near, ambiguous, lost, median))
 EOF
 }
 
+# shellcheck disable=SC2016 # the inner shell expands them
 step poses sh -c '"$@" >"$0"' "$out/poses.txt" "$sim" poses "${poses_world[@]}" --count "$count" --seed "$seed"
 step record "$sim" record "${sim_world[@]}" --out "$out/record.rec"
 step map-record "$map" build --recording "$out/record.rec" --out "$out/map-record.map"
@@ -105,6 +108,7 @@ if [[ ${MAP_WALK_RECORD_ONLY:-0} != 1 ]]; then
   step walk "$sim" walk "${sim_world[@]}" --out "$out/walk.jsonl" --path walk.mcap
   rm -f "$out/walk.mcap"  # record_start never replaces a file
   # The map is only there to boot on (a map is optional while recording): the record side's.
+  # shellcheck disable=SC2016 # the inner shell expands them
   step record-walk sh -c '"$1" --board sim --map "$2" --sim-world "$3" --record-dir "$4" --stdio <"$4/walk.jsonl" \
     >"$4/walk-answers.jsonl"' sh "$fw" "$out/map-record.map" "$world" "$out"
   if grep -E '"status":"(error|failed)"|recording failed' "$out/walk-answers.jsonl" >&2; then
