@@ -88,7 +88,7 @@ int run_label_truth(int argc, char** argv) {
   World world;
   std::string error;
   if (!load_world_arg(world_path, builtin, &world, &error)) {
-    if (world_path.empty() == builtin.empty()) return usage(error);
+    if (world_path.empty() == builtin.empty() || !builtin.empty()) return usage(error);  // as `record`
     std::cerr << "hybridloc-sim label-truth: " << error << "\n";
     return 1;
   }
