@@ -2,7 +2,7 @@
 # Installs the Debian packages a task needs, and only those that are missing.
 #
 # Usage: scripts/deps.sh GROUP...
-#   build    compiler, CMake, Ninja, pkg-config, Eigen, CppUTest, stb, nlohmann-json (host build, tests)
+#   build    compiler, CMake, Ninja, pkg-config, Eigen, CppUTest, stb, nlohmann-json, zstd, lz4 (host build, tests)
 #   aarch64  aarch64 cross compiler, qemu-user, arm64 CppUTest, stb (cross build, tests under qemu)
 #   fuzz     clang with its sanitizer/libFuzzer runtime
 #   format   clang-format                                            (scripts/format.sh)
@@ -21,7 +21,7 @@ usage() {
 # Packages per group. An `:arch` suffix names a foreign architecture (multiarch).
 group_packages() {
   case "$1" in
-    build) echo "cmake ninja-build g++ pkg-config libeigen3-dev libcpputest-dev libstb-dev nlohmann-json3-dev" ;;
+    build) echo "cmake ninja-build g++ pkg-config libeigen3-dev libcpputest-dev libstb-dev nlohmann-json3-dev libzstd-dev liblz4-dev" ;;
     aarch64) echo "g++-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libcpputest-dev:arm64 libstb-dev:arm64" ;;
     fuzz) echo "clang libclang-rt-14-dev" ;;
     format) echo "clang-format" ;;
