@@ -8,7 +8,8 @@
 #   -> hybridloc-fw on that map at 50 places of no test (hybridloc-sim poses) -> OUTDIR/places.json
 # and hybridloc-sim record + hybridloc-map build --recording (OUTDIR/map-record.map) -> OUTDIR/places-record.json.
 # Each places file: a JSON array of {"truth": {"x_mm", "y_mm", "theta_deg"}, "answer": {the localize answer}},
-# truth in the map frame (the world's: the labels' origin is the world's first node pose). Prints per map:
+# truth in the map frame (the world's: the labels' origin is the world's first node pose). Also left there:
+# poses.txt, record.rec, map-record.map, walk.jsonl, walk-answers.jsonl (the firmware's answers). Prints per map:
 # right (localized within 50 mm and 2 deg), wrong place (localized elsewhere; how many of them within 250 mm
 # and 5 deg: the right place, off by the map), ambiguous, not localized.
 # Usage: scripts/map-walk.sh WORLD OUTDIR
@@ -19,7 +20,7 @@
 set -euo pipefail
 # shellcheck source=scripts/common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
-[[ $# -eq 2 ]] || { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+[[ $# -eq 2 ]] || { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 world=$1
 out=$2
 seed=${MAP_WALK_SEED:-7}
@@ -46,13 +47,14 @@ fw=$bdir/firmware/hybridloc-fw
 
 # places MAP OUT.json: the firmware on MAP at the places of $out/poses.txt; the answers paired with the truth.
 places() {
-  local map_file=$1 json=$2 requests answers
+  local map_file=$1 json=$2 requests answers errors
   requests=$(mktemp)
   answers=$(mktemp)
+  errors=$(mktemp)
   awk '{ printf "{\"cmd\":\"sim_place\",\"x_mm\":%s,\"y_mm\":%s,\"theta_deg\":%s}\n{\"cmd\":\"localize\"}\n", $1, $2, $3 }
     END { print "{\"cmd\":\"stop\"}" }' "$out/poses.txt" >"$requests"
-  "$fw" --board sim --map "$map_file" --sim-world "${world}" --stdio <"$requests" >"$answers" 2>"$json.stderr" ||
-    { cat "$json.stderr" >&2; return 1; }
+  "$fw" --board sim --map "$map_file" --sim-world "${world}" --stdio <"$requests" >"$answers" 2>"$errors" ||
+    { cat "$errors" >&2; return 1; }
   python3 - "$out/poses.txt" "$answers" "$json" <<'EOF' || return 1
 import json, sys
 poses = [line.split() for line in open(sys.argv[1]) if line.strip()]
@@ -65,7 +67,7 @@ with open(sys.argv[3], "w") as f:
     json.dump(entries, f, indent=1)
     f.write("\n")
 EOF
-  rm -f "$requests" "$answers"
+  rm -f "$requests" "$answers" "$errors"
 }
 
 # summary NAME PLACES.json: right / wrong place / ambiguous / not localized.
