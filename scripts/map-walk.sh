@@ -10,8 +10,9 @@
 # Each places file: a JSON array of {"truth": {"x_mm", "y_mm", "theta_deg"}, "answer": {the localize answer}},
 # truth in the map frame (the world's: the labels' origin is the world's first node pose). Also left there:
 # poses.txt, record.rec, map-record.map, walk.jsonl, walk-answers.jsonl (the firmware's answers). Prints per map:
-# right (localized within 50 mm and 2 deg), wrong place (localized elsewhere; how many of them within 250 mm
-# and 5 deg: the right place, off by the map), ambiguous, not localized.
+# right (localized within 50 mm and 2 deg), loose (localized 50-500 mm or 2-10 deg off: the right place, off
+# by the map's node poses), wrong place (localized further off), ambiguous, not localized. The walk is
+# recorded by a firmware booted without a map (a robot's first walk).
 # Usage: scripts/map-walk.sh WORLD OUTDIR
 #   WORLD: a world file (`hybridloc-sim generate ... --out FILE`) or `home` (the built-in home).
 #   Environment: MAP_WALK_SEED (the places' seed, default 7), MAP_WALK_COUNT (default 50),
@@ -74,30 +75,35 @@ EOF
 summary() {
   python3 - "$1" "$2" <<'EOF'
 import json, math, sys
-right = wrong = near = ambiguous = lost = 0
+right = loose = wrong = ambiguous = lost = 0
 errors = []
 for e in json.load(open(sys.argv[2])):
     t, a = e["truth"], e["answer"]
     status = a.get("status")
     if status == "localized":
         dx, dy = a["map_x_mm"] - t["x_mm"], a["map_y_mm"] - t["y_mm"]
+        d = math.hypot(dx, dy)
         dt = (a["map_theta_deg"] - t["theta_deg"] + 180.0) % 360.0 - 180.0
-        if math.hypot(dx, dy) <= 50.0 and abs(dt) <= 2.0:
+        if d <= 50.0 and abs(dt) <= 2.0:
             right += 1
-            errors.append(math.hypot(dx, dy))
+            errors.append(d)
+            continue
+        if d <= 500.0 and abs(dt) <= 10.0:
+            loose += 1
+            kind = "loose"
         else:
             wrong += 1
-            near += 1 if math.hypot(dx, dy) <= 250.0 and abs(dt) <= 5.0 else 0
-            print("  wrong: (%.1f, %.1f, %.2f) -> (%.1f, %.1f, %.2f): %.0f mm, %.2f deg off" % (t["x_mm"], t["y_mm"],
-                  t["theta_deg"], a["map_x_mm"], a["map_y_mm"], a["map_theta_deg"], math.hypot(dx, dy), dt))
+            kind = "wrong place"
+        print("  %s: (%.1f, %.1f, %.2f) -> %s (%.1f, %.1f, %.2f): %.0f mm, %.2f deg off" % (kind, t["x_mm"], t["y_mm"],
+              t["theta_deg"], a.get("node"), a["map_x_mm"], a["map_y_mm"], a["map_theta_deg"], d, dt))
     elif status == "ambiguous":
         ambiguous += 1
     else:
         lost += 1
 errors.sort()
 median = "%.1f mm" % errors[(len(errors) - 1) // 2] if errors else "-"
-print("map-walk: %-34s right %d, wrong place %d (%d within 250 mm and 5 deg), ambiguous %d, not localized %d"
-      " (median error of the right: %s)" % (sys.argv[1] + ":", right, wrong, near, ambiguous, lost, median))
+print("map-walk: %-34s right %d, loose %d, wrong place %d, ambiguous %d, not localized %d"
+      " (median error of the right: %s)" % (sys.argv[1] + ":", right, loose, wrong, ambiguous, lost, median))
 EOF
 }
 
@@ -109,10 +115,10 @@ step places-record places "$out/map-record.map" "$out/places-record.json"
 if [[ ${MAP_WALK_RECORD_ONLY:-0} != 1 ]]; then
   step walk "$sim" walk "${sim_world[@]}" --out "$out/walk.jsonl" --path walk.mcap
   rm -f "$out/walk.mcap"  # record_start never replaces a file
-  # The map is only there to boot on (a map is optional while recording): the record side's.
+  # No map: the robot's first walk (the service records; localize would say there is no map).
   # shellcheck disable=SC2016 # the inner shell expands them
-  step record-walk sh -c '"$1" --board sim --map "$2" --sim-world "$3" --record-dir "$4" --stdio <"$4/walk.jsonl" \
-    >"$4/walk-answers.jsonl"' sh "$fw" "$out/map-record.map" "$world" "$out"
+  step record-walk sh -c '"$1" --board sim --sim-world "$2" --record-dir "$3" --stdio <"$3/walk.jsonl" \
+    >"$3/walk-answers.jsonl"' sh "$fw" "$world" "$out"
   if grep -E '"status":"(error|failed)"|recording failed' "$out/walk-answers.jsonl" >&2; then
     echo "map-walk: the firmware refused part of the walk (above; all answers: $out/walk-answers.jsonl)" >&2
     exit 1
@@ -122,5 +128,7 @@ if [[ ${MAP_WALK_RECORD_ONLY:-0} != 1 ]]; then
   step places places "$out/map.map" "$out/places.json"
 fi
 echo "map-walk: $count places of no test (hybridloc-sim poses --seed $seed) on $(basename "$world"):"
-[[ -f $out/places.json && ${MAP_WALK_RECORD_ONLY:-0} != 1 ]] && summary "the walk's map (map.map)" "$out/places.json"
+if [[ -f $out/places.json && ${MAP_WALK_RECORD_ONLY:-0} != 1 ]]; then
+  summary "the walk's map (map.map)" "$out/places.json"
+fi
 summary "the record map (map-record.map)" "$out/places-record.json"

@@ -1,6 +1,6 @@
 // hybridloc-fw: the localization service of the robot (docs/firmware.md).
 //
-//   hybridloc-fw --board robot|sim|replay --map FILE [--config FILE] [--sim-world FILE|home]
+//   hybridloc-fw --board robot|sim|replay [--map FILE] [--config FILE] [--sim-world FILE|home]
 //                [--sim-camera rendered|features] [--recording FILE.mcap] [--eigenspace FILE]
 //                (--stdio | --socket PATH)
 //                [--socket-mode OCTAL] [--socket-group NAME] [--client-idle-s S] [--line-timeout-s S]
@@ -56,7 +56,7 @@ struct Args {
 
 void print_usage(std::FILE* f) {
   std::fprintf(f,
-               "usage: hybridloc-fw --board NAME --map FILE [--config FILE] [--sim-world FILE|home]\n"
+               "usage: hybridloc-fw --board NAME [--map FILE] [--config FILE] [--sim-world FILE|home]\n"
                "                    [--sim-camera rendered|features] [--recording FILE.mcap]\n"
                "                    [--eigenspace FILE]\n"
                "                    (--stdio | --socket PATH)\n"
@@ -118,8 +118,8 @@ bool parse_args(int argc, char** argv, Args* a, const char** why) {
       return false;
     }
   }
-  if (a->board == nullptr || a->map == nullptr) {
-    *why = "--board and --map are needed";
+  if (a->board == nullptr) {
+    *why = "--board is needed";
     return false;
   }
   if (a->use_stdio == (a->socket_path != nullptr)) {
@@ -181,8 +181,13 @@ bool socket_options(const Args& a, SocketOptions* o, const char** why) {
 // Reads the map and the camera path's files into static storage and boots the service.
 void boot(const Args& a, Board* board, FirmwareStorage& s) {
   char map_error[kMapReasonCapacity];
-  const std::size_t map_bytes =
-      read_regular_file("map file", a.map, s.map_image, sizeof s.map_image, map_error, sizeof map_error);
+  std::size_t map_bytes = 0;
+  if (a.map != nullptr) {
+    map_bytes =
+        read_regular_file("map file", a.map, s.map_image, sizeof s.map_image, map_error, sizeof map_error);
+  } else {  // the first mapping walk: nothing to localize in yet, recording works
+    std::snprintf(map_error, sizeof map_error, "no map: started without --map (record mode only)");
+  }
   // The camera path's files, unless the board's camera delivers features (its devices are made in
   // start(), so whether it has a camera at all is not known yet).
   static char eigenspace_error[kCameraReasonCapacity], calibration_error[kCameraReasonCapacity];
@@ -204,15 +209,16 @@ void boot(const Args& a, Board* board, FirmwareStorage& s) {
   ServiceConfig config;
   s.record_file.set_dir(a.record_dir);
   s.service.set_record_file(&s.record_file, Span<std::uint8_t>(s.record_message, sizeof s.record_message));
-  s.service.boot(*board, config, a.map, Span<const std::uint8_t>(s.map_image, map_bytes), map_error, camera);
+  s.service.boot(*board, config, a.map != nullptr ? a.map : "",
+                 Span<const std::uint8_t>(s.map_image, map_bytes), map_error, camera);
   std::fprintf(
       stderr,
       "hybridloc-fw: board %s, map %s (%s); static storage %zu bytes (service %zu of which camera path %zu, "
       "map image buffer %zu, eigenspace file %zu, calibration file %zu, line %zu, answer %zu, socket "
       "clients %zu)\n",
-      a.board, a.map, s.service.map_loaded() ? "loaded" : "NOT loaded", sizeof(FirmwareStorage),
-      sizeof s.service, sizeof(CameraPipeline), sizeof s.map_image, sizeof s.eigenspace, sizeof s.calibration,
-      sizeof s.line, sizeof s.answer, sizeof s.server);
+      a.board, a.map != nullptr ? a.map : "(none)", s.service.map_loaded() ? "loaded" : "NOT loaded",
+      sizeof(FirmwareStorage), sizeof s.service, sizeof(CameraPipeline), sizeof s.map_image,
+      sizeof s.eigenspace, sizeof s.calibration, sizeof s.line, sizeof s.answer, sizeof s.server);
   std::fprintf(stderr,
                "hybridloc-fw: recorder: file buffer %zu, message buffer %zu, recorder %zu (in the service), "
                "record dir %s\n",

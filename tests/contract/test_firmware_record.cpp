@@ -161,19 +161,21 @@ TEST(FirmwareRecord, AWalkOnTheHomeIsAnMcapFileWithTheCountsReported) {
   for (const char* t : kTopics) LONGS_EQUAL_TEXT(topic_count(stop, t), reference_count(first, t), t);
 }
 
-// In stdio mode too the service records scans while no request comes (it does not sit in read()).
-TEST(FirmwareRecord, TheStdioLoopRecordsScansBetweenRequests) {
+// In stdio mode too the service records scans while no request comes (it does not sit in read()). The
+// robot's first walk has no map: the program starts without --map, records, and a localize says why it
+// cannot answer.
+TEST(FirmwareRecord, TheStdioLoopRecordsScansBetweenRequestsWithoutAMap) {
   TempDir dir;
-  const std::string cmd = std::string(
-                              "(echo '{\"cmd\":\"record_start\",\"path\":\"idle.mcap\",\"images\":false}'; "
-                              "sleep 1; echo '{\"cmd\":\"record_stop\"}') | ") +
-                          fw_binary() +
-                          " --board sim --sim-camera features --map /nonexistent --stdio --record-dir " +
-                          dir.path + " 2>/dev/null";
+  const std::string cmd =
+      std::string(
+          "(echo '{\"cmd\":\"record_start\",\"path\":\"idle.mcap\",\"images\":false}'; "
+          "sleep 1; echo '{\"cmd\":\"record_stop\"}'; echo '{\"cmd\":\"localize\"}') | ") +
+      fw_binary() + " --board sim --sim-camera features --stdio --record-dir " + dir.path + " 2>/dev/null";
   int code = -1;
   const std::vector<std::string> answers = hybridloc::test::run_lines(cmd, &code);
   LONGS_EQUAL(0, code);
-  CHECK(answers.size() == 2);
+  CHECK(answers.size() == 3);
+  STRCMP_CONTAINS("no map: started without --map (record mode only)", answers[2].c_str());
   STRCMP_CONTAINS("\"images\":false", answers[0].c_str());
   STRCMP_CONTAINS("\"status\":\"closed\"", answers[1].c_str());
   CHECK(topic_count(answers[1], "/scan") >= 10);
