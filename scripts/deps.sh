@@ -2,12 +2,14 @@
 # Installs the Debian packages a task needs, and only those that are missing.
 #
 # Usage: scripts/deps.sh GROUP...
-#   build    compiler, CMake, Ninja, pkg-config, Eigen, CppUTest, stb, nlohmann-json (host build, tests)
+#   build    compiler, CMake, Ninja, pkg-config, Eigen, CppUTest, stb, nlohmann-json, cpp-httplib (host
+#            build, tests; cpp-httplib: `hybridloc-map label`, the labelling page's server)
 #   aarch64  aarch64 cross compiler, qemu-user, arm64 CppUTest, stb (cross build, tests under qemu)
 #   fuzz     clang with its sanitizer/libFuzzer runtime
 #   format   clang-format                                            (scripts/format.sh)
 #   peers    PCL and OpenCV: optional, for the benchmarks' peers only (large)
 #   node     Node.js and npm (the MCAP reference reader of tests/mcap_reference: npm ci there)
+#   browser  headless Chromium, its WebDriver and Selenium (tests/browser: the labelling page)
 #
 # Idempotent: when every package is there it changes nothing and needs no root. Otherwise it runs
 # `apt-get update` once and installs the missing ones, non-interactively, as root (or through sudo).
@@ -15,18 +17,19 @@
 set -euo pipefail
 
 usage() {
-  sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'
 }
 
 # Packages per group. An `:arch` suffix names a foreign architecture (multiarch).
 group_packages() {
   case "$1" in
-    build) echo "cmake ninja-build g++ pkg-config libeigen3-dev libcpputest-dev libstb-dev nlohmann-json3-dev" ;;
+    build) echo "cmake ninja-build g++ pkg-config libeigen3-dev libcpputest-dev libstb-dev nlohmann-json3-dev libcpp-httplib-dev" ;;
     aarch64) echo "g++-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libcpputest-dev:arm64 libstb-dev:arm64" ;;
     fuzz) echo "clang libclang-rt-14-dev" ;;
     format) echo "clang-format" ;;
     peers) echo "libpcl-dev libopencv-dev" ;;
     node) echo "nodejs npm" ;;
+    browser) echo "chromium chromium-driver python3-selenium" ;;
     *) return 1 ;;
   esac
 }

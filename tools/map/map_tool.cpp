@@ -20,6 +20,9 @@ void usage(std::FILE* f) {
                "  recording info FILE [--json] [topic options]\n"
                "                         an MCAP recording's topics, counts, duration, nodes, views and\n"
                "                         whether it is complete\n"
+               "  label RECORDING --labels FILE [--listen HOST:PORT] [topic options]\n"
+               "                         the labelling page for an MCAP walk (docs/labelling.md): prints\n"
+               "                         its URL with a token, serves until interrupted\n"
                "  build (--world FILE | --builtin home) --out FILE [--seed N]\n"
                "        [--camera rendered|features] [--textures DIR] [--eigenspace FILE]\n"
                "                         record the mapper's walk in the simulator, then its map (default:\n"
@@ -62,6 +65,7 @@ int run_map_tool(int argc, char** argv, std::FILE* out, std::FILE* err) {
   }
   if (command == "build") return build_command(args, out, err);
   if (command == "recording") return recording_command(args, out, err);
+  if (command == "label") return label_command(args, out, err);
   if (command != "check" && command != "info" && command != "draw" && command != "export-grid") {
     std::fprintf(err, "hybridloc-map: unknown command '%s'\n", command.c_str());
     usage(err);

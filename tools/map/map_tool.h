@@ -3,6 +3,7 @@
 //   hybridloc-map build (--world FILE | --builtin home) --out FILE [--seed N]
 //   hybridloc-map build --recording FILE [--labels FILE] [--no-odometry] [topic options] --out FILE
 //   hybridloc-map recording info FILE [--json] [topic options]
+//   hybridloc-map label RECORDING --labels FILE [--listen HOST:PORT]   (the labelling page)
 //   hybridloc-map check FILE
 //   hybridloc-map info FILE [--json]
 //   hybridloc-map draw FILE --svg OUT
@@ -43,6 +44,8 @@ int load_map_file(const std::string& path, LoadedMap* loaded, std::FILE* err);
 // The commands (each in its own file).
 int build_command(const std::vector<std::string>& args, std::FILE* out, std::FILE* err);
 int recording_command(const std::vector<std::string>& args, std::FILE* out, std::FILE* err);
+// `label` (label_server.h; only where cpp-httplib was found, else it says so).
+int label_command(const std::vector<std::string>& args, std::FILE* out, std::FILE* err);
 
 // `build --recording`'s options (map_build.cpp).
 struct RecordingBuildOptions {
