@@ -16,6 +16,10 @@ if command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1; then
   step npm npm ci --no-audit --no-fund --prefix tests/mcap_reference ||
     echo "test.sh: npm ci failed: the MCAP reference check will be reported skipped"
 fi
+# The labelling page's browser test (tests/browser): headless Chromium, chromedriver, Selenium. Without
+# them it reports itself skipped.
+command -v chromedriver >/dev/null 2>&1 || scripts/deps.sh browser ||
+  echo "test.sh: no chromium / chromedriver / selenium: the labelling page's browser test will be reported skipped"
 step configure cmake --preset test
 step build cmake --build --preset test --parallel "$HYBRIDLOC_JOBS"
 # -V: every test binary's own output (CppUTest's totals line, SKIPPED lines), which .ci/run counts.

@@ -84,6 +84,20 @@ if(TARGET hybridloc_sim_tests)
   add_dependencies(hybridloc_sim_tests ${HYBRIDLOC_PROGRAM_TARGETS})
 endif()
 
+# The labelling page in a real browser (tests/browser/test_label_page.py: headless Chromium by Selenium,
+# Debian's python3-selenium, so Debian's python3 first). It exits 77 (skipped) without chromium,
+# chromedriver or selenium (scripts/deps.sh browser).
+if(HYBRIDLOC_BUILD_HOST AND HYBRIDLOC_HAVE_LABEL_PAGE AND TARGET hybridloc-map AND TARGET hybridloc-sim
+   AND TARGET hybridloc-fw)
+  find_program(HYBRIDLOC_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  find_program(HYBRIDLOC_PYTHON3 python3)
+  if(HYBRIDLOC_PYTHON3)
+    add_test(NAME browser COMMAND ${HYBRIDLOC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_label_page.py
+             --map $<TARGET_FILE:hybridloc-map> --sim $<TARGET_FILE:hybridloc-sim> --fw $<TARGET_FILE:hybridloc-fw>)
+    set_tests_properties(browser PROPERTIES TIMEOUT 900)
+  endif()
+endif()
+
 # A test binary exits support/skip.h's kSkipExitCode when every test it ran skipped.
 get_property(HYBRIDLOC_TESTS DIRECTORY PROPERTY TESTS)
 if(HYBRIDLOC_TESTS)

@@ -10,8 +10,8 @@ target_link_libraries(hybridloc_map_tool PUBLIC hybridloc_algo hybridloc_mapping
 # without it the command says it is not built in (label_missing.cpp).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB IMPORTED_TARGET cpp-httplib)
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 if(HTTPLIB_FOUND)
+  pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # PNG for the page's images
   target_sources(hybridloc_map_tool PRIVATE label_command.cpp label_api.cpp label_http.cpp)
   target_link_libraries(hybridloc_map_tool PRIVATE PkgConfig::HTTPLIB PkgConfig::STB)
   target_compile_definitions(hybridloc_map_tool PRIVATE

@@ -362,7 +362,7 @@ function deleteSelected() {
 
 function applyLabelToSelected() {
   const objs = currentObjects(false), label = $('label-input').value.trim();
-  if (app.selected >= 0 && app.selected < objs.length && objs[app.selected].label !== label) {
+  if (label && app.selected >= 0 && app.selected < objs.length && objs[app.selected].label !== label) {
     change(() => { objs[app.selected].label = label; });
   }
 }
