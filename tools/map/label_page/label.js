@@ -450,7 +450,7 @@ function drawMap(m) {
   for (const n of m.nodes) for (const p of n.scan_mm.concat(n.region_mm, [[n.pose.x_mm, n.pose.y_mm]])) { xs.push(p[0]); ys.push(p[1]); }
   const x0 = Math.min(...xs) - 300, x1 = Math.max(...xs) + 300, y0 = Math.min(...ys) - 300, y1 = Math.max(...ys) + 300;
   s.setAttribute('viewBox', x0 + ' ' + -y1 + ' ' + (x1 - x0) + ' ' + (y1 - y0));
-  const unit = (x1 - x0) / 800;
+  const unit = Math.max(x1 - x0, y1 - y0) / 500;  // a screen pixel or so
   const list = $('map-objects');
   list.textContent = '';
   m.nodes.forEach((n, i) => {
