@@ -85,8 +85,8 @@ if(TARGET hybridloc_sim_tests)
 endif()
 
 # The labelling page in a real browser (tests/browser/test_label_page.py: headless Chromium by Selenium,
-# Debian's python3-selenium, so Debian's python3 first). It exits 77 (skipped) without chromium,
-# chromedriver or selenium (scripts/deps.sh browser).
+# Debian's python3-selenium, so Debian's python3 first). Without chromium, chromedriver or selenium
+# (scripts/deps.sh browser) its browser tests report themselves skipped and the server's run alone.
 if(HYBRIDLOC_BUILD_HOST AND HYBRIDLOC_HAVE_LABEL_PAGE AND TARGET hybridloc-map AND TARGET hybridloc-sim
    AND TARGET hybridloc-fw)
   find_program(HYBRIDLOC_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)

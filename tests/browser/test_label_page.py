@@ -10,8 +10,9 @@ token, a foreign Host, paths outside the served set and an oversized body refuse
 with nothing lost, a malformed labels file shown by name.
 
 Usage: test_label_page.py --map BIN --sim BIN --fw BIN [--screenshot PNG] [--keep DIR]
-Prints CppUTest-style totals (the lines .ci/run counts). Exit 0 passed, 1 failed, 77 skipped (no
-chromium, chromedriver or selenium).
+Prints CppUTest-style totals (the lines .ci/run counts). Exit 0 passed, 1 failed. Without chromium,
+chromedriver or selenium the browser tests are reported skipped (SKIPPED: lines) and the server's are run
+without a browser: the same polygon saved through the API, the map and the localize, the refusals.
 """
 import argparse
 import http.client
@@ -37,13 +38,6 @@ def check(cond, what):
     CHECKS += 1
     if not cond:
         raise AssertionError(what)
-
-
-def skip(reason, started):
-    print("SKIPPED: Browser.LabelPage: %s" % reason)
-    print("OK (1 tests, 1 ran, 0 checks, 0 ignored, 0 filtered out, %d ms)" % ((time.time() - started) * 1000))
-    print("hybridloc-tests: 1 skipped")
-    sys.exit(77)
 
 
 def run(cmd, **kw):
@@ -210,23 +204,57 @@ def warnings(driver, kind):
     return [e.text for e in driver.find_elements("css selector", "#warnings li[data-kind='%s']" % kind)]
 
 
+def hexagon(ctx, img_w, img_h):
+    """Six points around the object's outline (the truth's box, corners cut a little)."""
+    obj = ctx["target"][2]
+    xs = [p[0] for p in obj["polygon_px"]]
+    ys = [p[1] for p in obj["polygon_px"]]
+    x0, x1 = max(1, min(xs) - 4), min(img_w - 2, max(xs) + 4)
+    y0, y1 = max(1, min(ys) - 4), min(img_h - 2, max(ys) + 4)
+    cy = (y0 + y1) / 2
+    return [(x0, cy), (x0 + 2, y0), (x1 - 2, y0), (x1, cy), (x1 - 2, y1), (x0 + 2, y1)]
+
+
+def check_saved_map_localize(ctx, poly):
+    """labels.json holds the one polygon; its map has the object; the firmware recognizes it there."""
+    node, view, label = ctx["target"][0], ctx["target"][1], ctx["label"]
+    with open(ctx["labels"]) as f:
+        saved = json.load(f)
+    check(saved["format"] == "hybridloc-labels" and saved["version"] == 1, "format and version")
+    check([n["name"] for n in saved["nodes"]] == [node], "the node: %r" % saved["nodes"])
+    v = saved["nodes"][0]["views"]
+    check(len(v) == 1 and v[0]["view"] == view, "the view %d: %r" % (view, v))
+    o = v[0]["objects"]
+    check(len(o) == 1 and o[0]["label"] == label and len(o[0]["polygon_px"]) == 6, "the object: %r" % o)
+    for (px, py), (ex, ey) in zip(o[0]["polygon_px"], poly):
+        check(abs(px - ex) <= 1.5 and abs(py - ey) <= 1.5, "vertex %r near %r" % ((px, py), (ex, ey)))
+    m = os.path.join(ctx["work"], "labelled.map")
+    run([ctx["args"].map, "build", "--recording", ctx["recording"], "--labels", ctx["labels"], "--out", m])
+    info = json.loads(run([ctx["args"].map, "info", m, "--json"]))
+    mapped = [x["label"] for n in info["nodes"] if n["name"] == node for x in n["objects"]]
+    check(label in mapped, "the map's node %s has %s: %r" % (node, label, mapped))
+    p = ctx["points"][node]
+    req = json.dumps({"cmd": "sim_place", "x_mm": p["x_mm"], "y_mm": p["y_mm"], "theta_deg": p.get("theta_deg", 0)})
+    out = subprocess.run([ctx["args"].fw, "--board", "sim", "--sim-world", "home", "--map", m, "--stdio"],
+                         input=req + '\n{"cmd":"localize"}\n{"cmd":"stop"}\n', capture_output=True, text=True,
+                         timeout=300)
+    answers = [json.loads(line) for line in out.stdout.splitlines() if line.strip().startswith("{")]
+    loc = [a for a in answers if "recognized" in a]
+    check(loc, "a localize answer: %s %s" % (out.stdout[-1000:], out.stderr[-1000:]))
+    check(label in loc[-1]["recognized"], "recognized at %s: %r" % (node, loc[-1]))
+    ctx["localize"] = loc[-1]
+
+
 def test_label_and_localize(ctx):
-    """Draw, label, save; the map holds the object; the firmware recognizes it at that node."""
+    """Draw, label, save in the page; the map holds the object; the firmware recognizes it at that node."""
     d, srv, rec = ctx["driver"], ctx["server"], ctx["rec"]
-    node, view, obj = ctx["target"]
-    names = [n["name"] for n in rec["nodes"]]
-    ni = names.index(node)
+    node, view = ctx["target"][0], ctx["target"][1]
+    ni = [n["name"] for n in rec["nodes"]].index(node)
     d.get(srv.url)
     wait_for(lambda: d.execute_script("return document.body.dataset.ready === '1'"), "the page")
     open_view(d, ni, view)
-    xs = [p[0] for p in obj["polygon_px"]]
-    ys = [p[1] for p in obj["polygon_px"]]
     img_w, img_h = d.execute_script("return [app.image.naturalWidth, app.image.naturalHeight]")
-    x0, x1 = max(1, min(xs) - 4), min(img_w - 2, max(xs) + 4)
-    y0, y1 = max(1, min(ys) - 4), min(img_h - 2, max(ys) + 4)
-    # A hexagon around the object's outline (the truth's box, corners cut a little).
-    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
-    poly = [(x0, cy), (x0 + 2, y0), (x1 - 2, y0), (x1, cy), (x1 - 2, y1), (x0 + 2, y1)]
+    poly = hexagon(ctx, img_w, img_h)
     label = ctx["label"]
     box = d.find_element("id", "label-input")
     box.clear()
@@ -244,32 +272,21 @@ def test_label_and_localize(ctx):
     wait_for(lambda: "saved (revision 1)" in d.find_element("id", "status").text, "the save")
     if ctx["screenshot"]:
         d.save_screenshot(ctx["screenshot"])
-    with open(ctx["labels"]) as f:
-        saved = json.load(f)
-    check(saved["format"] == "hybridloc-labels" and saved["version"] == 1, "format and version")
-    check([n["name"] for n in saved["nodes"]] == [node], "the node: %r" % saved["nodes"])
-    v = saved["nodes"][0]["views"]
-    check(len(v) == 1 and v[0]["view"] == view, "the view %d: %r" % (view, v))
-    o = v[0]["objects"]
-    check(len(o) == 1 and o[0]["label"] == label and len(o[0]["polygon_px"]) == 6, "the object: %r" % o)
-    for (px, py), (ex, ey) in zip(o[0]["polygon_px"], poly):
-        check(abs(px - ex) <= 1.5 and abs(py - ey) <= 1.5, "vertex %r near %r" % ((px, py), (ex, ey)))
-    # The map these labels build, and a localize at that node.
-    m = os.path.join(ctx["work"], "labelled.map")
-    run([ctx["args"].map, "build", "--recording", ctx["recording"], "--labels", ctx["labels"], "--out", m])
-    info = json.loads(run([ctx["args"].map, "info", m, "--json"]))
-    mapped = [x["label"] for n in info["nodes"] if n["name"] == node for x in n["objects"]]
-    check(label in mapped, "the map's node %s has %s: %r" % (node, label, mapped))
-    p = ctx["points"][node]
-    req = json.dumps({"cmd": "sim_place", "x_mm": p["x_mm"], "y_mm": p["y_mm"], "theta_deg": p.get("theta_deg", 0)})
-    out = subprocess.run([ctx["args"].fw, "--board", "sim", "--sim-world", "home", "--map", m, "--stdio"],
-                         input=req + '\n{"cmd":"localize"}\n{"cmd":"stop"}\n', capture_output=True, text=True,
-                         timeout=300)
-    answers = [json.loads(line) for line in out.stdout.splitlines() if line.strip().startswith("{")]
-    loc = [a for a in answers if "recognized" in a]
-    check(loc, "a localize answer: %s %s" % (out.stdout[-1000:], out.stderr[-1000:]))
-    check(label in loc[-1]["recognized"], "recognized at %s: %r" % (node, loc[-1]))
-    ctx["localize"] = loc[-1]
+    check_saved_map_localize(ctx, poly)
+
+
+def test_save_by_http(ctx):
+    """Without a browser: the same polygon saved through the API, then the same checks."""
+    srv, node, view = ctx["server"], ctx["target"][0], ctx["target"][1]
+    s, png = srv.request("GET", "/api/image?node=%s&view=%d" % (urllib.parse.quote(node), view))
+    check(s == 200 and png[:8] == b"\x89PNG\r\n\x1a\n", "the view's image is a PNG: %d" % s)
+    w, h = int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")
+    poly = [[x, y] for x, y in hexagon(ctx, w, h)]
+    labels = {"format": "hybridloc-labels", "version": 1,
+              "nodes": [{"name": node, "views": [{"view": view, "objects": [{"label": ctx["label"], "polygon_px": poly}]}]}]}
+    s, body = srv.request("POST", "/api/labels", body=json.dumps({"revision": 0, "labels": labels}))
+    check(s == 200 and json.loads(body)["revision"] == 1, "saved: %d %r" % (s, body))
+    check_saved_map_localize(ctx, poly)
 
 
 def test_warnings_and_map_tab(ctx):
@@ -317,6 +334,8 @@ def test_refusals(ctx):
     srv = ctx["server"]
     ok, _ = srv.request("GET", "/api/recording")
     check(ok == 200, "with the token: %d" % ok)
+    s, _ = srv.request("GET", "/api/recording", host="localhost:%d" % srv.port)
+    check(s == 200, "Host localhost:PORT: %d" % s)
     s, _ = srv.request("GET", "/api/recording", token=False)
     check(s == 403, "without a token: %d" % s)
     s, _ = srv.request("GET", "/?token=" + "0" * 32, token=False)
@@ -364,13 +383,43 @@ def test_malformed_labels(ctx):
         f.write('{"format": "hybridloc-labels", "version": 2, "nodes": []}')
     srv = Server(ctx["args"].map, ctx["recording"], bad)
     try:
+        s, body = srv.request("GET", "/api/labels")
+        err = json.loads(body).get("error", "")
+        check(s == 200 and "unknown version 2" in err and "bad.json" in err, "the API names it: %r" % body)
         d = ctx["driver"]
+        if d is None:
+            return
         d.get(srv.url)
         text = wait_for(lambda: d.find_element("id", "error").text, "the error banner")
         check("unknown version 2" in text and "bad.json" in text, "the banner: %r" % text)
         check(len(d.find_elements("css selector", ".thumb")) > 0, "the views are still shown")
     finally:
         check(srv.stop() == 0, "the server exits 0 on SIGINT")
+
+
+def browser_missing():
+    if CHROMIUM is None or DRIVER is None:
+        return "chromium or chromedriver not found (scripts/deps.sh browser)"
+    try:
+        import selenium  # noqa: F401
+    except ImportError:
+        return "python3-selenium not found (scripts/deps.sh browser)"
+    return None
+
+
+def setup(args, work, with_browser):
+    points, truth = record_walk(args, work)
+    ctx = {"args": args, "work": work, "points": points, "recording": os.path.join(work, "walk.mcap"),
+           "labels": os.path.join(work, "labels.json"), "screenshot": args.screenshot,
+           "map_screenshot": args.map_screenshot, "driver": None}
+    ctx["target"] = pick_object(truth, points)
+    ctx["label"] = "thing-" + ctx["target"][2]["label"]  # any name: what a person would type
+    ctx["server"] = Server(args.map, ctx["recording"], ctx["labels"])
+    s, body = ctx["server"].request("GET", "/api/recording")
+    ctx["rec"] = json.loads(body)
+    if with_browser:
+        ctx["driver"] = make_driver()
+    return ctx
 
 
 def main():
@@ -383,36 +432,25 @@ def main():
     ap.add_argument("--map-screenshot")
     ap.add_argument("--keep")
     args = ap.parse_args()
-    if CHROMIUM is None or DRIVER is None:
-        skip("chromium or chromedriver not found (scripts/deps.sh browser)", started)
-    try:
-        import selenium  # noqa: F401
-    except ImportError:
-        skip("python3-selenium not found (scripts/deps.sh browser)", started)
+    missing = browser_missing()
     work = args.keep or tempfile.mkdtemp(prefix="hybridloc-label-")
     os.makedirs(work, exist_ok=True)
     for f in ("walk.mcap", "labels.json", "labels.json.bak"):  # record_start never replaces a file
         if os.path.exists(os.path.join(work, f)):
             os.remove(os.path.join(work, f))
-    tests = [test_label_and_localize, test_warnings_and_map_tab, test_refusals, test_stale_save, test_malformed_labels]
-    failures, ctx, server, driver = 0, None, None, None
+    browser = [test_label_and_localize, test_warnings_and_map_tab]
+    tests = ([test_save_by_http] if missing else browser) + [test_refusals, test_stale_save, test_malformed_labels]
+    skipped = len(browser) if missing else 0
+    total = len(tests) + skipped
+    for t in browser if missing else []:
+        print("SKIPPED: Browser.LabelPage.%s: %s" % (t.__name__, missing))
+    failures = 0
     try:
-        points, truth = record_walk(args, work)
-        ctx = {"args": args, "work": work, "points": points, "recording": os.path.join(work, "walk.mcap"),
-               "labels": os.path.join(work, "labels.json"), "screenshot": args.screenshot,
-               "map_screenshot": args.map_screenshot}
-        ctx["target"] = pick_object(truth, points)
-        ctx["label"] = "thing-" + ctx["target"][2]["label"]  # any name: what a person would type
-        server = Server(args.map, ctx["recording"], ctx["labels"])
-        ctx["server"] = server
-        s, body = server.request("GET", "/api/recording")
-        ctx["rec"] = json.loads(body)
-        driver = make_driver()
-        ctx["driver"] = driver
+        ctx = setup(args, work, not missing)
     except Exception:
         traceback.print_exc()
         print("Errors (ran nothing, %d tests, 0 ran, %d checks, 0 ignored, 0 filtered out, %d ms)"
-              % (len(tests), CHECKS, (time.time() - started) * 1000))
+              % (total, CHECKS, (time.time() - started) * 1000))
         return 1
     try:
         for t in tests:
@@ -424,11 +462,10 @@ def main():
                 failures += 1
                 traceback.print_exc()
                 print("Browser.LabelPage.%s: FAILED: %s" % (t.__name__, e))
-                if isinstance(e, AssertionError) is False:
-                    pass
     finally:
-        driver.quit()
-        if server.stop() != 0:
+        if ctx["driver"] is not None:
+            ctx["driver"].quit()
+        if ctx["server"].stop() != 0:
             failures += 1
             print("the label server did not exit 0 on SIGINT")
     ms = (time.time() - started) * 1000
@@ -437,10 +474,11 @@ def main():
         print("localize at %s: %s, recognized %r" % (ctx["target"][0], a.get("status"), a.get("recognized")))
     if failures:
         print("Errors (%d failures, %d tests, %d ran, %d checks, 0 ignored, 0 filtered out, %d ms)"
-              % (failures, len(tests), len(tests), CHECKS, ms))
+              % (failures, total, total, CHECKS, ms))
         return 1
-    print("OK (%d tests, %d ran, %d checks, 0 ignored, 0 filtered out, %d ms)" % (len(tests), len(tests), CHECKS, ms))
-    print("hybridloc-tests: 0 skipped")
+    # Skipped tests count as ran, as CppUTest's do (tests/support/skip.h; .ci/run subtracts them).
+    print("OK (%d tests, %d ran, %d checks, 0 ignored, 0 filtered out, %d ms)" % (total, total, CHECKS, ms))
+    print("hybridloc-tests: %d skipped" % skipped)
     if not args.keep:
         shutil.rmtree(work, ignore_errors=True)
     return 0

@@ -82,15 +82,32 @@ void serve_image(LabelState* state, const httplib::Request& req, httplib::Respon
     set_reply(res, LabelReply{400, label_error_json("image: needs node and view")});
     return;
   }
+  const int step = req.get_param_value("thumb") == "1" ? 4 : 1;
+  // Each image is read from the recording once (a pass over the file), then kept.
+  const std::string key = node + '\n' + std::to_string(view) + '\n' + std::to_string(step);
+  {
+    std::lock_guard<std::mutex> lock(state->mutex);
+    const auto hit = state->png_cache.find(key);
+    if (hit != state->png_cache.end()) {
+      res.set_content(hit->second, "image/png");
+      res.set_header("Cache-Control", "private, max-age=3600");
+      return;
+    }
+  }
   int w = 0, h = 0;
   std::vector<std::uint8_t> pixels;
   std::string error, png;
   if (!mapping::read_mcap_view_image(state->recording_path, state->topics, node, view, &w, &h, &pixels,
                                      &error) ||
-      !encode_png_mono8(w, h, pixels, req.get_param_value("thumb") == "1" ? 4 : 1, &png)) {
+      !encode_png_mono8(w, h, pixels, step, &png)) {
     res.status = 404;
-    res.set_content(label_error_json(error), "application/json");
+    res.set_content(label_error_json(error.empty() ? "image: cannot encode the view's image" : error),
+                    "application/json");
     return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(state->mutex);
+    state->png_cache[key] = png;
   }
   res.set_content(png, "image/png");
   res.set_header("Cache-Control", "private, max-age=3600");

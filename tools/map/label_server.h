@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <map>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -36,6 +37,7 @@ struct LabelState {
   std::string load_error;   // the file did not parse: why (the page shows it)
   std::uint64_t revision = 0;
   int min_features = 11;  // the recognizer's minimum (RecordingMapOptions::landmark_min_features)
+  std::map<std::string, std::string> png_cache;  // the views' images served so far
   std::mutex mutex;
 };
 
