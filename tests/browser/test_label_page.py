@@ -370,6 +370,17 @@ def test_stale_save(ctx):
     check(s == 200 and json.loads(body)["revision"] == 2, "a current save: %d %r" % (s, body))
     with open(ctx["labels"] + ".bak") as f:
         check(f.read() == before, "the backup holds the previous version")
+    d = ctx["driver"]
+    if d is not None:  # the page still at revision 1: its save is refused, its edits stay on screen
+        with open(ctx["labels"]) as f:
+            current = f.read()
+        kept = d.execute_script("return JSON.stringify(app.labels.nodes)")
+        d.find_element("id", "save").click()
+        banner = wait_for(lambda: d.find_element("id", "error").text, "the refusal in the page")
+        check("Not saved: stale revision 1" in banner and "still here" in banner, "the banner: %r" % banner)
+        check(d.execute_script("return JSON.stringify(app.labels.nodes)") == kept, "the page's edits kept")
+        with open(ctx["labels"]) as f:
+            check(f.read() == current, "the file is unchanged by the stale page")
     bad = json.loads(before)
     bad["nodes"][0]["name"] = "nowhere"
     s, body = srv.request("POST", "/api/labels", body=json.dumps({"revision": 2, "labels": bad}))
