@@ -17,8 +17,6 @@ constexpr std::uint8_t kOpMessage = static_cast<std::uint8_t>(McapOpcode::kMessa
 constexpr std::uint8_t kOpStatistics = static_cast<std::uint8_t>(McapOpcode::kStatistics);
 constexpr std::uint8_t kOpDataEnd = static_cast<std::uint8_t>(McapOpcode::kDataEnd);
 
-// Message record fields before the data: channel u16, sequence u32, log and publish time u64.
-constexpr std::uint64_t kMessageFieldsSize = 2 + 4 + 8 + 8;
 // Footer fields: summary_start, summary_offset_start, summary_crc.
 constexpr std::uint64_t kFooterSize = 8 + 8 + 4;
 

@@ -130,7 +130,8 @@ struct TempMcap {
   std::string path;
 };
 
-void check_reads_like_the_plain_file(const std::string& how) {
+[[maybe_unused]] void check_reads_like_the_plain_file(
+    const std::string& how) {  // unused without zstd and lz4
   const McapBytes plain = small_walk();
   Recording expected;
   McapRecordingInfo expected_info;
