@@ -31,6 +31,7 @@
 #include "hybridloc/sim/simulator.h"
 #include "hybridloc/sim/world.h"
 #include "replay_recording.h"
+#include "home_map_file.h"
 #include "support/run_tool.h"
 
 // CppUTest last: its new/delete macros break standard headers included after it.
@@ -42,39 +43,10 @@ namespace {
 
 firmware::ReplayRecording g_index;  // the replay board's index, 1.3 MB: static storage
 enum class Camera { kFeatures, kRendered };
-char g_map_path[2][64];  // plain buffers: CppUTest's leak check sees no test-owned string
-algo::Map g_map;
-
 // The home's map from the camera the sim board will use, written once per run into a temporary file.
 std::string map_path(Camera camera) {
-  char* path = g_map_path[camera == Camera::kFeatures ? 0 : 1];
-  if (path[0] != '\0') return path;
-  const sim::World world = sim::builtin_home();
-  const sim::Simulator simulator(world);
-  sim::MapBuildOptions options;
-  sim::TextureSet textures;
-  std::string error;
-  std::unique_ptr<sim::Renderer> renderer;
-  std::unique_ptr<sim::RenderedCamera> rendered;
-  if (camera == Camera::kRendered) {
-    CHECK_TEXT(sim::load_textures(world, "", &textures, &error), error.c_str());
-    renderer = std::make_unique<sim::Renderer>(world, textures);
-    rendered = std::make_unique<sim::RenderedCamera>(*renderer);
-    CHECK_TEXT(rendered->init(sim::default_eigenspace_path(), &error), error.c_str());
-    options.rendered = rendered.get();
-  }
-  CHECK(sim::build_map(simulator, options, &g_map) == Status::kOk);
-  std::vector<std::uint8_t> bytes(algo::map_image_bytes(g_map));
-  std::size_t written = 0;
-  CHECK(algo::encode_map_image(g_map, Span<std::uint8_t>(bytes.data(), bytes.size()), &written) ==
-        Status::kOk);
-  char tmpl[] = "/tmp/hybridloc-replay-map-XXXXXX";
-  const int fd = mkstemp(tmpl);
-  CHECK(fd >= 0);
-  CHECK(write(fd, bytes.data(), written) == static_cast<ssize_t>(written));
-  close(fd);
-  std::snprintf(path, sizeof g_map_path[0], "%s", tmpl);
-  return path;
+  return test::home_map_file(camera == Camera::kRendered ? test::HomeMapCamera::kRendered
+                                                         : test::HomeMapCamera::kFeatures);
 }
 
 // One place of the walk: a node point (station 0) or a station of that node.
