@@ -51,6 +51,7 @@ struct Tally {
   int stallers = 0;
   int stallers_closed = 0;
   int stallers_interrupted = 0;  // still stalling when a phase ended
+  int stallers_refused = 0;      // refused at connect ("too many clients"), not a drop
 };
 
 std::string request_text(Kind k) {
@@ -205,24 +206,40 @@ void Soak::maybe_start_staller() {
   }
 }
 
+// Reads what is there without blocking; true when the service refused the connection ("too many
+// clients": that close is counted in clients_refused_full, not among the drops).
+bool drained_refusal(int fd, bool* eof) {
+  char buf[512];
+  std::string seen;
+  ssize_t r = 0;
+  while ((r = read(fd, buf, sizeof buf)) > 0) {
+    if (seen.size() < 4096) seen.append(buf, static_cast<std::size_t>(r));
+  }
+  *eof = r == 0;
+  return has(seen, "too many clients");
+}
+
 void Soak::step_staller(Staller& s) {
   if (s.fd < 0) return;
   pollfd p{s.fd, POLLIN, 0};
-  bool closed = false;
+  bool closed = false, refused = false, eof = false;
   if (s.kind == Stall::kNotReading) {
     const std::string burst = "{\"cmd\":\"health\"}\n{\"cmd\":\"health\"}\n{\"cmd\":\"health\"}\n";
     const ssize_t w = send(s.fd, burst.data(), burst.size(), MSG_NOSIGNAL);
     closed = w < 0 && errno != EAGAIN;
     (void)poll(&p, 1, 0);
     closed = closed || (p.revents & (POLLHUP | POLLERR)) != 0;
+    if (closed) refused = drained_refusal(s.fd, &eof);  // it reads nothing else: only after the close
   } else if (poll(&p, 1, 0) > 0) {
-    char buf[512];
-    while (read(s.fd, buf, sizeof buf) > 0) {
-    }
-    closed = read(s.fd, buf, sizeof buf) == 0 || (p.revents & (POLLHUP | POLLERR)) != 0;
+    refused = drained_refusal(s.fd, &eof);
+    closed = eof || (p.revents & (POLLHUP | POLLERR)) != 0;
   }
   if (closed || now_s() - s.start_s > 15.0) {
-    if (closed) ++t_.stallers_closed;
+    if (closed && refused) {
+      ++t_.stallers_refused;
+    } else if (closed) {
+      ++t_.stallers_closed;
+    }
     close(s.fd);
     s.fd = -1;
   }
@@ -315,16 +332,19 @@ TEST(FirmwareSocketSoak, TenThousandRequestsFromClientsThatStallAndVanishAreAllA
   std::printf(
       "\nsoak: %d requests sent, %d answered, %d refused (too many clients), %d abandoned by vanishing "
       "clients; "
-      "%d localizations, %d vanishings, %d stallers (%d closed by the service, %d ended by the test); fds %d "
+      "%d localizations, %d vanishings, %d stallers (%d closed by the service, %d ended by the test, %d "
+      "refused "
+      "at connect); fds %d "
       "-> %d, VmRSS %ld -> %ld "
       "kB; %.1f s\nhealth: %s\n",
       t.sent, t.answered, t.refused, t.abandoned, t.localizations, t.vanished, t.stallers, t.stallers_closed,
-      t.stallers_interrupted, fds_warm, fds_end, rss_warm, rss_end, now_s() - t0, health.c_str());
+      t.stallers_interrupted, t.stallers_refused, fds_warm, fds_end, rss_warm, rss_end, now_s() - t0,
+      health.c_str());
   CHECK(t.answered + t.refused >= kRequests);
   LONGS_EQUAL(t.sent, t.answered + t.refused + t.abandoned);
   CHECK(t.localizations >= 2);
   CHECK(t.stallers_closed >= 10);
-  LONGS_EQUAL(t.stallers, t.stallers_closed + t.stallers_interrupted);
+  LONGS_EQUAL(t.stallers, t.stallers_closed + t.stallers_interrupted + t.stallers_refused);
   LONGS_EQUAL(fds_warm, fds_end);
   CHECK_TEXT(rss_end - rss_warm <= 1024, "the service's resident memory grew by more than 1 MB");
   CHECK_TEXT(has(health, "\"allocations_after_boot\":0"), health.c_str());
