@@ -34,12 +34,6 @@ int usage(const std::string& why) {
   return 2;
 }
 
-bool whole(const std::string& s, std::uint64_t* v) {
-  if (s.empty() || s.size() > 18 || s.find_first_not_of("0123456789") != std::string::npos) return false;
-  *v = std::stoull(s);
-  return true;
-}
-
 // An MCAP file starts with its magic; anything else is read as a text recording.
 bool is_mcap(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
@@ -79,7 +73,7 @@ int run_label_truth(int argc, char** argv) {
     } else if (a == "--out") {
       out = v;
     } else if (a == "--seed") {  // as the walk's (the places do not depend on it)
-      if (!whole(v, &walk.seed)) return usage("--seed needs a non-negative integer");
+      if (!parse_seed(v, &walk.seed)) return usage("--seed needs a non-negative integer");
     } else {
       return usage("unknown option " + a);
     }

@@ -16,6 +16,7 @@
 #include "hybridloc/sim/simulator.h"
 #include "hybridloc/sim/textures.h"
 #include "hybridloc/sim/world.h"
+#include "world_arg.h"
 
 namespace hybridloc::sim {
 namespace {
@@ -27,12 +28,6 @@ int usage(const std::string& why) {
          "                            [--camera rendered|features] [--textures DIR] [--eigenspace FILE]\n"
          "                            [--no-regions] [--no-stations]\n";
   return 2;
-}
-
-bool whole(const std::string& s, std::uint64_t* v) {
-  if (s.empty() || s.size() > 18 || s.find_first_not_of("0123456789") != std::string::npos) return false;
-  *v = std::stoull(s);
-  return true;
 }
 
 }  // namespace
@@ -59,7 +54,7 @@ int run_record(int argc, char** argv) {
     } else if (a == "--out") {
       out = v;
     } else if (a == "--seed") {
-      if (!whole(v, &walk.seed)) return usage("--seed needs a non-negative integer");
+      if (!parse_seed(v, &walk.seed)) return usage("--seed needs a non-negative integer");
     } else if (a == "--camera") {
       if (v != "rendered" && v != "features") return usage("--camera needs rendered or features");
       camera = v;

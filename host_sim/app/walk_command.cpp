@@ -25,12 +25,6 @@ int usage(const std::string& why) {
   return 2;
 }
 
-bool whole(const std::string& s, std::uint64_t* v) {
-  if (s.empty() || s.size() > 18 || s.find_first_not_of("0123456789") != std::string::npos) return false;
-  *v = std::stoull(s);
-  return true;
-}
-
 }  // namespace
 
 int run_walk(int argc, char** argv) {
@@ -54,7 +48,7 @@ int run_walk(int argc, char** argv) {
       if (v.empty()) return usage("--path needs a file name");
       record_path = v;
     } else if (a == "--seed") {  // as `record --seed` (the path does not depend on it)
-      if (!whole(v, &walk.seed)) return usage("--seed needs a non-negative integer");
+      if (!parse_seed(v, &walk.seed)) return usage("--seed needs a non-negative integer");
     } else {
       return usage("unknown option " + a);
     }

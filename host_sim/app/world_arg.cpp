@@ -1,4 +1,4 @@
-// load_world_arg (world_arg.h).
+// load_world_arg and parse_seed (world_arg.h).
 #include "world_arg.h"
 
 namespace hybridloc::sim {
@@ -18,6 +18,13 @@ bool load_world_arg(const std::string& world_path, const std::string& builtin, W
     return true;
   }
   return load_world(world_path, out, error);
+}
+
+bool parse_seed(const std::string& text, std::uint64_t* out) {
+  if (text.empty() || text.size() > 18 || text.find_first_not_of("0123456789") != std::string::npos)
+    return false;
+  *out = std::stoull(text);
+  return true;
 }
 
 }  // namespace hybridloc::sim
