@@ -13,6 +13,7 @@
 #include "hybridloc/algo/fine_pose.h"
 #include "hybridloc/algo/laser_search.h"
 #include "hybridloc/algo/map_model.h"
+#include "pose_graph.h"
 
 namespace hybridloc::mapping::detail {
 namespace {
@@ -37,6 +38,13 @@ constexpr double kStepRetryTurnsDeg[] = {8.0, -8.0, 16.0, -16.0, 24.0, -24.0};
 // Link costs for the shortest chain: a refused match (odometry) counts as many matched links.
 constexpr double kMatchedCost = 1.0;
 constexpr double kOdometryCost = 8.0;
+// The pose graph's uncertainty of a link: a match, σ divided by its inlier fraction (a match with half
+// its points on the layout counts a quarter); a refused match (the odometry step, or the identity
+// without odometry) much weaker, for the graph to bend there rather than at the matches.
+constexpr double kMatchSigmaMm = 20.0;
+constexpr double kMatchSigmaDeg = 0.5;
+constexpr double kOdometrySigmaMm = 200.0;
+constexpr double kOdometrySigmaDeg = 8.0;
 // Without odometry (RecordedScan::has_odometry false) a step has no guess: it is matched from the step
 // before it (the robot keeps going) and from the identity (it stood still); when neither gives this
 // share of inliers, from the best poses of a laser grid search of the square kBlindSearchHalfMm around
@@ -260,9 +268,42 @@ void ScanGraph::build(const Recording& rec, std::uint64_t seed) {
       }
     }
   }
+  optimize(rec.nodes.empty() ? 0 : rec.nodes[0].scan);
+}
+
+void ScanGraph::optimize(std::size_t fixed) {
+  const std::size_t n = adjacent_.size();
+  optimized_.assign(n, algo::Pose2{});
+  if (fixed >= n) return;
+  std::vector<PoseGraphLink> links;
+  for (const ScanLink& l : links_) {
+    PoseGraphLink g;
+    g.a = l.a;
+    g.b = l.b;
+    g.b_in_a = l.b_in_a;
+    const double f = l.matched ? std::fmax(l.inlier_fraction, 0.05f) : 1.0;
+    g.sigma_mm = l.matched ? kMatchSigmaMm / f : kOdometrySigmaMm;
+    g.sigma_rad = algo::deg_to_rad(l.matched ? kMatchSigmaDeg / f : kOdometrySigmaDeg);
+    g.may_drop = l.b != l.a + 1;  // the walk's steps join the graph; closures may be wrong
+    links.push_back(g);
+  }
+  PoseGraphStats gs;
+  optimized_ = optimize_pose_graph(chained_poses_from(fixed), links, fixed, PoseGraphOptions{}, &gs);
+  stats_.closures_dropped = gs.dropped;
+  stats_.graph_iterations = gs.iterations;
 }
 
 std::vector<algo::Pose2> ScanGraph::poses_from(std::size_t from) const {
+  const std::size_t n = optimized_.size();
+  std::vector<algo::Pose2> pose(n);
+  if (from >= n) return pose;
+  const algo::Pose2 to_from = algo::inverse(optimized_[from]);
+  for (std::size_t k = 0; k < n; ++k) pose[k] = algo::compose(to_from, optimized_[k]);
+  pose[from] = algo::Pose2{};
+  return pose;
+}
+
+std::vector<algo::Pose2> ScanGraph::chained_poses_from(std::size_t from) const {
   const std::size_t n = adjacent_.size();
   std::vector<algo::Pose2> pose(n);
   if (from >= n) return pose;

@@ -1,8 +1,9 @@
 // The scans of a recording joined by scan matching: each scan matched to the one before it (the
 // odometry step as the first guess; without odometry, the step before, the identity and a laser grid
 // search), and node scans matched to every scan the walk took near them
-// (loop closures). Relative poses of any two scans come from the shortest chain of links between them.
-// Private to the mapping layer; used by recording_map.cpp.
+// (loop closures). Every scan's pose comes from a least-squares pose graph over all links (pose_graph.h;
+// the first node's scan fixed), started from the shortest chain of links; a closure the others
+// contradict is dropped. Private to the mapping layer; used by recording_map.cpp.
 #pragma once
 
 #include <cstddef>
@@ -28,6 +29,8 @@ struct ScanGraphStats {
   std::size_t steps_searched = 0;  // of those: the laser grid search was needed
   std::size_t closures_tried = 0;
   std::size_t closures = 0;
+  std::size_t closures_dropped = 0;  // of those: rejected by the pose graph's robust step
+  std::size_t graph_iterations = 0;
 };
 
 class ScanGraph {
@@ -36,16 +39,23 @@ class ScanGraph {
   // odometry alone.
   void build(const Recording& rec, std::uint64_t seed);
 
-  // Every scan's pose in scan `from`'s frame through the cheapest chain of links (a refused match costs
-  // as much as 8 matched ones); identity poses for an index out of range. A built graph reaches every
-  // scan: consecutive scans are always linked.
+  // Every scan's pose in scan `from`'s frame, from the optimized graph; identity poses for an index
+  // out of range.
   std::vector<algo::Pose2> poses_from(std::size_t from) const;
+
+  // The same through the cheapest chain of links alone (a refused match costs as much as 8 matched
+  // ones): the pose graph's first guess. A built graph reaches every scan: consecutive scans are
+  // always linked.
+  std::vector<algo::Pose2> chained_poses_from(std::size_t from) const;
 
   const std::vector<ScanLink>& links() const { return links_; }
   const ScanGraphStats& stats() const { return stats_; }
 
  private:
+  void optimize(std::size_t fixed);
+
   std::vector<ScanLink> links_;
+  std::vector<algo::Pose2> optimized_;              // every scan in the fixed scan's frame
   std::vector<std::vector<std::size_t>> adjacent_;  // link indices per scan
   ScanGraphStats stats_;
 };
