@@ -5,6 +5,7 @@
 #include "hybridloc/algo/eigen.h"  // first: the test builds' Eigen assertion hook
 // clang-format on
 
+#include <Eigen/Cholesky>
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <cmath>
@@ -23,8 +24,10 @@ constexpr int kMaxHalvings = 8;
 using Vec3 = Eigen::Matrix<double, 3, 1>;
 using Mat3 = Eigen::Matrix<double, 3, 3>;
 
-// The residual of a link in σ units (measurement's frame), and its Jacobians on a's and b's poses.
-Vec3 residual(const PoseGraphLink& l, const algo::Pose2& xa, const algo::Pose2& xb, Mat3* ja, Mat3* jb) {
+// The residual of a link (b's error in b's frame: x, y, heading; whitened by `w`, the square root
+// of its information), and its Jacobians on a's and b's poses.
+Vec3 residual(const PoseGraphLink& l, const Mat3& w, const algo::Pose2& xa, const algo::Pose2& xb, Mat3* ja,
+              Mat3* jb) {
   const double ca = std::cos(xa.theta_rad), sa = std::sin(xa.theta_rad);
   const double cz = std::cos(l.b_in_a.theta_rad), sz = std::sin(l.b_in_a.theta_rad);
   const double dx = xb.x_mm - xa.x_mm, dy = xb.y_mm - xa.y_mm;
@@ -32,9 +35,9 @@ Vec3 residual(const PoseGraphLink& l, const algo::Pose2& xa, const algo::Pose2& 
   const double px = ca * dx + sa * dy, py = -sa * dx + ca * dy;
   const double ex = px - l.b_in_a.x_mm, ey = py - l.b_in_a.y_mm;
   Vec3 e;
-  e << (cz * ex + sz * ey) / l.sigma_mm, (-sz * ex + cz * ey) / l.sigma_mm,
-      algo::wrap_angle_rad(xb.theta_rad - xa.theta_rad - l.b_in_a.theta_rad) / l.sigma_rad;
-  if (ja == nullptr || jb == nullptr) return e;
+  e << cz * ex + sz * ey, -sz * ex + cz * ey,
+      algo::wrap_angle_rad(xb.theta_rad - xa.theta_rad - l.b_in_a.theta_rad);
+  if (ja == nullptr || jb == nullptr) return w * e;
   Eigen::Matrix2d rzt, rat, drat;
   rzt << cz, sz, -sz, cz;
   rat << ca, sa, -sa, ca;
@@ -42,12 +45,14 @@ Vec3 residual(const PoseGraphLink& l, const algo::Pose2& xa, const algo::Pose2& 
   const Eigen::Vector2d d(dx, dy);
   ja->setZero();
   jb->setZero();
-  ja->block<2, 2>(0, 0) = -rzt * rat / l.sigma_mm;
-  ja->block<2, 1>(0, 2) = rzt * drat * d / l.sigma_mm;
-  jb->block<2, 2>(0, 0) = rzt * rat / l.sigma_mm;
-  (*ja)(2, 2) = -1.0 / l.sigma_rad;
-  (*jb)(2, 2) = 1.0 / l.sigma_rad;
-  return e;
+  ja->block<2, 2>(0, 0) = -rzt * rat;
+  ja->block<2, 1>(0, 2) = rzt * drat * d;
+  jb->block<2, 2>(0, 0) = rzt * rat;
+  (*ja)(2, 2) = -1.0;
+  (*jb)(2, 2) = 1.0;
+  *ja = w * *ja;
+  *jb = w * *jb;
+  return w * e;
 }
 
 double huber_weight(double r, double k) {
@@ -64,10 +69,28 @@ struct Problem {
   double huber;
   std::vector<std::ptrdiff_t> column;  // per pose: its first unknown, -1 for the fixed pose
   std::size_t unknowns = 0;
+  std::vector<Mat3> whiten;  // per link: Lᵀ of its information L Lᵀ
+  std::vector<char> valid;   // per link: its information is positive definite
 };
 
+void set_whitening(Problem* p) {
+  p->whiten.assign(p->links.size(), Mat3::Zero());
+  p->valid.assign(p->links.size(), 0);
+  for (std::size_t li = 0; li < p->links.size(); ++li) {
+    const Mat3 info = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(p->links[li].information.data());
+    if (!info.allFinite() || (info - info.transpose()).cwiseAbs().maxCoeff() > 1e-9 * info.cwiseAbs().maxCoeff()) {
+      continue;
+    }
+    const Eigen::LLT<Mat3> llt(info);
+    if (llt.info() != Eigen::Success) continue;
+    p->whiten[li] = llt.matrixU();
+    p->valid[li] = 1;
+  }
+}
+
 bool usable(const Problem& p, std::size_t li, std::size_t n) {
-  return p.active[li] != 0 && p.links[li].a < n && p.links[li].b < n && p.links[li].a != p.links[li].b;
+  return p.active[li] != 0 && p.valid[li] != 0 && p.links[li].a < n && p.links[li].b < n &&
+         p.links[li].a != p.links[li].b;
 }
 
 double robust_cost(const Problem& p, const std::vector<algo::Pose2>& x) {
@@ -75,7 +98,7 @@ double robust_cost(const Problem& p, const std::vector<algo::Pose2>& x) {
   for (std::size_t li = 0; li < p.links.size(); ++li) {
     if (!usable(p, li, x.size())) continue;
     const PoseGraphLink& l = p.links[li];
-    c += huber_cost(residual(l, x[l.a], x[l.b], nullptr, nullptr).norm(), p.huber);
+    c += huber_cost(residual(l, p.whiten[li], x[l.a], x[l.b], nullptr, nullptr).norm(), p.huber);
   }
   return c;
 }
@@ -88,7 +111,7 @@ bool gauss_newton_step(const Problem& p, const std::vector<algo::Pose2>& x, Eige
     if (!usable(p, li, x.size())) continue;
     const PoseGraphLink& l = p.links[li];
     Mat3 j[2];
-    const Vec3 e = residual(l, x[l.a], x[l.b], &j[0], &j[1]);
+    const Vec3 e = residual(l, p.whiten[li], x[l.a], x[l.b], &j[0], &j[1]);
     const double w = huber_weight(e.norm(), p.huber);
     const std::ptrdiff_t col[2] = {p.column[l.a], p.column[l.b]};
     for (int u = 0; u < 2; ++u) {
@@ -162,7 +185,8 @@ std::vector<algo::Pose2> optimize_pose_graph(const std::vector<algo::Pose2>& ini
                                              std::vector<char>* dropped_links) {
   std::vector<algo::Pose2> x = initial;
   std::vector<char> active(links.size(), 1);
-  Problem p{links, active, fixed, options.huber_sigma, std::vector<std::ptrdiff_t>(x.size(), -1), 0};
+  Problem p{links, active, fixed, options.huber_sigma, std::vector<std::ptrdiff_t>(x.size(), -1), 0, {}, {}};
+  set_whitening(&p);
   for (std::size_t k = 0; k < x.size(); ++k) {
     if (k == fixed) continue;
     p.column[k] = static_cast<std::ptrdiff_t>(p.unknowns);
@@ -181,7 +205,7 @@ std::vector<algo::Pose2> optimize_pose_graph(const std::vector<algo::Pose2>& ini
       for (std::size_t li = 0; li < links.size(); ++li) {
         if (!links[li].may_drop || !usable(p, li, x.size())) continue;
         const PoseGraphLink& l = links[li];
-        if (residual(l, x[l.a], x[l.b], nullptr, nullptr).norm() > options.reject_sigma) {
+        if (residual(l, p.whiten[li], x[l.a], x[l.b], nullptr, nullptr).norm() > options.reject_sigma) {
           active[li] = 0;
           ++dropped;
         }

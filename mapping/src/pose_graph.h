@@ -6,6 +6,7 @@
 // measurements exactly. Private to the mapping layer; used by scan_graph.cpp.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -16,9 +17,16 @@ namespace hybridloc::mapping::detail {
 struct PoseGraphLink {
   std::size_t a = 0, b = 0;
   algo::Pose2 b_in_a;  // the measurement: pose b in pose a's frame
-  double sigma_mm = 1.0;
-  double sigma_rad = 1.0;
+  // The measurement's information (inverse covariance), row-major, of the error of b's pose in b's
+  // own frame: x, y (mm), heading (rad). Symmetric positive definite, else the link is ignored.
+  std::array<double, 9> information{1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
   bool may_drop = true;  // false: never rejected (e.g. the walk's consecutive steps)
+
+  // Independent errors: σ in x and y, σ of the heading.
+  void set_sigmas(double sigma_mm, double sigma_rad) {
+    information = {1.0 / (sigma_mm * sigma_mm), 0.0, 0.0, 0.0, 1.0 / (sigma_mm * sigma_mm), 0.0, 0.0, 0.0,
+                   1.0 / (sigma_rad * sigma_rad)};
+  }
 };
 
 struct PoseGraphOptions {

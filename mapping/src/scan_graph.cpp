@@ -3,11 +3,14 @@
 // from a first guess.
 #include "scan_graph.h"
 
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <iterator>
 #include <limits>
 #include <memory>
 #include <queue>
+#include <unordered_map>
 #include <utility>
 
 #include "hybridloc/algo/fine_pose.h"
@@ -38,13 +41,22 @@ constexpr double kStepRetryTurnsDeg[] = {8.0, -8.0, 16.0, -16.0, 24.0, -24.0};
 // Link costs for the shortest chain: a refused match (odometry) counts as many matched links.
 constexpr double kMatchedCost = 1.0;
 constexpr double kOdometryCost = 8.0;
-// The pose graph's uncertainty of a link: a match, σ divided by its inlier fraction (a match with half
-// its points on the layout counts a quarter); a refused match (the odometry step, or the identity
-// without odometry) much weaker, for the graph to bend there rather than at the matches.
+// The pose graph's information of a match: from the shape of what matched (match_information), as if
+// each point lay on the reference's wall with kMatchSigmaMm / inlier fraction, scaled so that a box
+// room gives that σ in x and y; plus a weak floor (a corridor says nothing along it: the match kept
+// its guess there). A refused match (the odometry step, or the identity without odometry) much
+// weaker, for the graph to bend there rather than at the matches.
 constexpr double kMatchSigmaMm = 20.0;
-constexpr double kMatchSigmaDeg = 0.5;
+constexpr double kMatchSigmaDeg = 0.5;  // when a scan has too few points with a normal
+constexpr double kFloorSigmaMm = 300.0;
+constexpr double kFloorSigmaDeg = 5.0;
 constexpr double kOdometrySigmaMm = 200.0;
 constexpr double kOdometrySigmaDeg = 8.0;
+// A point's normal from its neighbours in the scan when both lie this close; on the reference when a
+// reference point lies this close (the matcher's inlier distance).
+constexpr double kNormalSpanMm = 150.0;
+constexpr double kOnReferenceMm = 50.0;
+constexpr std::size_t kMinShapePoints = 20;
 // Without odometry (RecordedScan::has_odometry false) a step has no guess: it is matched from the step
 // before it (the robot keeps going) and from the identity (it stood still); when neither gives this
 // share of inliers, from the best poses of a laser grid search of the square kBlindSearchHalfMm around
@@ -185,6 +197,60 @@ void match_without_guess(Matcher& matcher, const std::vector<algo::Point2>& scan
   }
 }
 
+std::int64_t cell_key(double x_mm, double y_mm) {
+  const auto cx = static_cast<std::int64_t>(std::floor(x_mm / kOnReferenceMm));
+  const auto cy = static_cast<std::int64_t>(std::floor(y_mm / kOnReferenceMm));
+  return cx * 1000003 + cy;
+}
+
+// The information of the match placing `scan` at `b_in_a` on `ref` (PoseGraphLink::information, in
+// b's frame): Σ J Jᵀ over b's points on the reference, J the point-to-wall distance's derivative.
+std::array<double, 9> match_information(const std::vector<algo::Point2>& ref, const std::vector<algo::Point2>& scan,
+                                        const algo::Pose2& b_in_a, double inlier_fraction) {
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells;
+  for (std::size_t i = 0; i < ref.size(); ++i) cells[cell_key(ref[i].x_mm, ref[i].y_mm)].push_back(i);
+  auto on_reference = [&](const algo::Point2& q) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        const auto it = cells.find(cell_key(q.x_mm + dx * kOnReferenceMm, q.y_mm + dy * kOnReferenceMm));
+        if (it == cells.end()) continue;
+        for (const std::size_t i : it->second) {
+          if (std::hypot(ref[i].x_mm - q.x_mm, ref[i].y_mm - q.y_mm) <= kOnReferenceMm) return true;
+        }
+      }
+    }
+    return false;
+  };
+  double h[3][3] = {};
+  std::size_t count = 0;
+  for (std::size_t i = 1; i + 1 < scan.size(); ++i) {
+    const algo::Point2 &p = scan[i], &u = scan[i - 1], &v = scan[i + 1];
+    if (std::hypot(u.x_mm - p.x_mm, u.y_mm - p.y_mm) > kNormalSpanMm ||
+        std::hypot(v.x_mm - p.x_mm, v.y_mm - p.y_mm) > kNormalSpanMm || !on_reference(algo::transform(b_in_a, p))) {
+      continue;
+    }
+    const double tx = v.x_mm - u.x_mm, ty = v.y_mm - u.y_mm, tl = std::hypot(tx, ty);
+    if (tl <= 0.0) continue;
+    const double j[3] = {-ty / tl, tx / tl, (-ty / tl) * -p.y_mm + (tx / tl) * p.x_mm};
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) h[r][c] += j[r] * j[c];
+    }
+    ++count;
+  }
+  const double f = std::fmax(inlier_fraction, 0.05);
+  PoseGraphLink l;
+  if (count < kMinShapePoints) {
+    l.set_sigmas(kMatchSigmaMm / f, algo::deg_to_rad(kMatchSigmaDeg) / f);
+    return l.information;
+  }
+  l.set_sigmas(kFloorSigmaMm, algo::deg_to_rad(kFloorSigmaDeg));
+  const double scale = 2.0 * f * f / (kMatchSigmaMm * kMatchSigmaMm * static_cast<double>(count));
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) l.information[3 * r + c] += scale * h[r][c];
+  }
+  return l.information;
+}
+
 }  // namespace
 
 void ScanGraph::build(const Recording& rec, std::uint64_t seed) {
@@ -268,10 +334,10 @@ void ScanGraph::build(const Recording& rec, std::uint64_t seed) {
       }
     }
   }
-  optimize(rec.nodes.empty() ? 0 : rec.nodes[0].scan);
+  optimize(rec, rec.nodes.empty() ? 0 : rec.nodes[0].scan);
 }
 
-void ScanGraph::optimize(std::size_t fixed) {
+void ScanGraph::optimize(const Recording& rec, std::size_t fixed) {
   const std::size_t n = adjacent_.size();
   optimized_.assign(n, algo::Pose2{});
   if (fixed >= n) return;
@@ -281,9 +347,12 @@ void ScanGraph::optimize(std::size_t fixed) {
     g.a = l.a;
     g.b = l.b;
     g.b_in_a = l.b_in_a;
-    const double f = l.matched ? std::fmax(l.inlier_fraction, 0.05f) : 1.0;
-    g.sigma_mm = l.matched ? kMatchSigmaMm / f : kOdometrySigmaMm;
-    g.sigma_rad = algo::deg_to_rad(l.matched ? kMatchSigmaDeg / f : kOdometrySigmaDeg);
+    if (l.matched) {
+      g.information = match_information(rec.scans[l.a].points_mm, rec.scans[l.b].points_mm, l.b_in_a,
+                                        l.inlier_fraction);
+    } else {
+      g.set_sigmas(kOdometrySigmaMm, algo::deg_to_rad(kOdometrySigmaDeg));
+    }
     g.may_drop = l.b != l.a + 1;  // the walk's steps join the graph; closures may be wrong
     links.push_back(g);
   }

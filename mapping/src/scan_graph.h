@@ -52,7 +52,7 @@ class ScanGraph {
   const ScanGraphStats& stats() const { return stats_; }
 
  private:
-  void optimize(std::size_t fixed);
+  void optimize(const Recording& rec, std::size_t fixed);
 
   std::vector<ScanLink> links_;
   std::vector<algo::Pose2> optimized_;              // every scan in the fixed scan's frame

@@ -36,8 +36,7 @@ PoseGraphLink link_between(const std::vector<algo::Pose2>& truth, std::size_t a,
   l.a = a;
   l.b = b;
   l.b_in_a = algo::compose(algo::inverse(truth[a]), truth[b]);
-  l.sigma_mm = 20.0;
-  l.sigma_rad = algo::deg_to_rad(0.5);
+  l.set_sigmas(20.0, algo::deg_to_rad(0.5));
   l.may_drop = may_drop;
   return l;
 }
@@ -136,8 +135,7 @@ TEST(PoseGraph, AChainWithoutClosuresGivesTheChainedPoses) {
     l.b = k;
     l.b_in_a = algo::Pose2{300.0 + 40.0 * static_cast<double>(k), -25.0 * static_cast<double>(k % 3),
                            algo::deg_to_rad(7.0 * static_cast<double>(k % 5) - 12.0)};
-    l.sigma_mm = k % 2 == 0 ? 20.0 : 200.0;
-    l.sigma_rad = algo::deg_to_rad(k % 2 == 0 ? 0.5 : 8.0);
+    l.set_sigmas(k % 2 == 0 ? 20.0 : 200.0, algo::deg_to_rad(k % 2 == 0 ? 0.5 : 8.0));
     links.push_back(l);
   }
   const std::vector<algo::Pose2> want = chained(links, 12);

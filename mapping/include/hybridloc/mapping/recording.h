@@ -48,7 +48,7 @@ struct RecordedFeature {
   // The keypoint in its view's rectified left image, px (negative: not known, as in the text format).
   float u_px = -1.0f;
   float v_px = -1.0f;
-  std::string label;      // the mapper's label of the object it lies on; empty: not labelled
+  std::string label;  // the mapper's label of the object it lies on; empty: not labelled
 };
 
 struct RecordedNode {
