@@ -77,8 +77,10 @@ void set_whitening(Problem* p) {
   p->whiten.assign(p->links.size(), Mat3::Zero());
   p->valid.assign(p->links.size(), 0);
   for (std::size_t li = 0; li < p->links.size(); ++li) {
-    const Mat3 info = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(p->links[li].information.data());
-    if (!info.allFinite() || (info - info.transpose()).cwiseAbs().maxCoeff() > 1e-9 * info.cwiseAbs().maxCoeff()) {
+    const Mat3 info =
+        Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(p->links[li].information.data());
+    if (!info.allFinite() ||
+        (info - info.transpose()).cwiseAbs().maxCoeff() > 1e-9 * info.cwiseAbs().maxCoeff()) {
       continue;
     }
     const Eigen::LLT<Mat3> llt(info);

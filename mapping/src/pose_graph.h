@@ -24,7 +24,7 @@ struct PoseGraphLink {
 
   // Independent errors: σ in x and y, σ of the heading.
   void set_sigmas(double sigma_mm, double sigma_rad) {
-    information = {1.0 / (sigma_mm * sigma_mm), 0.0, 0.0, 0.0, 1.0 / (sigma_mm * sigma_mm), 0.0, 0.0, 0.0,
+    information = {1.0 / (sigma_mm * sigma_mm),  0.0, 0.0, 0.0, 1.0 / (sigma_mm * sigma_mm), 0.0, 0.0, 0.0,
                    1.0 / (sigma_rad * sigma_rad)};
   }
 };

@@ -1,9 +1,9 @@
 // The scans of a recording joined by scan matching: each scan matched to the one before it (the
 // odometry step as the first guess; without odometry, the step before, the identity and a laser grid
-// search), and node scans matched to every scan the walk took near them
-// (loop closures). Every scan's pose comes from a least-squares pose graph over all links (pose_graph.h;
-// the first node's scan fixed), started from the shortest chain of links; a closure the others
-// contradict is dropped. Private to the mapping layer; used by recording_map.cpp.
+// search), node scans matched to every scan the walk took near them, and each walk scan to the nearest
+// earlier walk scans (loop closures). Every scan's pose comes from a least-squares pose graph over all
+// links (pose_graph.h; the first node's scan fixed), started from the shortest chain of links; a
+// closure the others contradict is dropped. Private to the mapping layer; used by recording_map.cpp.
 #pragma once
 
 #include <cstddef>
@@ -52,7 +52,7 @@ class ScanGraph {
   const ScanGraphStats& stats() const { return stats_; }
 
  private:
-  void optimize(const Recording& rec, std::size_t fixed);
+  void optimize(std::size_t fixed);
 
   std::vector<ScanLink> links_;
   std::vector<algo::Pose2> optimized_;              // every scan in the fixed scan's frame
