@@ -2,7 +2,6 @@
 // little too far is closed by one loop closure; a wrong closure is rejected by the robust step and
 // the poses are the true ones; a chain without closures gives the chained steps exactly.
 #include <cmath>
-#include <cstdio>
 #include <cstddef>
 #include <vector>
 
@@ -77,14 +76,13 @@ double turn_deg(const algo::Pose2& a, const algo::Pose2& b) {
 
 TEST_GROUP(PoseGraph){};
 
-// 1° too far every step: the chain ends 15° and about 1.6 m off; closed, the corners lie within
-// 60 mm and 1.5° of the truth (measured: see the figures in the checks' comments).
+// 1° too far every step: the chain's last pose ends 15° and 605 mm off; closed, the corners lie within
+// 50 mm and 0.7° of the truth (measured: 45.4 mm and 0.59°, the drift spread over the loop).
 TEST(PoseGraph, ASquareLoopWithDriftIsClosed) {
   const std::vector<algo::Pose2> truth = square_truth();
   const std::vector<PoseGraphLink> links = square_links(truth, 1.0);
   const std::vector<algo::Pose2> start = chained(links, kSquarePoses);
-  std::printf("chain end %f mm %f deg\n", distance_mm(start[kSquarePoses - 1], truth[kSquarePoses - 1]),
-              turn_deg(start[kSquarePoses - 1], truth[kSquarePoses - 1]));
+  CHECK(distance_mm(start[kSquarePoses - 1], truth[kSquarePoses - 1]) > 500.0);
   PoseGraphStats stats;
   std::vector<char> dropped;
   const std::vector<algo::Pose2> x =
@@ -96,10 +94,9 @@ TEST(PoseGraph, ASquareLoopWithDriftIsClosed) {
     worst_mm = std::fmax(worst_mm, distance_mm(x[corner], truth[corner]));
     worst_deg = std::fmax(worst_deg, turn_deg(x[corner], truth[corner]));
   }
-  std::printf("worst %f mm %f deg it %zu\n", worst_mm, worst_deg, stats.iterations);
   DOUBLES_EQUAL(0.0, distance_mm(x[0], truth[0]), 1e-9);  // the fixed pose
-  CHECK(worst_mm < 60.0);
-  CHECK(worst_deg < 1.5);
+  CHECK(worst_mm < 50.0);
+  CHECK(worst_deg < 0.7);
 }
 
 // A closure 1 m and 20° off the truth (the matcher locked onto another wall) beside the right one:
