@@ -37,6 +37,11 @@ constexpr std::size_t kClosureMinGap = 2;
 constexpr std::size_t kWalkClosuresPerScan = 6;
 constexpr double kWalkClosureRadiusMm = kClosureRadiusMm;
 constexpr std::size_t kWalkClosureMinGap = 2;  // b - a: the scan two before is the nearest
+// ... kept at this share of inliers (node closures: kClosureMinInliers). Measured on 9 generated worlds
+// and the home: walk closures at 60-70 % inliers are off by more than 0.5° in 60 of 819, at 70-80 % in
+// 29 of 1056, above 80 % in 1 of 4040; at 0.6 apartment 1's nodes turned 0.5° (68 mm), at 0.8 the
+// apartments lost closures they needed (node poses 17 mm off on average, 11.5 at 0.7).
+constexpr float kWalkClosureMinInliers = 0.7f;
 // A step whose match from the odometry guess is refused is tried again from guesses turned by these
 // (degrees): turning on the spot is where odometry errs most (2 % of a U-turn is 3.6°, one σ), and a
 // heading 12° off is beyond what the match itself corrects. The best kept match wins.
@@ -241,8 +246,9 @@ std::vector<ScanLink> match_closures(Matcher& matcher, const Recording& rec,
     ScanLink l;
     l.a = a;
     l.b = b;
+    const float min_inliers = node_scan[a] != 0 ? kClosureMinInliers : kWalkClosureMinInliers;
     if (matcher.match(rec.scans[b].points_mm, guess, seed + 7919 * (a + 1) + b, kClosureMaxShiftMm,
-                      kClosureMaxShiftDeg, kClosureMinInliers, &l.b_in_a, &l.inlier_fraction)) {
+                      kClosureMaxShiftDeg, min_inliers, &l.b_in_a, &l.inlier_fraction)) {
       l.matched = true;
       ++stats->closures;
       out.push_back(l);
