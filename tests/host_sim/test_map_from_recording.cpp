@@ -113,7 +113,8 @@ TEST(MapFromRecording, HomeArcsComeFromScanMatchingWithinCentimetresOfTheTruth) 
   LONGS_EQUAL(0, report.computed_regions);
   const PoseErrors matched = arc_errors(home.world(), g_map);
   const PoseErrors odometry = odometry_arc_errors(home.world(), g_map, rec);
-  // Measured: worst arc 34.3 mm / 0.62 deg; odometry alone 10 times worse.
+  // Measured: worst arc 19.4 mm / 0.11 deg (the shortest chain of links: 34.3 mm / 0.62 deg); odometry
+  // alone more than 10 times worse.
   CHECK_TEXT(matched.worst_mm < 45.0, std::to_string(matched.worst_mm).c_str());
   CHECK_TEXT(matched.worst_deg < 0.8, std::to_string(matched.worst_deg).c_str());
   CHECK_TEXT(odometry.worst_mm > 4.0 * matched.worst_mm, std::to_string(odometry.worst_mm).c_str());
@@ -126,9 +127,11 @@ TEST(MapFromRecording, HomeArcsComeFromScanMatchingWithinCentimetresOfTheTruth) 
 }
 
 TEST(MapFromRecording, GeneratedWorldsArcsStayWithinTheirMeasuredError) {
-  // Measured: apartment 1 worst arc 30.0 mm / 0.45 deg, office 1 43.6 mm / 1.18 deg (its 17.6 m
+  // Measured with the pose graph: apartment 1 worst arc 14.2 mm / 0.19 deg, office 1 52.6 mm / 0.26 deg
+  // (with the shortest chain of links: 30.0 mm / 0.45 deg and 43.6 mm / 1.18 deg; the office's node poses
+  // are 17.6 mm off at most, 57.3 before: its worst arc is 0.26 deg over a long arc). Office 1's 17.6 m
   // corridor, where matching slides along the walls: 148.9 mm before the corridor's stations added
-  // scans along it).
+  // scans along it.
   struct Case {
     WorldKind kind;
     double mm, deg;
