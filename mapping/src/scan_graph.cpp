@@ -3,6 +3,7 @@
 // from a first guess.
 #include "scan_graph.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -13,6 +14,7 @@
 #include "hybridloc/algo/fine_pose.h"
 #include "hybridloc/algo/laser_search.h"
 #include "hybridloc/algo/map_model.h"
+#include "pose_graph.h"
 
 namespace hybridloc::mapping::detail {
 namespace {
@@ -30,6 +32,16 @@ constexpr double kClosureMaxShiftDeg = 10.0;
 // scans right beside them in the walk (already linked).
 constexpr double kClosureRadiusMm = 2500.0;
 constexpr std::size_t kClosureMinGap = 2;
+// Walk scans (not node scans) are matched to at most this many earlier walk scans, the nearest by the
+// chained poses within this distance.
+constexpr std::size_t kWalkClosuresPerScan = 6;
+constexpr double kWalkClosureRadiusMm = kClosureRadiusMm;
+constexpr std::size_t kWalkClosureMinGap = 2;  // b - a: the scan two before is the nearest
+// ... kept at this share of inliers (node closures: kClosureMinInliers). Measured on 9 generated worlds
+// and the home: walk closures at 60-70 % inliers are off by more than 0.5° in 60 of 819, at 70-80 % in
+// 29 of 1056, above 80 % in 1 of 4040; at 0.6 apartment 1's nodes turned 0.5° (68 mm), at 0.8 the
+// apartments lost closures they needed (node poses 17 mm off on average, 11.5 at 0.7).
+constexpr float kWalkClosureMinInliers = 0.7f;
 // A step whose match from the odometry guess is refused is tried again from guesses turned by these
 // (degrees): turning on the spot is where odometry errs most (2 % of a U-turn is 3.6°, one σ), and a
 // heading 12° off is beyond what the match itself corrects. The best kept match wins.
@@ -37,6 +49,14 @@ constexpr double kStepRetryTurnsDeg[] = {8.0, -8.0, 16.0, -16.0, 24.0, -24.0};
 // Link costs for the shortest chain: a refused match (odometry) counts as many matched links.
 constexpr double kMatchedCost = 1.0;
 constexpr double kOdometryCost = 8.0;
+// The pose graph's uncertainty of a link: a match, σ divided by its inlier fraction; measured: on 7
+// generated worlds (seeds 2, 3, 5 and the home) matches are 4–6 mm (median) and 0.03–0.08° off the
+// truth; a refused match (the odometry step, or the identity without odometry) much weaker, for the
+// graph to bend there rather than at the matches.
+constexpr double kMatchSigmaMm = 6.0;
+constexpr double kMatchSigmaDeg = 0.05;
+constexpr double kOdometrySigmaMm = 200.0;
+constexpr double kOdometrySigmaDeg = 8.0;
 // Without odometry (RecordedScan::has_odometry false) a step has no guess: it is matched from the step
 // before it (the robot keeps going) and from the identity (it stood still); when neither gives this
 // share of inliers, from the best poses of a laser grid search of the square kBlindSearchHalfMm around
@@ -177,6 +197,66 @@ void match_without_guess(Matcher& matcher, const std::vector<algo::Point2>& scan
   }
 }
 
+// Loop closures: every node scan against the walk's scans near it; then each walk scan against the
+// kWalkClosuresPerScan nearest earlier walk scans (by the chained poses; two scans back or more): links
+// that skip steps along the walk, and join the way back from a station or a corridor walked again to
+// the way there. The pose graph weighs them all (pose_graph.h).
+std::vector<ScanLink> match_closures(Matcher& matcher, const Recording& rec,
+                                     const std::vector<algo::Pose2>& chained, std::uint64_t seed,
+                                     ScanGraphStats* stats) {
+  const std::size_t n = rec.scans.size();
+  std::vector<char> node_scan(n, 0);
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;  // (reference, scan)
+  for (const RecordedNode& node : rec.nodes) {
+    if (node.scan >= n) continue;
+    node_scan[node.scan] = 1;
+    for (std::size_t b = 0; b < n; ++b) {
+      if ((b > node.scan ? b - node.scan : node.scan - b) > kClosureMinGap) pairs.emplace_back(node.scan, b);
+    }
+  }
+  auto distance = [&](std::size_t a, std::size_t b) {
+    const algo::Pose2 d = algo::compose(algo::inverse(chained[a]), chained[b]);
+    return std::hypot(d.x_mm, d.y_mm);
+  };
+  for (std::size_t b = kWalkClosureMinGap; b < n; ++b) {
+    if (node_scan[b] != 0) continue;
+    std::vector<std::pair<double, std::size_t>> near;
+    for (std::size_t a = 0; a + kWalkClosureMinGap <= b; ++a) {
+      const double d = node_scan[a] != 0 ? kWalkClosureRadiusMm + 1.0 : distance(a, b);
+      if (d <= kWalkClosureRadiusMm) near.emplace_back(d, a);
+    }
+    std::sort(near.begin(), near.end());
+    for (std::size_t i = 0; i < near.size() && i < kWalkClosuresPerScan; ++i)
+      pairs.emplace_back(near[i].second, b);
+  }
+  std::stable_sort(pairs.begin(), pairs.end(), [](const auto& x, const auto& y) {
+    return x.first < y.first;
+  });  // one reference at a time
+  std::vector<ScanLink> out;
+  std::size_t reference = n;
+  bool usable = false;
+  for (const auto& [a, b] : pairs) {
+    if (a != reference) {
+      reference = a;
+      usable = matcher.set_reference(rec.scans[a].points_mm);
+    }
+    const algo::Pose2 guess = algo::compose(algo::inverse(chained[a]), chained[b]);
+    if (!usable || std::hypot(guess.x_mm, guess.y_mm) > kClosureRadiusMm) continue;
+    ++stats->closures_tried;
+    ScanLink l;
+    l.a = a;
+    l.b = b;
+    const float min_inliers = node_scan[a] != 0 ? kClosureMinInliers : kWalkClosureMinInliers;
+    if (matcher.match(rec.scans[b].points_mm, guess, seed + 7919 * (a + 1) + b, kClosureMaxShiftMm,
+                      kClosureMaxShiftDeg, min_inliers, &l.b_in_a, &l.inlier_fraction)) {
+      l.matched = true;
+      ++stats->closures;
+      out.push_back(l);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 void ScanGraph::build(const Recording& rec, std::uint64_t seed) {
@@ -240,29 +320,46 @@ void ScanGraph::build(const Recording& rec, std::uint64_t seed) {
     chained[k] = algo::compose(chained[k - 1], l.b_in_a);
     add(l);
   }
-  // Loop closures: every node scan against the walk's scans near it.
-  for (const RecordedNode& node : rec.nodes) {
-    const std::size_t a = node.scan;
-    if (a >= n || !matcher.set_reference(rec.scans[a].points_mm)) continue;
-    for (std::size_t b = 0; b < n; ++b) {
-      if ((b > a ? b - a : a - b) <= kClosureMinGap) continue;
-      const algo::Pose2 guess = algo::compose(algo::inverse(chained[a]), chained[b]);
-      if (std::hypot(guess.x_mm, guess.y_mm) > kClosureRadiusMm) continue;
-      ++stats_.closures_tried;
-      ScanLink l;
-      l.a = a;
-      l.b = b;
-      if (matcher.match(rec.scans[b].points_mm, guess, seed + 7919 * (a + 1) + b, kClosureMaxShiftMm,
-                        kClosureMaxShiftDeg, kClosureMinInliers, &l.b_in_a, &l.inlier_fraction)) {
-        l.matched = true;
-        ++stats_.closures;
-        add(l);
-      }
+  for (const ScanLink& l : match_closures(matcher, rec, chained, seed, &stats_)) add(l);
+  optimize(rec.nodes.empty() ? 0 : rec.nodes[0].scan);
+}
+
+void ScanGraph::optimize(std::size_t fixed) {
+  const std::size_t n = adjacent_.size();
+  optimized_.assign(n, algo::Pose2{});
+  if (fixed >= n) return;
+  std::vector<PoseGraphLink> links;
+  for (const ScanLink& l : links_) {
+    PoseGraphLink g;
+    g.a = l.a;
+    g.b = l.b;
+    g.b_in_a = l.b_in_a;
+    if (l.matched) {
+      const double f = std::fmax(l.inlier_fraction, 0.05);
+      g.set_sigmas(kMatchSigmaMm / f, algo::deg_to_rad(kMatchSigmaDeg) / f);
+    } else {
+      g.set_sigmas(kOdometrySigmaMm, algo::deg_to_rad(kOdometrySigmaDeg));
     }
+    g.may_drop = l.b != l.a + 1;  // the walk's steps join the graph; closures may be wrong
+    links.push_back(g);
   }
+  PoseGraphStats gs;
+  optimized_ = optimize_pose_graph(chained_poses_from(fixed), links, fixed, PoseGraphOptions{}, &gs);
+  stats_.closures_dropped = gs.dropped;
+  stats_.graph_iterations = gs.iterations;
 }
 
 std::vector<algo::Pose2> ScanGraph::poses_from(std::size_t from) const {
+  const std::size_t n = optimized_.size();
+  std::vector<algo::Pose2> pose(n);
+  if (from >= n) return pose;
+  const algo::Pose2 to_from = algo::inverse(optimized_[from]);
+  for (std::size_t k = 0; k < n; ++k) pose[k] = algo::compose(to_from, optimized_[k]);
+  pose[from] = algo::Pose2{};
+  return pose;
+}
+
+std::vector<algo::Pose2> ScanGraph::chained_poses_from(std::size_t from) const {
   const std::size_t n = adjacent_.size();
   std::vector<algo::Pose2> pose(n);
   if (from >= n) return pose;
