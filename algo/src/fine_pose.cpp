@@ -7,6 +7,7 @@
 
 #include "hybridloc/algo/eigen.h"
 #include "hybridloc/algo/tuning.h"
+#include "hybridloc/base/static_vector.h"
 
 namespace hybridloc::algo {
 
@@ -577,13 +578,64 @@ Status FinePoseEstimator::estimate(const Map& map, Span<const FineSeed> seeds,
   HL_TRY(load_factors(node_factors));
   HL_TRY(validate(map, seeds, robot_scan_mm, config));
   *out = FinePoseResult();
-  const bool paper = config.variant == FineVariant::kPaper;
   for (const FineSeed& s : seeds) views_[s.node] = map.grids().view(s.node);
   rng_.reseed(config.seed);
   prepare_scan(robot_scan_mm);
   if (scan_count_ == 0) return Status::kEmptyInput;
-
   initialize(seeds, config);
+  return run(map, seeds, config, snapshots, out);
+}
+
+Status FinePoseEstimator::estimate_from(const Map& map, Span<const Particle> initial,
+                                        Span<const Point2> robot_scan_mm, const FinePoseConfig& config,
+                                        Span<ParticleSnapshot> snapshots, FinePoseResult* out,
+                                        Span<const float> node_factors) {
+  factors_active_ = false;
+  if (out == nullptr) return Status::kInvalidArgument;
+  if (initial.empty()) return Status::kNoCandidates;
+  if (initial.size() > kMaxParticles) return Status::kCapacityExceeded;
+  HL_TRY(load_factors(node_factors));
+  // One seed per node the samples are in (the first sample's node first): what validate() and the
+  // node frames (relate_nodes) work on.
+  StaticVector<FineSeed, kMaxFineSeeds> nodes;
+  for (const Particle& p : initial) {
+    if (!std::isfinite(p.x_mm) || !std::isfinite(p.y_mm) || !std::isfinite(p.theta_rad))
+      return Status::kNonFiniteInput;
+    bool listed = false;
+    for (const FineSeed& s : nodes) listed = listed || s.node == p.node;
+    if (!listed && nodes.push_back(FineSeed{p.node, Pose2{p.x_mm, p.y_mm, p.theta_rad}}) != Status::kOk)
+      return Status::kCapacityExceeded;
+  }
+  FinePoseConfig sized = config;
+  sized.samples = static_cast<std::uint16_t>(initial.size());
+  HL_TRY(validate(map, nodes.span(), robot_scan_mm, sized));
+  for (const Particle& p : initial) {
+    if (std::fabs(p.x_mm) > kMaxSeedOffsetMm || std::fabs(p.y_mm) > kMaxSeedOffsetMm)
+      return Status::kOutOfRange;
+  }
+  *out = FinePoseResult();
+  for (const FineSeed& s : nodes) views_[s.node] = map.grids().view(s.node);
+  rng_.reseed(config.seed);
+  prepare_scan(robot_scan_mm);
+  if (scan_count_ == 0) return Status::kEmptyInput;
+  count_ = static_cast<std::uint32_t>(initial.size());
+  current_ = 0;
+  for (std::uint32_t n = 0; n < count_; ++n) {
+    particles_[current_][n] = initial[n];
+    particles_[current_][n].theta_rad = wrap_float(initial[n].theta_rad);
+    particles_[current_][n].weight = 1.0f / static_cast<float>(count_);
+  }
+  for (std::size_t node = 0; node < kMaxNodes; ++node) {
+    spread_[node][0] = static_cast<float>(config.e_x_mm);
+    spread_[node][1] = static_cast<float>(config.e_y_mm);
+    spread_[node][2] = static_cast<float>(config.e_theta_rad);
+  }
+  return run(map, nodes.span(), config, snapshots, out);
+}
+
+Status FinePoseEstimator::run(const Map& map, Span<const FineSeed> seeds, const FinePoseConfig& config,
+                              Span<ParticleSnapshot> snapshots, FinePoseResult* out) {
+  const bool paper = config.variant == FineVariant::kPaper;
   // kDefault with one_place: the kernel follows how tight each node's cloud is, and samples of
   // several nodes at one place (in the map's frames) converge like the samples of one node.
   const bool one_place = !paper && config.one_place;

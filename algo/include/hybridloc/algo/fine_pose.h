@@ -106,6 +106,15 @@ class FinePoseEstimator {
                   const FinePoseConfig& config, Span<ParticleSnapshot> snapshots, FinePoseResult* out,
                   Span<const float> node_factors = Span<const float>());
 
+  // The same filter from given initial samples (a second look: the earlier samples moved by the
+  // odometry, and new seeds' samples) instead of seeds: their poses and nodes are kept, their weights
+  // reset; the number of samples is initial.size() (config.samples is not used). kNoCandidates when
+  // empty, kCapacityExceeded beyond kMaxParticles or kMaxFineSeeds nodes, kNonFiniteInput /
+  // kOutOfRange for a sample that is not finite or beyond kMaxSeedOffsetMm.
+  Status estimate_from(const Map& map, Span<const Particle> initial, Span<const Point2> robot_scan_mm,
+                       const FinePoseConfig& config, Span<ParticleSnapshot> snapshots, FinePoseResult* out,
+                       Span<const float> node_factors = Span<const float>());
+
   // Eq. 9 overlap N: occupied cells of `node`'s grid image that contain at least one
   // point of `robot_scan_mm` placed at `pose` ({R} in {N}); each cell counted once.
   Result<std::uint32_t> overlap_count(const Map& map, std::uint16_t node, Span<const Point2> robot_scan_mm,
@@ -117,6 +126,9 @@ class FinePoseEstimator {
   Status load_factors(Span<const float> node_factors);
   void prepare_scan(Span<const Point2> robot_scan_mm);
   void initialize(Span<const FineSeed> seeds, const FinePoseConfig& config);
+  // The iterations from the samples in place, and the answer (estimate, estimate_from).
+  Status run(const Map& map, Span<const FineSeed> seeds, const FinePoseConfig& config,
+             Span<ParticleSnapshot> snapshots, FinePoseResult* out);
   void weigh(const FinePoseConfig& config, float kernel_mm);
   void select_and_propose(const FinePoseConfig& config);
   void update_spread();

@@ -141,6 +141,15 @@ class Localizer {
   Status laser_only(const Map& map, const Observation& obs, const LocalizerConfig& config,
                     Span<ParticleSnapshot> snapshots, Fallback why, LocalizationResult* out);
 
+  // A second look (look_again.h): the fine pose from `prior` (weighted samples: the earlier ones moved
+  // by the odometry; resampled) and the new view's seeds (its recognition and coarse poses, when it
+  // has features), weighed by the new scan and the new recognition; then the post-filter steps, which
+  // also see `places` (the earlier places, moved) as seeds. `scratch` holds the initial samples
+  // (min(config.fine.samples, scratch.size()) of them). kNoCandidates when prior is empty.
+  Status look_again(const Map& map, const Observation& obs, const LocalizerConfig& config,
+                    Span<const Particle> prior, Span<const FineSeed> places, Span<Particle> scratch,
+                    Span<ParticleSnapshot> snapshots, LocalizationResult* out);
+
   // The stages on their own (benchmarks, tests). Each validates its input.
   Status recognize(const Map& map, const Observation& obs, const LocalizerConfig& config,
                    RecognitionResult* out);
@@ -159,6 +168,8 @@ class Localizer {
                       const RecognitionResult& recognition, Span<ParticleSnapshot> snapshots);
   // The laser alone: the best fit of a layout found, and the runner-up's ratio.
   void measure_laser_only(StepContext& ctx, LocalizationResult* out);
+  // look_again(): the initial samples (prior resampled, the new seeds' samples) into scratch.
+  std::size_t look_samples(const LocalizerConfig& config, Span<const Particle> prior, Span<Particle> scratch);
 
   Recognizer recognizer_;
   FinePoseEstimator fine_;
