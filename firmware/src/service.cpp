@@ -115,6 +115,7 @@ void LocalizationService::answer(JsonWriter& out) {
     health(out);
   } else if (std::strcmp(cmd, "stop") == 0) {
     stop_ = true;
+    drop_look("the state was dropped by stop");
     out.begin_object();
     out.field("status", "stopping");
     out.end_object();
@@ -429,6 +430,10 @@ void LocalizationService::collect_features() {
 }
 
 void LocalizationService::localize(JsonWriter& out) {
+  if (continues()) {
+    localize_continue(out);
+    return;
+  }
   ++counters_.localizations;
   const std::uint64_t start_us = board_->now_us();
   degraded_.clear();
@@ -446,6 +451,7 @@ void LocalizationService::localize(JsonWriter& out) {
   // Not localized: `reason` already says why (no map, no scan, the localizer's refusal).
   if (o.status == Status::kOk) o.answer = algo::classify_answer(o.status, result_, &o.reason);
   count_answer(o.answer);
+  keep_look(o, false);
   write_answer(out, o, start_us);
 }
 
@@ -504,6 +510,7 @@ void LocalizationService::write_answer(JsonWriter& out, const Outcome& o, std::u
   out.begin_array("degraded");
   for (const char* d : degraded_) out.string(d);
   out.end_array();
+  write_look(out);
   out.field_int("views", views_taken_);
   out.field_int("scene_features", static_cast<std::int64_t>(observation_.features.size()));
   out.field_int("scan_points", static_cast<std::int64_t>(observation_.scan_mm.size()));

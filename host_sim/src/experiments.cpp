@@ -14,6 +14,7 @@
 
 #include "hybridloc/algo/ablation.h"
 #include "hybridloc/algo/rng.h"
+#include "hybridloc/sim/experiment4.h"
 #include "hybridloc/sim/map_builder.h"
 #include "hybridloc/sim/rendered_camera.h"
 #include "hybridloc/sim/renderer.h"
@@ -407,6 +408,9 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
   // built without them).
   algo::Rng pos_rng(opt.seed * 49979687u + 11u);
   Simulator scene(world);
+  // Experiment 4 at the same positions and scenes (experiment4.h): look again while ambiguous.
+  Experiment4 exp4(sim, *b.map, *b.localizer, *b.obs,
+                   [&b](const Simulator& s, const Pose2& at, algo::Rng& r) { return b.observe(s, at, r); });
   std::unique_ptr<Renderer> scene_renderer;
   for (int i = 0; i < opt.positions; ++i) {
     Pose2 p;
@@ -456,6 +460,10 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
       }
       rep.exp3[v].push_back(t);
     }
+    if (observed == Status::kOk) {
+      const std::uint64_t trial_seed = opt.seed + static_cast<std::uint64_t>(i);
+      rep.exp4.push_back(exp4.trial(scene, p, config_for(primary, trial_seed, b.ablations), trial_seed));
+    }
     if (b.rendered != nullptr && (i + 1) % 25 == 0)
       log << "experiment 3: " << i + 1 << " positions\n" << std::flush;
   }
@@ -470,6 +478,13 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
          << t.features_ms / dirs << " ms; " << t.features / dirs << " features a direction";
     rep.camera_note = note.str();
     log << "rendered camera: " << rep.camera_note << "\n";
+  }
+  {
+    const Exp4Summary e4 = summarize_experiment4(rep.exp4);
+    log << "experiment 4 (look again): localized and right " << 100.0 * e4.localized_right_rate_by_moves[0]
+        << " / " << 100.0 * e4.localized_right_rate_by_moves[1] << " / "
+        << 100.0 * e4.localized_right_rate_by_moves[2] << " % after 0 / 1 / 2 moves, wrong place "
+        << 100.0 * e4.wrong_place_rate << " %, moves " << e4.moves_mean << " on average\n";
   }
   rep.run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
   if (!write_report(rep, error)) return false;

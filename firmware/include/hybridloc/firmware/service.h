@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "hybridloc/algo/localizer.h"
+#include "hybridloc/algo/look_again.h"
 #include "hybridloc/algo/map_image.h"
 #include "hybridloc/algo/map_model.h"
 #include "hybridloc/algo/observation.h"
@@ -38,6 +39,7 @@ inline constexpr std::size_t kMaxStaleScans = 64;       // buffered scans droppe
 inline constexpr double kReachedToleranceRad = 0.0087;  // 0.5 deg: read-back vs target after a move
 inline constexpr std::size_t kLaserNoteCapacity = 96;   // "<units> down: <part> scan only", incl. the zero
 inline constexpr std::uint32_t kIdleBackoffCalls = 50;  // idle() calls skipped after a failed recorded scan
+inline constexpr std::size_t kLookWhyCapacity = 240;    // the suggested motion's "why", incl. the zero
 
 struct ServiceConfig {
   algo::LocalizerConfig localizer;
@@ -135,6 +137,16 @@ class LocalizationService {
     algo::PlaceAnswer answer = algo::PlaceAnswer::kNotLocalized;
   };
   void localize(JsonWriter& out);
+  // The second look (service_look.cpp): `localize` with "continue":true.
+  bool continues() const;
+  void localize_continue(JsonWriter& out);
+  // The odometry since the last answer: the request's motion_* fields, else the odometry feed.
+  bool look_motion(algo::Pose2* motion, const char** source, const char** why);
+  // After an answer: keep the state for a look (and the suggested motion), or drop it.
+  void keep_look(const Outcome& o, bool continued);
+  void drop_look(const char* why);
+  void write_look(JsonWriter& out);
+  void write_suggestion(JsonWriter& out);
   void collect();
   Outcome run_localizer();
   void count_answer(algo::PlaceAnswer answer);
@@ -226,6 +238,19 @@ class LocalizationService {
   bool laser_ok_[kMaxLasers] = {};
   // Per unit: the degraded note when its scan is the only one used.
   char laser_only_note_[kMaxLasers][kLaserNoteCapacity] = {};
+
+  // The second look (service_look.cpp): the kept state, the odometry at the last answer, what the
+  // answer says about the look and the suggested motion.
+  algo::LookAgain look_;
+  algo::LookReport look_report_;
+  algo::SuggestedMotion suggestion_;
+  bool has_suggestion_ = false;
+  bool continued_ = false;  // the answer being written comes from a look
+  const char* look_motion_source_ = "";
+  hal::OdometryPose look_odometry_;
+  bool look_has_odometry_ = false;
+  const char* look_state_ = "no earlier answer to continue: localize first";
+  char look_why_[kLookWhyCapacity] = {};
 
   // Record mode: the recording, the poses of the `odom` command, the sweep's per-view state.
   Recorder recorder_;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "hybridloc/algo/localizer.h"
+#include "hybridloc/sim/experiment4.h"
 #include "hybridloc/sim/experiments.h"
 #include "hybridloc/sim/map_builder.h"
 #include "hybridloc/sim/world.h"
@@ -43,6 +44,9 @@ struct ReportData {
   std::vector<Trial> exp3[2];
   std::string camera_note;  // how the camera ran (rendered: images, time per stage)
   double run_s = 0.0;       // wall time of the whole run up to the report
+
+  // Experiment 4 (experiment4.h): the primary variant, at experiment 3's positions.
+  std::vector<Exp4Trial> exp4;
 };
 
 bool write_report(const ReportData& r, std::string* error);
