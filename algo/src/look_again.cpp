@@ -57,8 +57,8 @@ const char* motion_verdict_name(MotionVerdict v) {
       return "no_other_place";
     case MotionVerdict::kNoFreePath:
       return "no_free_path";
-    case MotionVerdict::kNoDifference:
-      return "no_difference";
+    case MotionVerdict::kNewView:
+      return "new_view";
   }
   return "no_other_place";
 }

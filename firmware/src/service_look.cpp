@@ -115,7 +115,7 @@ void LocalizationService::keep_look(const Outcome& o, bool continued) {
     free_mm = algo::kLookDefaultFreeMm;
   }
   if (free_mm > algo::kLookMaxMotionMm) free_mm = algo::kLookMaxMotionMm;
-  suggestion_ = look_.suggest(map_, result_, free_mm);
+  suggestion_ = look_.suggest(map_, result_, observation_.scan_mm.span(), free_mm);
   has_suggestion_ = true;
 }
 
@@ -173,22 +173,24 @@ void LocalizationService::write_suggestion(JsonWriter& out) {
   if (m.verdict == algo::MotionVerdict::kSuggested) {
     std::snprintf(look_why_, sizeof look_why_,
                   "%u of %u expected ranges differ by more than %.0f mm between %s and %s there (%u here); "
-                  "the path is free in both layouts",
+                  "the path is free in the scan and in both maps",
                   static_cast<unsigned>(m.differing_rays), static_cast<unsigned>(m.rays),
                   static_cast<double>(algo::kLookRangeDiffMm), a, b,
                   static_cast<unsigned>(m.differing_rays_now));
   } else if (m.verdict == algo::MotionVerdict::kNoFreePath) {
-    std::snprintf(look_why_, sizeof look_why_, "no straight path is free in both %s's and %s's layouts", a,
-                  b);
-  } else if (m.verdict == algo::MotionVerdict::kNoDifference) {
     std::snprintf(look_why_, sizeof look_why_,
-                  "the expected scans of %s and %s do not differ after any free motion", a, b);
+                  "no straight path is free in the scan and in the map around both %s and %s", a, b);
+  } else if (m.verdict == algo::MotionVerdict::kNewView) {
+    std::snprintf(look_why_, sizeof look_why_,
+                  "no free motion makes the expected scans of %s and %s differ more than here (%u of %u "
+                  "ranges): the longest free one, for a new view",
+                  a, b, static_cast<unsigned>(m.differing_rays_now), static_cast<unsigned>(m.rays));
   } else {
     std::snprintf(look_why_, sizeof look_why_, "no other place to tell apart");
   }
   out.begin_object();
   out.field("verdict", algo::motion_verdict_name(m.verdict));
-  if (m.verdict == algo::MotionVerdict::kSuggested) {
+  if (m.verdict == algo::MotionVerdict::kSuggested || m.verdict == algo::MotionVerdict::kNewView) {
     out.field("x_mm", m.motion.x_mm, 1);  // robot frame at this answer: x ahead, y to the left
     out.field("y_mm", m.motion.y_mm, 1);
     out.field("theta_deg", algo::rad_to_deg(m.motion.theta_rad), 2);

@@ -3,7 +3,9 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include "hybridloc/sim/experiments.h"
@@ -84,8 +86,9 @@ Exp4Trial Experiment4::trial(const Simulator& scene, const algo::Pose2& start,
       t.stop = "moves used up";
       break;
     }
-    const algo::SuggestedMotion m = look_->suggest(map_, *result_, algo::kLookDefaultFreeMm);
-    if (m.verdict != algo::MotionVerdict::kSuggested) {
+    const algo::SuggestedMotion m =
+        look_->suggest(map_, *result_, obs_.scan_mm.span(), algo::kLookDefaultFreeMm);
+    if (m.verdict != algo::MotionVerdict::kSuggested && m.verdict != algo::MotionVerdict::kNewView) {
       t.stop = algo::motion_verdict_name(m.verdict);
       break;
     }
@@ -132,6 +135,11 @@ Exp4Summary summarize_experiment4(const std::vector<Exp4Trial>& trials) {
   s.moves_mean = moves / n;
   s.robot_ms_median = percentile(robot, 0.5);
   s.cpu_ms_median = percentile(cpu, 0.5);
+  std::map<std::string, int> stops;
+  for (const Exp4Trial& t : trials) ++stops[t.stop];
+  for (const auto& [why, count] : stops) s.stops.emplace_back(why, count);
+  std::stable_sort(s.stops.begin(), s.stops.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
   return s;
 }
 
@@ -143,7 +151,10 @@ std::string json_experiment4(const Exp4Summary& s) {
   o << "], \"wrong_place_rate\": " << s.wrong_place_rate << ", \"moves_mean\": " << s.moves_mean
     << ", \"robot_ms_median\": " << s.robot_ms_median << ", \"cpu_ms_median\": " << s.cpu_ms_median
     << ", \"robot_ms_model\": \"" << kExp4SweepMs << " ms a sweep, " << kExp4DriveMmPerS << " mm/s, "
-    << kExp4TurnDegPerS << " deg/s, plus the CPU time\"}";
+    << kExp4TurnDegPerS << " deg/s, plus the CPU time\", \"stops\": {";
+  for (std::size_t i = 0; i < s.stops.size(); ++i)
+    o << (i > 0 ? ", " : "") << "\"" << s.stops[i].first << "\": " << s.stops[i].second;
+  o << "}}";
   return o.str();
 }
 

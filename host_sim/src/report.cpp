@@ -631,7 +631,10 @@ bool write_report(const ReportData& r, std::string* error) {
     md << "\n\nWrong place " << fmt(100.0 * e4.wrong_place_rate, 1) << " %, moves " << fmt(e4.moves_mean, 2)
        << " on average; robot time median " << fmt(e4.robot_ms_median / 1000.0, 1)
        << " s (modelled: " << fmt(kExp4SweepMs / 1000.0, 1) << " s a sweep, " << fmt(kExp4DriveMmPerS, 0)
-       << " mm/s), CPU median " << fmt(e4.cpu_ms_median, 1) << " ms.\n";
+       << " mm/s), CPU median " << fmt(e4.cpu_ms_median, 1) << " ms. Stopped:";
+    for (std::size_t i = 0; i < e4.stops.size(); ++i)
+      md << (i > 0 ? "," : "") << " " << e4.stops[i].second << " " << e4.stops[i].first;
+    md << ".\n";
   }
   if (!save(dir + "/report.md", md.str(), error)) return false;
   const std::string json = "{\"variant\": \"" + vp + "\", \"experiment1\": " + json_single(r.exp1[0]) +

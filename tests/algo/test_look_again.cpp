@@ -114,7 +114,7 @@ TEST(LookAgain, TwoLookAlikePlacesAreToldApartAfterTheSuggestedMove) {
   for (const LookPlace& p : g_look.places()) both = both || p.node != g_result.node;
   CHECK(both);  // the other room is kept as a place
   // The suggestion: a free straight path behind the partition, where the expected scans differ.
-  const SuggestedMotion m = g_look.suggest(g_map, g_result, 4000.0);
+  const SuggestedMotion m = g_look.suggest(g_map, g_result, g_obs.scan_mm.span(), 4000.0);
   CHECK(m.verdict == MotionVerdict::kSuggested);
   CHECK(m.node_a != m.node_b);
   CHECK(m.differing_rays > m.differing_rays_now + 10);
@@ -183,13 +183,13 @@ TEST(LookAgain, AMotionBeyondTheLimitDropsTheState) {
 TEST(LookAgain, ALookAllocatesNothing) {
   LocalizerConfig cfg;
   first_look(cfg);
-  const SuggestedMotion m = g_look.suggest(g_map, g_result, 4000.0);
+  const SuggestedMotion m = g_look.suggest(g_map, g_result, g_obs.scan_mm.span(), 4000.0);
   observe(true, compose(kStart, m.motion), 24);
   test::HeapGuard guard;
-  const SuggestedMotion again = g_look.suggest(g_map, g_result, 4000.0);
+  const SuggestedMotion again = g_look.suggest(g_map, g_result, g_obs.scan_mm.span(), 4000.0);
   const Status s = g_look.look(g_map, g_obs, cfg, m.motion, g_localizer, Span<ParticleSnapshot>(g_final),
                                &g_result, &g_report);
   LONGS_EQUAL(0, guard.stop());
   CHECK(s == Status::kOk);
-  CHECK(again.verdict == m.verdict);
+  CHECK(again.verdict == MotionVerdict::kSuggested || again.verdict == MotionVerdict::kNewView);
 }

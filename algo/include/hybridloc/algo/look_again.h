@@ -50,15 +50,16 @@ inline constexpr float kRuledOutShare = 0.02f;
 // The most a look may move (beyond it the odometry is not trusted: the state is dropped).
 inline constexpr double kLookMaxMotionMm = 10000.0;
 
-// The suggested motion: within free_mm along a straight path (free in both places' layouts, kept
-// kLookClearanceMm from every layout point), the motion whose expected scans (rays cast in both
-// layouts' grid images) differ most.
-inline constexpr std::size_t kLookHeadings = 16;      // directions tried (every 22.5°)
-inline constexpr std::size_t kLookDistances = 3;      // free_mm / 3, 2 free_mm / 3, free_mm
+// The suggested motion: within free_mm along a straight path (free in the scan now and in the map
+// around both places — every layout connected to the place's node — kLookClearanceMm to each side),
+// the motion whose expected scans (rays cast in those maps' grid images) differ most.
+inline constexpr std::size_t kLookHeadings = 16;  // directions tried (every 22.5°)
+inline constexpr std::size_t kLookDistances = 4;  // these shares of free_mm
+inline constexpr double kLookDistanceShares[kLookDistances] = {1.0 / 6.0, 1.0 / 3.0, 2.0 / 3.0, 1.0};
 inline constexpr std::size_t kLookRays = 72;          // expected-scan rays (every 5°)
 inline constexpr float kLookRayMaxMm = 8000.0f;       // a ray that hits nothing ends here
 inline constexpr float kLookRangeDiffMm = 300.0f;     // two expected ranges differ beyond this
-inline constexpr float kLookClearanceMm = 300.0f;     // the path keeps this far from the layouts
+inline constexpr float kLookClearanceMm = 250.0f;     // the path keeps this far from the layouts
 inline constexpr float kLookPathStepMm = 100.0f;      // the path is checked every this
 inline constexpr double kLookDefaultFreeMm = 1500.0;  // free distance when the caller gives none
 inline constexpr double kLookMinFreeMm = 300.0;
@@ -74,8 +75,9 @@ struct LookPlace {
 enum class MotionVerdict : std::uint8_t {
   kSuggested,     // a motion with differing expected scans
   kNoOtherPlace,  // nothing to tell apart
-  kNoFreePath,    // no direction is free for even free_mm / 3 in both layouts
-  kNoDifference,  // free paths, but nowhere do the expected scans differ
+  kNoFreePath,    // no direction is free for even the shortest distance, in the scan and both maps
+  kNewView,       // free paths, but none where the expected scans differ more than here: the
+                  // longest one, for a new view (of the objects, too)
 };
 
 struct SuggestedMotion {
@@ -126,11 +128,16 @@ class LookAgain {
               LookReport* report);
 
   // The motion that would tell the answer's place from the other one (the other place the answer
-  // names, else the kept place with the most weight elsewhere). free_mm: how far the robot may go.
-  SuggestedMotion suggest(const Map& map, const LocalizationResult& result, double free_mm) const;
+  // names, else the first kept place elsewhere). free_mm: how far the robot may go; the path must be
+  // free in the robot's scan now (`scan_mm`, robot frame) and in both places' layouts.
+  SuggestedMotion suggest(const Map& map, const LocalizationResult& result, Span<const Point2> scan_mm,
+                          double free_mm) const;
 
  private:
   void add_place(const Map& map, std::uint16_t node, const Pose2& pose);
+  // The place to tell the answer's from: the other place the answer names, else the heaviest kept
+  // sample elsewhere, else a kept place elsewhere.
+  bool other_place(const Map& map, const LocalizationResult& result, std::uint16_t* node, Pose2* pose) const;
   void move_samples(const Pose2& motion, std::uint64_t seed);
   void judge(const Map& map, const LocalizationResult& out, Span<const ParticleSnapshot> snapshots,
              LookReport* report) const;

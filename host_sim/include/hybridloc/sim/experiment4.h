@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hybridloc/algo/geometry.h"
@@ -52,6 +53,7 @@ struct Exp4Summary {
   double moves_mean = 0.0;
   double robot_ms_median = 0.0;
   double cpu_ms_median = 0.0;
+  std::vector<std::pair<std::string, int>> stops;  // why the trials stopped, most frequent first
 };
 
 // Observes `scene` at a world pose into the observation the localizer reads.
