@@ -62,7 +62,8 @@ Exp4Trial Experiment4::trial(const Simulator& scene, const algo::Pose2& start,
   const Span<algo::ParticleSnapshot> snaps(final_.get(), 1);
   double cpu0 = cpu_now_ms();
   Status s = localizer_.localize_with_fallback(map_, obs_, config, snaps, result_.get(), nullptr);
-  algo::PlaceAnswer a = algo::classify_answer(s, *result_);
+  const char* reason = "";
+  algo::PlaceAnswer a = algo::classify_answer(s, *result_, &reason);
   bool kept = look_->keep(map_, *result_, a, final_.get(), false);
   t.robot_ms = kExp4SweepMs;
   for (int k = 0;; ++k) {
@@ -106,12 +107,13 @@ Exp4Trial Experiment4::trial(const Simulator& scene, const algo::Pose2& start,
     cpu0 = cpu_now_ms();
     algo::LookReport report;
     s = look_->look(map_, obs_, config, odometry, localizer_, snaps, result_.get(), &report);
-    a = algo::classify_answer(s, *result_);
+    a = algo::classify_answer(s, *result_, &reason);
     kept = look_->keep(map_, *result_, a, final_.get(), true);
   }
   t.cpu_ms += cpu_now_ms() - cpu0;
   t.robot_ms += t.cpu_ms;
   t.final_truth = truth;
+  t.reason = reason;
   return t;
 }
 
@@ -141,6 +143,21 @@ Exp4Summary summarize_experiment4(const std::vector<Exp4Trial>& trials) {
   std::stable_sort(s.stops.begin(), s.stops.end(),
                    [](const auto& a, const auto& b) { return a.second > b.second; });
   return s;
+}
+
+std::string experiment4_csv(const std::vector<Exp4Trial>& trials) {
+  std::ostringstream o;
+  o << "start_x_mm,start_y_mm,start_theta_deg,moves,answer0,answer1,answer2,right0,right1,right2,wrong_place,"
+       "stop,final_x_mm,final_y_mm,robot_ms,cpu_ms,reason\n";
+  for (const Exp4Trial& t : trials) {
+    o << t.start.x_mm << "," << t.start.y_mm << "," << algo::rad_to_deg(t.start.theta_rad) << "," << t.moves;
+    for (int k = 0; k <= kExp4MaxMoves; ++k)
+      o << "," << (k <= t.moves ? algo::place_answer_name(t.answer[k]) : "");
+    for (int k = 0; k <= kExp4MaxMoves; ++k) o << "," << (t.right_after[k] ? 1 : 0);
+    o << "," << (t.wrong_place ? 1 : 0) << "," << t.stop << "," << t.final_truth.x_mm << ","
+      << t.final_truth.y_mm << "," << t.robot_ms << "," << t.cpu_ms << ",\"" << t.reason << "\"\n";
+  }
+  return o.str();
 }
 
 std::string json_experiment4(const Exp4Summary& s) {

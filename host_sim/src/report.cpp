@@ -648,6 +648,7 @@ bool write_report(const ReportData& r, std::string* error) {
                            "\", \"other_variant\": " + json_variant(r, 1) + "}\n";
   if (!save(dir + "/results.json", json, error)) return false;
   if (!save(dir + "/exp3_trials.csv", exp3_csv(r), error)) return false;
+  if (!save(dir + "/exp4_trials.csv", experiment4_csv(r.exp4), error)) return false;
   return world_figure(r, dir + "/world.svg", error) && fig8(r, map, dir + "/fig8_scan_objects.svg", error) &&
          fig9(r, dir + "/fig9_samples.svg", error) &&
          fig12(r, dir + "/fig12_estimates.svg", dir + "/fig12_errors.svg", error);

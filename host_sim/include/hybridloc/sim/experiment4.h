@@ -42,6 +42,7 @@ struct Exp4Trial {
   algo::PlaceAnswer answer[kExp4MaxMoves + 1] = {};
   bool wrong_place = false;  // the final answer is localized, but not at the truth
   std::string stop;          // why it stopped: "localized", "not_localized", "no_free_path", ...
+  std::string reason;        // the final answer's reason (classify_answer)
   double robot_ms = 0.0;     // modelled (kExp4SweepMs, the drive), plus the CPU time
   double cpu_ms = 0.0;       // process CPU time of the localizer's calls
 };
@@ -83,5 +84,6 @@ class Experiment4 {
 
 Exp4Summary summarize_experiment4(const std::vector<Exp4Trial>& trials);
 std::string json_experiment4(const Exp4Summary& s);
+std::string experiment4_csv(const std::vector<Exp4Trial>& trials);  // DIR/exp4_trials.csv, one trial a row
 
 }  // namespace hybridloc::sim
