@@ -66,7 +66,8 @@ bool path_free(const PlaceMap& m, const Pose2& motion) {
   const double ux = motion.x_mm / d, uy = motion.y_mm / d;
   const double offsets[3] = {-kLookClearanceMm, 0.0, kLookClearanceMm};
   for (double off : offsets) {
-    for (double t = kLookPathStepMm; t <= d + kLookClearanceMm; t += kLookPathStepMm) {
+    // From the robot's own radius on: within it, a layout's cell is where the robot stands.
+    for (double t = kLookClearanceMm; t <= d + kLookClearanceMm; t += kLookPathStepMm) {
       const Point2 q = transform(
           m.pose, Point2{static_cast<float>(t * ux - off * uy), static_cast<float>(t * uy + off * ux)});
       if (cell_at(m, q) != Cell::kFree) return false;
@@ -75,12 +76,16 @@ bool path_free(const PlaceMap& m, const Pose2& motion) {
   return true;
 }
 
-// The same path in the robot's scan now (robot frame): no point ahead within kLookClearanceMm of it.
+// The same path in the robot's scan now (robot frame): no point ahead within kLookClearanceMm of it
+// (points within kLookClearanceMm of the robot are the robot itself).
 bool path_free_in_scan(Span<const Point2> scan_mm, const Pose2& motion) {
   const double d = std::hypot(motion.x_mm, motion.y_mm);
   if (!(d > 0.0)) return false;
   const double ux = motion.x_mm / d, uy = motion.y_mm / d;
+  const double self2 = static_cast<double>(kLookClearanceMm) * kLookClearanceMm;
   for (const Point2& p : scan_mm) {
+    // Within the robot's own radius: the robot itself (a laser sees the other unit's housing).
+    if (static_cast<double>(p.x_mm) * p.x_mm + static_cast<double>(p.y_mm) * p.y_mm < self2) continue;
     const double along = p.x_mm * ux + p.y_mm * uy;
     if (along <= 0.0) continue;  // behind the robot: not on the way
     const double t = along > d ? d : along;
@@ -173,7 +178,14 @@ SuggestedMotion LookAgain::suggest(const Map& map, const LocalizationResult& res
     for (std::size_t h = 0; h < kLookHeadings; ++h) {
       const double heading = wrap_angle_rad(2.0 * kPi * static_cast<double>(h) / kLookHeadings);
       const Pose2 motion{dist * std::cos(heading), dist * std::sin(heading), 0.0};
-      if (!path_free_in_scan(scan_mm, motion) || !path_free(a, motion) || !path_free(b, motion)) continue;
+      if (!path_free_in_scan(scan_mm, motion)) {
+        ++m.blocked_by_scan;
+        continue;
+      }
+      if (!path_free(a, motion) || !path_free(b, motion)) {
+        ++m.blocked_by_map;
+        continue;
+      }
       ++m.free_paths;
       const std::uint16_t n = differing(a, compose(m.pose_a, motion), b, compose(m.pose_b, motion));
       const bool better = n > best;  // ties: the shorter motion, tried first

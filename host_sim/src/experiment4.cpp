@@ -91,6 +91,9 @@ Exp4Trial Experiment4::trial(const Simulator& scene, const algo::Pose2& start,
         look_->suggest(map_, *result_, obs_.scan_mm.span(), algo::kLookDefaultFreeMm);
     if (m.verdict != algo::MotionVerdict::kSuggested && m.verdict != algo::MotionVerdict::kNewView) {
       t.stop = algo::motion_verdict_name(m.verdict);
+      if (m.verdict == algo::MotionVerdict::kNoFreePath)
+        t.stop +=
+            " (scan " + std::to_string(m.blocked_by_scan) + " map " + std::to_string(m.blocked_by_map) + ")";
       break;
     }
     if (!path_free(truth, m.motion)) {

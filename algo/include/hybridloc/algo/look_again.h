@@ -59,7 +59,7 @@ inline constexpr double kLookDistanceShares[kLookDistances] = {1.0 / 6.0, 1.0 / 
 inline constexpr std::size_t kLookRays = 72;          // expected-scan rays (every 5°)
 inline constexpr float kLookRayMaxMm = 8000.0f;       // a ray that hits nothing ends here
 inline constexpr float kLookRangeDiffMm = 300.0f;     // two expected ranges differ beyond this
-inline constexpr float kLookClearanceMm = 250.0f;     // the path keeps this far from the layouts
+inline constexpr float kLookClearanceMm = 250.0f;     // the robot's radius: the path keeps this far
 inline constexpr float kLookPathStepMm = 100.0f;      // the path is checked every this
 inline constexpr double kLookDefaultFreeMm = 1500.0;  // free distance when the caller gives none
 inline constexpr double kLookMinFreeMm = 300.0;
@@ -92,7 +92,9 @@ struct SuggestedMotion {
   std::uint16_t rays = kLookRays;
   std::uint16_t differing_rays = 0;      // after the motion
   std::uint16_t differing_rays_now = 0;  // at the answer's pose
-  std::uint16_t free_paths = 0;          // motions tried that were free in both layouts
+  std::uint16_t free_paths = 0;          // motions tried that were free in the scan and both maps
+  std::uint16_t blocked_by_scan = 0;     // motions tried that the scan now blocks
+  std::uint16_t blocked_by_map = 0;      // ... that the scan lets through but a place's map blocks
 };
 
 const char* motion_verdict_name(MotionVerdict v);  // "suggested", "no_other_place", ...
