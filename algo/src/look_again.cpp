@@ -132,9 +132,17 @@ Status Localizer::look_again(const Map& map, const Observation& obs, const Local
                                     config.fine, snapshots, &fine, node_factors);
   if (out->status != Status::kOk) return out->status;
   take_fine_pose(fine, out);
+  // The camera saw features but no object was recognized: as in a first look (laser_guess), the
+  // place is the laser's guess, never `localized` (the laser-only vetoes run too: guessed, unmapped).
+  std::uint8_t scope = kScopeObjects;
+  if (!obs.features.empty() && recognition_.recognized_labels.empty()) {
+    out->fallback = Fallback::kNothingRecognized;
+    out->best_fit_inliers = out->inlier_fraction;
+    scope |= kScopeLaserOnly;
+  }
   StepContext ctx = context(map, obs, config, recognition_, snapshots);
   run_refiners(ctx, kScopeObjects, out);
-  run_vetoes(ctx, kScopeObjects, out);
+  run_vetoes(ctx, scope, out);
   const std::size_t written =
       out->snapshots_written < snapshots.size() ? out->snapshots_written : snapshots.size();
   const std::uint16_t sample_node = out->handed_over ? out->filter_node : out->node;

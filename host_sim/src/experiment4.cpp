@@ -117,6 +117,10 @@ Exp4Trial Experiment4::trial(const Simulator& scene, const algo::Pose2& start,
   t.robot_ms += t.cpu_ms;
   t.final_truth = truth;
   t.reason = reason;
+  if (s == Status::kOk && a != algo::PlaceAnswer::kNotLocalized && result_->node < w.nodes.size()) {
+    t.final_node = result_->node;
+    t.final_estimate = algo::compose(w.nodes[result_->node].pose, result_->pose);
+  }
   return t;
 }
 
@@ -151,14 +155,17 @@ Exp4Summary summarize_experiment4(const std::vector<Exp4Trial>& trials) {
 std::string experiment4_csv(const std::vector<Exp4Trial>& trials) {
   std::ostringstream o;
   o << "start_x_mm,start_y_mm,start_theta_deg,moves,answer0,answer1,answer2,right0,right1,right2,wrong_place,"
-       "stop,final_x_mm,final_y_mm,robot_ms,cpu_ms,reason\n";
+       "stop,final_x_mm,final_y_mm,final_node,estimate_x_mm,estimate_y_mm,estimate_theta_deg,robot_ms,cpu_ms,"
+       "reason\n";
   for (const Exp4Trial& t : trials) {
     o << t.start.x_mm << "," << t.start.y_mm << "," << algo::rad_to_deg(t.start.theta_rad) << "," << t.moves;
     for (int k = 0; k <= kExp4MaxMoves; ++k)
       o << "," << (k <= t.moves ? algo::place_answer_name(t.answer[k]) : "");
     for (int k = 0; k <= kExp4MaxMoves; ++k) o << "," << (t.right_after[k] ? 1 : 0);
     o << "," << (t.wrong_place ? 1 : 0) << "," << t.stop << "," << t.final_truth.x_mm << ","
-      << t.final_truth.y_mm << "," << t.robot_ms << "," << t.cpu_ms << ",\"" << t.reason << "\"\n";
+      << t.final_truth.y_mm << "," << t.final_node << "," << t.final_estimate.x_mm << ","
+      << t.final_estimate.y_mm << "," << algo::rad_to_deg(t.final_estimate.theta_rad) << "," << t.robot_ms
+      << "," << t.cpu_ms << ",\"" << t.reason << "\"\n";
   }
   return o.str();
 }

@@ -35,6 +35,8 @@ inline constexpr double kExp4PathStepMm = 50.0;
 struct Exp4Trial {
   algo::Pose2 start;  // world
   algo::Pose2 final_truth;
+  algo::Pose2 final_estimate;  // world; meaningful when the final answer names a place
+  int final_node = -1;
   int moves = 0;
   // After 0, 1, 2 moves: the answer then (the last one when the trial stopped earlier) is localized
   // and within kWrongPlaceMm / kWrongPlaceDeg of the truth.
