@@ -7,7 +7,7 @@
 // and answers, saying which of the earlier places the new view ruled out. Up to kMaxLooks times in a
 // row; a localized or not_localized answer, or the limit, drops the state.
 //
-// All storage is inside the object (about 21 KB): keep it in static storage. No heap, no stdio.
+// All storage is inside the object (34,016 B on x86_64): keep it in static storage. No heap, no stdio.
 #pragma once
 
 #include <cstddef>
