@@ -91,9 +91,10 @@ Exp4Trial Experiment4::trial(const Simulator& scene, const algo::Pose2& start,
         look_->suggest(map_, *result_, obs_.scan_mm.span(), algo::kLookDefaultFreeMm);
     if (m.verdict != algo::MotionVerdict::kSuggested && m.verdict != algo::MotionVerdict::kNewView) {
       t.stop = algo::motion_verdict_name(m.verdict);
-      if (m.verdict == algo::MotionVerdict::kNoFreePath)
-        t.stop +=
-            " (scan " + std::to_string(m.blocked_by_scan) + " map " + std::to_string(m.blocked_by_map) + ")";
+      if (m.verdict == algo::MotionVerdict::kNoFreePath) {
+        t.stop_detail = "motions blocked by the scan " + std::to_string(m.blocked_by_scan) + ", by a map " +
+                        std::to_string(m.blocked_by_map);
+      }
       break;
     }
     if (!path_free(truth, m.motion)) {
@@ -155,15 +156,16 @@ Exp4Summary summarize_experiment4(const std::vector<Exp4Trial>& trials) {
 std::string experiment4_csv(const std::vector<Exp4Trial>& trials) {
   std::ostringstream o;
   o << "start_x_mm,start_y_mm,start_theta_deg,moves,answer0,answer1,answer2,right0,right1,right2,wrong_place,"
-       "stop,final_x_mm,final_y_mm,final_node,estimate_x_mm,estimate_y_mm,estimate_theta_deg,robot_ms,cpu_ms,"
+       "stop,stop_detail,final_x_mm,final_y_mm,final_node,estimate_x_mm,estimate_y_mm,estimate_theta_deg,"
+       "robot_ms,cpu_ms,"
        "reason\n";
   for (const Exp4Trial& t : trials) {
     o << t.start.x_mm << "," << t.start.y_mm << "," << algo::rad_to_deg(t.start.theta_rad) << "," << t.moves;
     for (int k = 0; k <= kExp4MaxMoves; ++k)
       o << "," << (k <= t.moves ? algo::place_answer_name(t.answer[k]) : "");
     for (int k = 0; k <= kExp4MaxMoves; ++k) o << "," << (t.right_after[k] ? 1 : 0);
-    o << "," << (t.wrong_place ? 1 : 0) << "," << t.stop << "," << t.final_truth.x_mm << ","
-      << t.final_truth.y_mm << "," << t.final_node << "," << t.final_estimate.x_mm << ","
+    o << "," << (t.wrong_place ? 1 : 0) << "," << t.stop << "," << t.stop_detail << "," << t.final_truth.x_mm
+      << "," << t.final_truth.y_mm << "," << t.final_node << "," << t.final_estimate.x_mm << ","
       << t.final_estimate.y_mm << "," << algo::rad_to_deg(t.final_estimate.theta_rad) << "," << t.robot_ms
       << "," << t.cpu_ms << ",\"" << t.reason << "\"\n";
   }

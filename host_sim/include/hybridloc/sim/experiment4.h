@@ -44,6 +44,7 @@ struct Exp4Trial {
   algo::PlaceAnswer answer[kExp4MaxMoves + 1] = {};
   bool wrong_place = false;  // the final answer is localized, but not at the truth
   std::string stop;          // why it stopped: "localized", "not_localized", "no_free_path", ...
+  std::string stop_detail;   // no_free_path: what blocked the motions
   std::string reason;        // the final answer's reason (classify_answer)
   double robot_ms = 0.0;     // modelled (kExp4SweepMs, the drive), plus the CPU time
   double cpu_ms = 0.0;       // process CPU time of the localizer's calls
