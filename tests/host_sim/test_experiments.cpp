@@ -27,7 +27,10 @@ std::string slurp(const std::string& path) {
 
 // Drops the timing fields, which differ from run to run.
 std::string without_timings(const std::string& json) {
-  return std::regex_replace(json, std::regex("\"localize_ms\": \\{[^}]*\\}"), "\"localize_ms\": {}");
+  const std::string a =
+      std::regex_replace(json, std::regex("\"localize_ms\": \\{[^}]*\\}"), "\"localize_ms\": {}");
+  // experiment4's robot time is modelled plus the CPU time; its CPU time is measured.
+  return std::regex_replace(a, std::regex("\"(robot|cpu)_ms_median\": [0-9.e+-]+"), "\"$1_ms_median\": 0");
 }
 
 bool run_main_job(const std::string& dir, std::uint64_t seed) {
@@ -55,15 +58,32 @@ TEST(Experiments, WritesTheReportTheJsonAndTheFiguresDeterministically) {
   CHECK(run_main_job(base + "/a", 3));
   CHECK(run_main_job(base + "/b", 3));
   for (const char* f : {"report.md", "results.json", "world.svg", "fig8_scan_objects.svg", "fig9_samples.svg",
-                        "fig12_estimates.svg", "fig12_errors.svg", "exp3_trials.csv"}) {
+                        "fig12_estimates.svg", "fig12_errors.svg", "exp3_trials.csv", "exp4_trials.csv"}) {
     CHECK_TRUE(std::filesystem::file_size(base + "/a/" + f) > 100);
   }
   const std::string ja = slurp(base + "/a/results.json"), jb = slurp(base + "/b/results.json");
-  for (const char* key :
-       {"\"variant\"", "\"experiment1\"", "\"experiment2\"", "\"experiment3\"", "\"true_node\"",
-        "\"estimated_node\"", "\"theta_deg\"", "\"correct_node_rate\"", "\"median_error\"", "\"mean_error\"",
-        "\"p95_error\"", "\"localize_ms\"", "\"positions\": 4", "\"localized_rate\"", "\"ambiguous_rate\"",
-        "\"not_localized_rate\"", "\"wrong_place_rate\""}) {
+  for (const char* key : {"\"variant\"",
+                          "\"experiment1\"",
+                          "\"experiment2\"",
+                          "\"experiment3\"",
+                          "\"true_node\"",
+                          "\"estimated_node\"",
+                          "\"theta_deg\"",
+                          "\"correct_node_rate\"",
+                          "\"median_error\"",
+                          "\"mean_error\"",
+                          "\"p95_error\"",
+                          "\"localize_ms\"",
+                          "\"positions\": 4",
+                          "\"localized_rate\"",
+                          "\"ambiguous_rate\"",
+                          "\"not_localized_rate\"",
+                          "\"wrong_place_rate\"",
+                          "\"experiment4\"",
+                          "\"localized_right_rate_by_moves\"",
+                          "\"moves_mean\"",
+                          "\"robot_ms_median\"",
+                          "\"cpu_ms_median\""}) {
     CHECK_TRUE(ja.find(key) != std::string::npos);
   }
   STRCMP_EQUAL(without_timings(ja).c_str(), without_timings(jb).c_str());
