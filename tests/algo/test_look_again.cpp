@@ -172,6 +172,42 @@ TEST(LookAgain, TheLooksEndAtTheLimit) {
   LONGS_EQUAL(kMaxLooks, g_look.looks_left());
 }
 
+TEST(LookAgain, TheFilterFromGivenSamplesRefusesBadOnes) {
+  observe(true, kStart, 25);
+  static FinePoseEstimator fine;
+  static Particle initial[kMaxParticles + 1];
+  FinePoseConfig cfg;
+  FinePoseResult r;
+  const Span<const Point2> scan = g_obs.scan_mm.span();
+  CHECK(fine.estimate_from(g_map, Span<const Particle>(), scan, cfg, Span<ParticleSnapshot>(), &r) ==
+        Status::kNoCandidates);
+  CHECK(fine.estimate_from(g_map, Span<const Particle>(initial, kMaxParticles + 1), scan, cfg,
+                           Span<ParticleSnapshot>(), &r) == Status::kCapacityExceeded);
+  // 100 samples around the truth in room "boxed", 100 at the same pose in "plain": the start's scan
+  // cannot tell the rooms apart, but the samples gather at the pose.
+  Rng rng(3);
+  for (int i = 0; i < 200; ++i) {
+    initial[i].x_mm = static_cast<float>(rng.normal(0.0, 100.0));
+    initial[i].y_mm = static_cast<float>(rng.normal(0.0, 100.0));
+    initial[i].theta_rad = static_cast<float>(rng.normal(0.0, 0.05));
+    initial[i].node = static_cast<std::uint8_t>(i % 2);
+  }
+  CHECK(fine.estimate_from(g_map, Span<const Particle>(initial, 200), scan, cfg, Span<ParticleSnapshot>(),
+                           &r) == Status::kOk);
+  DOUBLES_EQUAL(0.0, r.pose.x_mm, 30.0);
+  DOUBLES_EQUAL(0.0, r.pose.y_mm, 30.0);
+  initial[7].x_mm = NAN;
+  CHECK(fine.estimate_from(g_map, Span<const Particle>(initial, 200), scan, cfg, Span<ParticleSnapshot>(),
+                           &r) == Status::kNonFiniteInput);
+  initial[7].x_mm = 2.0f * static_cast<float>(kMaxSeedOffsetMm);
+  CHECK(fine.estimate_from(g_map, Span<const Particle>(initial, 200), scan, cfg, Span<ParticleSnapshot>(),
+                           &r) == Status::kOutOfRange);
+  initial[7].x_mm = 0.0f;
+  initial[7].node = 9;  // not a node of the map
+  CHECK(fine.estimate_from(g_map, Span<const Particle>(initial, 200), scan, cfg, Span<ParticleSnapshot>(),
+                           &r) == Status::kOutOfRange);
+}
+
 TEST(LookAgain, AMotionBeyondTheLimitDropsTheState) {
   LocalizerConfig cfg;
   first_look(cfg);
