@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <map>
 #include <sstream>
 
@@ -169,6 +170,38 @@ std::string experiment4_csv(const std::vector<Exp4Trial>& trials) {
       << t.final_estimate.y_mm << "," << algo::rad_to_deg(t.final_estimate.theta_rad) << "," << t.robot_ms
       << "," << t.cpu_ms << ",\"" << t.reason << "\"\n";
   }
+  return o.str();
+}
+
+std::string experiment4_markdown(const std::vector<Exp4Trial>& trials, const std::string& variant) {
+  const Exp4Summary e4 = summarize_experiment4(trials);
+  std::ostringstream md;
+  md << std::fixed;
+  md << "\n## Experiment 4: look again (at experiment 3's positions, " << variant
+     << " variant)\n\nWhile the answer is ambiguous the robot drives the suggested motion (free path checked "
+        "in "
+        "the world) and continues, at most "
+     << kExp4MaxMoves << " moves; " << e4.trials
+     << " positions.\n\n| after moves | 0 | 1 | 2 |\n|---|---|---|---|\n| localized and right |";
+  for (int k = 0; k <= kExp4MaxMoves; ++k)
+    md << " " << std::setprecision(1) << 100.0 * e4.localized_right_rate_by_moves[k] << " % |";
+  md << "\n\nWrong place " << std::setprecision(1) << 100.0 * e4.wrong_place_rate << " %, moves "
+     << std::setprecision(2) << e4.moves_mean << " on average; robot time median " << std::setprecision(1)
+     << e4.robot_ms_median / 1000.0 << " s (modelled: " << kExp4SweepMs / 1000.0 << " s a sweep, "
+     << std::setprecision(0) << kExp4DriveMmPerS << " mm/s), CPU median " << std::setprecision(1)
+     << e4.cpu_ms_median << " ms. Stopped:";
+  for (std::size_t i = 0; i < e4.stops.size(); ++i)
+    md << (i > 0 ? "," : "") << " " << e4.stops[i].second << " " << e4.stops[i].first;
+  md << ".\n";
+  return md.str();
+}
+
+std::string experiment4_line(const Exp4Summary& s) {
+  std::ostringstream o;
+  o << "experiment 4 (look again): localized and right " << 100.0 * s.localized_right_rate_by_moves[0]
+    << " / " << 100.0 * s.localized_right_rate_by_moves[1] << " / "
+    << 100.0 * s.localized_right_rate_by_moves[2] << " % after 0 / 1 / 2 moves, wrong place "
+    << 100.0 * s.wrong_place_rate << " %, moves " << s.moves_mean << " on average";
   return o.str();
 }
 

@@ -479,13 +479,7 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
     rep.camera_note = note.str();
     log << "rendered camera: " << rep.camera_note << "\n";
   }
-  {
-    const Exp4Summary e4 = summarize_experiment4(rep.exp4);
-    log << "experiment 4 (look again): localized and right " << 100.0 * e4.localized_right_rate_by_moves[0]
-        << " / " << 100.0 * e4.localized_right_rate_by_moves[1] << " / "
-        << 100.0 * e4.localized_right_rate_by_moves[2] << " % after 0 / 1 / 2 moves, wrong place "
-        << 100.0 * e4.wrong_place_rate << " %, moves " << e4.moves_mean << " on average\n";
-  }
+  log << experiment4_line(summarize_experiment4(rep.exp4)) << "\n";
   rep.run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
   if (!write_report(rep, error)) return false;
   log << "wrote " << opt.out_dir << "/report.md, results.json and figures\n";

@@ -619,23 +619,7 @@ bool write_report(const ReportData& r, std::string* error) {
   md << "\n![Fig. 12 analog: estimates](fig12_estimates.svg)\n\n![Fig. 12 analog: "
         "errors](fig12_errors.svg)\n";
 
-  {
-    const Exp4Summary e4 = summarize_experiment4(r.exp4);
-    md << "\n## Experiment 4: look again (at experiment 3's positions, " << vp
-       << " variant)\n\nWhile the answer is ambiguous the robot drives the suggested motion (free path "
-          "checked in the world) and continues, at most "
-       << kExp4MaxMoves << " moves; " << e4.trials
-       << " positions.\n\n| after moves | 0 | 1 | 2 |\n|---|---|---|---|\n| localized and right |";
-    for (int k = 0; k <= kExp4MaxMoves; ++k)
-      md << " " << fmt(100.0 * e4.localized_right_rate_by_moves[k], 1) << " % |";
-    md << "\n\nWrong place " << fmt(100.0 * e4.wrong_place_rate, 1) << " %, moves " << fmt(e4.moves_mean, 2)
-       << " on average; robot time median " << fmt(e4.robot_ms_median / 1000.0, 1)
-       << " s (modelled: " << fmt(kExp4SweepMs / 1000.0, 1) << " s a sweep, " << fmt(kExp4DriveMmPerS, 0)
-       << " mm/s), CPU median " << fmt(e4.cpu_ms_median, 1) << " ms. Stopped:";
-    for (std::size_t i = 0; i < e4.stops.size(); ++i)
-      md << (i > 0 ? "," : "") << " " << e4.stops[i].second << " " << e4.stops[i].first;
-    md << ".\n";
-  }
+  md << experiment4_markdown(r.exp4, vp);
   if (!save(dir + "/report.md", md.str(), error)) return false;
   const std::string json = "{\"variant\": \"" + vp + "\", \"experiment1\": " + json_single(r.exp1[0]) +
                            ", \"experiment2\": " + json_single(r.exp2[0]) +

@@ -88,5 +88,8 @@ class Experiment4 {
 Exp4Summary summarize_experiment4(const std::vector<Exp4Trial>& trials);
 std::string json_experiment4(const Exp4Summary& s);
 std::string experiment4_csv(const std::vector<Exp4Trial>& trials);  // DIR/exp4_trials.csv, one trial a row
+// report.md's section (`variant`: the fine-pose variant's name), and the line the run prints.
+std::string experiment4_markdown(const std::vector<Exp4Trial>& trials, const std::string& variant);
+std::string experiment4_line(const Exp4Summary& s);
 
 }  // namespace hybridloc::sim
