@@ -164,7 +164,14 @@ SuggestedMotion LookAgain::suggest(const Map& map, const LocalizationResult& res
   SuggestedMotion m;
   m.node_a = result.node;
   m.pose_a = result.pose;
-  if (result.node >= map.node_count() || !other_place(map, result, &m.node_b, &m.pose_b)) return m;
+  if (result.node >= map.node_count()) return m;
+  // No other place (every recognized object has a twin, the layout explains too little, ...): the
+  // longest free motion all the same, for a new view (b is a itself: no ray can differ).
+  m.has_other = other_place(map, result, &m.node_b, &m.pose_b);
+  if (!m.has_other) {
+    m.node_b = m.node_a;
+    m.pose_b = m.pose_a;
+  }
   if (!(free_mm >= kLookMinFreeMm)) free_mm = kLookMinFreeMm;
   PlaceMap a, b;  // about 1.3 KB each
   place_map(map, m.node_a, m.pose_a, &a);

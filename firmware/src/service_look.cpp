@@ -180,6 +180,10 @@ void LocalizationService::write_suggestion(JsonWriter& out) {
   } else if (m.verdict == algo::MotionVerdict::kNoFreePath) {
     std::snprintf(look_why_, sizeof look_why_,
                   "no straight path is free in the scan and in the map around both %s and %s", a, b);
+  } else if (m.verdict == algo::MotionVerdict::kNewView && !m.has_other) {
+    std::snprintf(look_why_, sizeof look_why_,
+                  "no other place to tell %s from: the longest free motion, for a new view of the objects",
+                  a);
   } else if (m.verdict == algo::MotionVerdict::kNewView) {
     std::snprintf(look_why_, sizeof look_why_,
                   "no free motion makes the expected scans of %s and %s differ more than here (%u of %u "
@@ -198,7 +202,12 @@ void LocalizationService::write_suggestion(JsonWriter& out) {
     out.field("distance_mm", m.distance_mm, 1);
   }
   out.field("between", a);
-  out.field("and", b);
+  out.key("and");  // null: no other place, the motion is for a new view
+  if (m.has_other) {
+    out.string(b);
+  } else {
+    out.null();
+  }
   out.field("why", look_why_);
   out.end_object();
 }

@@ -116,6 +116,7 @@ TEST(LookAgain, TwoLookAlikePlacesAreToldApartAfterTheSuggestedMove) {
   // The suggestion: a free straight path behind the partition, where the expected scans differ.
   const SuggestedMotion m = g_look.suggest(g_map, g_result, g_obs.scan_mm.span(), 4000.0);
   CHECK(m.verdict == MotionVerdict::kSuggested);
+  CHECK(m.has_other);
   CHECK(m.node_a != m.node_b);
   CHECK(m.differing_rays > m.differing_rays_now + 10);
   CHECK(m.distance_mm > 0.0 && m.distance_mm <= 4000.0 + 1e-6);

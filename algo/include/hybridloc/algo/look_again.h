@@ -74,7 +74,7 @@ struct LookPlace {
 
 enum class MotionVerdict : std::uint8_t {
   kSuggested,     // a motion with differing expected scans
-  kNoOtherPlace,  // nothing to tell apart
+  kNoOtherPlace,  // no map node to look in (not an answer of this map)
   kNoFreePath,    // no direction is free for even the shortest distance, in the scan and both maps
   kNewView,       // free paths, but none where the expected scans differ more than here: the
                   // longest one, for a new view (of the objects, too)
@@ -87,6 +87,7 @@ struct SuggestedMotion {
   double distance_mm = 0.0;
   std::uint16_t node_a = 0;  // the two places told apart (a: the answer's)
   Pose2 pose_a;
+  bool has_other = false;  // false: b is a (no other place), the motion is for a new view
   std::uint16_t node_b = 0;
   Pose2 pose_b;
   std::uint16_t rays = kLookRays;
