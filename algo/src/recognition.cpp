@@ -162,8 +162,59 @@ Status Recognizer::recognize_node(const Map& map, const Observation& obs, std::u
                                 &result->vicinity_probability));
     result->has_vicinity = true;
     result->candidate = result->vicinity_probability >= config.vicinity_threshold;
+    if (!result->candidate && nc >= 3) {
+      HL_TRY(drop_inconsistent_object(scene_centroids_mm, node_centroids_mm, config, result));
+    }
   } else {
     result->candidate = nc == 1;  // one common object: no vicinity, kept (paper §III-A)
+  }
+  return Status::kOk;
+}
+
+// Three or more common objects whose arrangement disagrees with the node's (eq. 1 below the
+// threshold): the one object without which the others agree best is taken out (typically a twin seen
+// from another place), with its matches, when the rest then pass. One at a time, down to two objects.
+// A node that two or more objects place consistently is stronger evidence than a node of one common
+// object, which stays a candidate without any check (paper §III-A).
+Status Recognizer::drop_inconsistent_object(Point3* scene_centroids_mm, Point3* node_centroids_mm,
+                                            const RecognitionConfig& config, NodeRecognition* result) {
+  while (!result->candidate && result->common_objects.size() >= 3) {
+    const std::size_t nc = result->common_objects.size();
+    float best_p = -1.0f;
+    std::size_t best_out = 0;
+    Point3 scene[kMaxObjectsPerNode];
+    Point3 node[kMaxObjectsPerNode];
+    for (std::size_t out = 0; out < nc; ++out) {
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < nc; ++i) {
+        if (i == out) continue;
+        scene[k] = scene_centroids_mm[i];
+        node[k] = node_centroids_mm[i];
+        ++k;
+      }
+      float p = 0.0f;
+      HL_TRY(vicinity_probability(Span<const Point3>(scene, k), Span<const Point3>(node, k), config, &p));
+      if (p > best_p) {
+        best_p = p;
+        best_out = out;
+      }
+    }
+    if (best_p < config.vicinity_threshold) return Status::kOk;  // no single object explains it
+    const std::uint16_t dropped = result->common_objects[best_out];
+    for (std::size_t i = best_out; i + 1 < nc; ++i) {
+      result->common_objects[i] = result->common_objects[i + 1];
+      scene_centroids_mm[i] = scene_centroids_mm[i + 1];
+      node_centroids_mm[i] = node_centroids_mm[i + 1];
+    }
+    result->common_objects.pop_back();
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < result->matches.size(); ++i) {
+      if (result->matches[i].object != dropped) result->matches[kept++] = result->matches[i];
+    }
+    (void)result->matches.resize_down(kept);  // kept <= size
+    result->vicinity_probability = best_p;
+    result->candidate = true;
+    ++result->objects_dropped;
   }
   return Status::kOk;
 }

@@ -126,12 +126,18 @@ void add_object(std::uint16_t node, const Pose2& node_pose, int object, Rng& rng
   g_map_world_object[index] = object;
 }
 
-const Pose2 kNodePose[4] = {
-    {0.0, 0.0, 0.0}, {2500.0, 500.0, kPi / 2}, {-2500.0, 0.0, kPi}, {0.0, 2000.0, -kPi / 4}};
+const Pose2 kNodePose[5] = {{0.0, 0.0, 0.0},
+                            {2500.0, 500.0, kPi / 2},
+                            {-2500.0, 0.0, kPi},
+                            {0.0, 2000.0, -kPi / 4},
+                            {-1000.0, -1500.0, kPi / 3}};
 const Pose2 kRobotPose{600.0, 200.0, deg_to_rad(30.0)};
 
 // n0: A, B, C, chair-1, chair-2, tiny; n1: A, B, E; n2: C, E;
-// n3: A and a B moved 400 mm away from A (a wrong configuration).
+// n3: A and a B moved 400 mm away from A (a wrong configuration);
+// n4: A, C and the moved B (two objects where they are, one that disagrees), its
+// features drawn from a generator of its own so that the other nodes and the scene
+// stay as they were.
 void make_map(Rng& rng) {
   g_map.clear();
   const int objects[4][6] = {{kA, kB, kC, kChair1, kChair2, kTiny},
@@ -146,6 +152,10 @@ void make_map(Rng& rng) {
       if (o >= 0) add_object(node, kNodePose[n], o, rng);
     }
   }
+  Rng own(41);
+  std::uint16_t n4 = 0;
+  CHECK(add_node("n4", &n4) == Status::kOk);
+  for (int o : {kA, kC, kBDisplaced}) add_object(n4, kNodePose[4], o, own);
   CHECK(g_map.finalize() == Status::kOk);
 }
 
@@ -292,6 +302,30 @@ TEST(Recognition, WrongConfigurationGetsALowVicinityProbability) {
   CHECK(n1 != nullptr);
   CHECK(n1->candidate);
   CHECK(n1->vicinity_probability > 0.8f);
+}
+
+TEST(Recognition, AnObjectThatDisagreesIsDroppedWhenTheOthersAgree) {
+  // Under the same lenient gates n4's A, C and the moved B are all matched; with all
+  // three the arrangement disagrees (p below 0.5), without B it agrees: n4 stays a
+  // candidate with A and C, B's matches are gone.
+  RecognitionConfig lenient;
+  lenient.pair_sigma_mm = 250.0f;
+  lenient.pair_max_diff_mm = 750.0f;
+  lenient.depth_sigma_mm_at_1m = 0.0f;
+  CHECK(g_recognizer.recognize(g_map, g_obs, lenient, &g_result) == Status::kOk);
+  const NodeRecognition* n4 = find_node(4);
+  CHECK(n4 != nullptr);
+  LONGS_EQUAL(1, n4->objects_dropped);
+  LONGS_EQUAL((1u << kA) | (1u << kC), common_set(*n4));
+  CHECK(n4->candidate);
+  CHECK(n4->vicinity_probability > 0.8f);
+  for (const FeatureMatch& m : n4->matches) CHECK(g_map_world_object[m.object] != kBDisplaced);
+  CHECK(n4->matches.size() >= 2 * 20);
+  // Two objects that disagree are not rescued: n3 is still dropped (the test above).
+  const NodeRecognition* n3 = find_node(3);
+  CHECK(n3 != nullptr);
+  CHECK_FALSE(n3->candidate);
+  LONGS_EQUAL(0, n3->objects_dropped);
 }
 
 TEST(Recognition, ClutterOnlyGivesNoCandidates) {

@@ -9,7 +9,9 @@
 // recognized in that node. A node with >= 1 recognized object is a "common
 // objects" node; its vicinity probability (eq. 1-2) decides whether it stays a
 // candidate (>= threshold); a node with exactly one common object has no
-// vicinity probability and stays a candidate.
+// vicinity probability and stays a candidate. With three or more common objects
+// below the threshold, the one object without which the rest agree is dropped
+// (a twin seen from elsewhere) when the rest then pass.
 #pragma once
 
 #include <cstdint>
@@ -61,6 +63,9 @@ struct NodeRecognition {
   bool has_vicinity = false;                                       // false when fewer than two common objects
   float vicinity_probability = 0.0f;                               // eq. 1, valid when has_vicinity
   bool candidate = false;                                          // survives the vicinity threshold
+  // Common objects taken out because the others agreed without them (eq. 1 below the threshold with
+  // them, at or above it without: recognition.cpp, drop_inconsistent_object).
+  std::uint8_t objects_dropped = 0;
 };
 
 struct RecognitionResult {
@@ -143,6 +148,8 @@ class Recognizer {
  private:
   Status recognize_node(const Map& map, const Observation& obs, std::uint16_t node,
                         const RecognitionConfig& config, NodeRecognition* result, std::uint32_t* overflows);
+  Status drop_inconsistent_object(Point3* scene_centroids_mm, Point3* node_centroids_mm,
+                                  const RecognitionConfig& config, NodeRecognition* result);
   void load_object(const Map& map, std::uint16_t object);
   void match_object(const Map& map, const Observation& obs, std::uint16_t object,
                     const RecognitionConfig& config, std::uint32_t* overflows);
