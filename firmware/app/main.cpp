@@ -18,6 +18,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -36,6 +37,13 @@
 
 namespace hybridloc::firmware {
 namespace {
+
+// The CPU time of the calling thread (the service's), microseconds.
+std::uint64_t thread_cpu_us() {
+  timespec t{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) != 0) return 0;
+  return static_cast<std::uint64_t>(t.tv_sec) * 1000000u + static_cast<std::uint64_t>(t.tv_nsec) / 1000u;
+}
 
 struct Args {
   const char* board = nullptr;
@@ -280,6 +288,7 @@ int run(int argc, char** argv) {
   boot(a, board, s);
   allocation_counter_arm();
   s.service.set_allocation_probe(&allocations_after_boot);
+  s.service.set_cpu_clock(&thread_cpu_us);
   const int code = serve_channel(a, s, stop_fd);
   const int signo = stop_signal(stop_fd);
   if (signo != 0) std::fprintf(stderr, "hybridloc-fw: %s: stopped\n", stop_signal_name(signo));

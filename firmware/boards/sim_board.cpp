@@ -15,6 +15,7 @@
 // inside AllocationCounterPause (drives, feature camera), so `allocations_after_boot` counts only
 // what the firmware itself allocates.
 #include <stdlib.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -52,9 +53,31 @@
 namespace hybridloc::firmware {
 namespace {
 
+// The CPU time of the calling thread, microseconds.
+std::uint64_t thread_cpu_us() {
+  timespec t{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) != 0) return 0;
+  return static_cast<std::uint64_t>(t.tv_sec) * 1000000u + static_cast<std::uint64_t>(t.tv_nsec) / 1000u;
+}
+
+// Adds the CPU time of its scope (the simulated world's work in the service's thread) to a total.
+class SimulatedCpu {
+ public:
+  explicit SimulatedCpu(std::uint64_t* total_us) : total_us_(total_us), start_us_(thread_cpu_us()) {}
+  ~SimulatedCpu() { *total_us_ += thread_cpu_us() - start_us_; }
+  SimulatedCpu(const SimulatedCpu&) = delete;
+  SimulatedCpu& operator=(const SimulatedCpu&) = delete;
+
+ private:
+  std::uint64_t* total_us_;
+  std::uint64_t start_us_;
+};
+
 class SimFeatureCamera final : public FeatureCamera {
  public:
-  void bind(const sim::Simulator* simulator, const algo::Pose2* pose, std::uint8_t directions) {
+  void bind(const sim::Simulator* simulator, const algo::Pose2* pose, std::uint8_t directions,
+            std::uint64_t* simulated_cpu_us) {
+    cpu_us_ = simulated_cpu_us;
     sim_ = simulator;
     pose_ = pose;
     directions_ = directions == 0 ? 1 : directions;
@@ -69,6 +92,7 @@ class SimFeatureCamera final : public FeatureCamera {
     long k = std::lround(pan_rad / step) % directions_;
     if (k < 0) k += directions_;
     AllocationCounterPause pause;  // the simulated world, not the firmware
+    const SimulatedCpu cpu(cpu_us_);
     features_ = sim_->observe_features(*pose_, rng_, &truth_);
     Status s = Status::kOk;
     for (std::size_t i = 0; i < features_.size(); ++i) {
@@ -81,6 +105,7 @@ class SimFeatureCamera final : public FeatureCamera {
  private:
   const sim::Simulator* sim_ = nullptr;
   const algo::Pose2* pose_ = nullptr;
+  std::uint64_t* cpu_us_ = nullptr;
   std::uint8_t directions_ = 8;
   bool unplugged_ = false;
   algo::Rng rng_{20261215};
@@ -93,14 +118,16 @@ class SimFeatureCamera final : public FeatureCamera {
 class PanFollowingSource final : public sim::SimFrameSource {
  public:
   PanFollowingSource(const sim::Renderer& renderer, std::function<algo::Pose2()> pose,
-                     std::function<double()> pan_rad, int directions)
-      : source_(renderer),
+                     std::function<double()> pan_rad, int directions, std::uint64_t* simulated_cpu_us)
+      : cpu_us_(simulated_cpu_us),
+        source_(renderer),
         pose_(std::move(pose)),
         pan_rad_(std::move(pan_rad)),
         directions_(directions < 1 ? 1 : directions) {}
 
   Status fill(std::uint32_t index, hal::GrayImageRef& left, hal::GrayImageRef& right) override {
     AllocationCounterPause pause;  // the simulated world, not the firmware
+    const SimulatedCpu cpu(cpu_us_);
     const double step = 2.0 * kPi / directions_;
     long k = std::lround(pan_rad_() / step) % directions_;
     if (k < 0) k += directions_;
@@ -109,6 +136,7 @@ class PanFollowingSource final : public sim::SimFrameSource {
   }
 
  private:
+  std::uint64_t* cpu_us_;
   sim::RenderedFrameSource source_;
   std::function<algo::Pose2()> pose_;
   std::function<double()> pan_rad_;
@@ -140,7 +168,7 @@ class SimBoard final : public Board, public SimControls {
       geometry_.lasers.mounts[u] = hal::LaserMount{m.x_mm, m.y_mm, m.theta_rad};
     }
     geometry_.directions = static_cast<std::uint8_t>(world_.camera.directions);
-    camera_.bind(&*sim_, &pose_, geometry_.directions);
+    camera_.bind(&*sim_, &pose_, geometry_.directions, &simulated_cpu_us_);
     const char* c = options.sim_camera;
     if (c == nullptr || std::strcmp(c, "rendered") == 0) {
       rendered_ = true;
@@ -216,12 +244,14 @@ class SimBoard final : public Board, public SimControls {
   const BoardGeometry& geometry() const override { return geometry_; }
   std::uint64_t now_us() const override { return clock_.now_us(); }
   const hal::Odometry* odometry() const override { return &odometry_; }
+  std::uint64_t simulated_cpu_us() const override { return simulated_cpu_us_; }
 
   void pump(std::uint32_t ms) override {
     for (std::uint32_t i = 0; i < (ms == 0 ? 1 : ms); ++i) {
       if (pan_tilt_) (void)pan_tilt_->service(0);
       {
         AllocationCounterPause pause;
+        const SimulatedCpu cpu(&simulated_cpu_us_);
         if (reboot_pending_ && drives_ && drives_->drive(kSimPanNode) != nullptr &&
             drives_->drive(kSimPanNode)->counters().set_points >= reboot_after_set_points_) {
           drives_->drive(kSimPanNode)->reboot(clock_.now_us());
@@ -358,7 +388,7 @@ class SimBoard final : public Board, public SimControls {
           const sim::SimCia402Drive* d = drives_ ? drives_->drive(kSimPanNode) : nullptr;
           return d != nullptr ? d->position() / kCountsPerRad : 0.0;
         },
-        cam.directions);
+        cam.directions, &simulated_cpu_us_);
     sim::SimV4l2Config dc;
     dc.path = kCameraPath;
     dc.width_px = static_cast<std::uint32_t>(2 * cam.image_width_px);
@@ -382,7 +412,8 @@ class SimBoard final : public Board, public SimControls {
   BoardGeometry geometry_;
   void set_message(const char* text) { std::snprintf(message_, sizeof message_, "%s", text); }
 
-  char message_[256] = {};  // fixed: set while serving, so no heap
+  char message_[256] = {};              // fixed: set while serving, so no heap
+  std::uint64_t simulated_cpu_us_ = 0;  // the simulated cameras' CPU time in the service's thread
   bool started_ = false;
 
   hal::ManualClock clock_{1000000};  // the drives' stepped time

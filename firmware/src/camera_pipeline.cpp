@@ -85,6 +85,11 @@ Status CameraPipeline::init(Span<const std::uint8_t> eigenspace, Span<const char
 Status CameraPipeline::view(hal::StereoCamera& camera, double pan_rad, double tilt_rad,
                             std::uint32_t timeout_ms, VectorRef<algo::Feature>& out,
                             VectorRef<std::uint16_t>* keypoint_of) {
+  HL_TRY(capture(camera, timeout_ms));
+  return extract(pan_rad, tilt_rad, out, keypoint_of);
+}
+
+Status CameraPipeline::capture(hal::StereoCamera& camera, std::uint32_t timeout_ms) {
   if (!ready_) return Status::kInvalidArgument;
   counters_.keypoints = 0;
   counters_.features = 0;
@@ -100,6 +105,12 @@ Status CameraPipeline::view(hal::StereoCamera& camera, double pan_rad, double ti
     ++counters_.capture_errors;
     return c;
   }
+  return Status::kOk;
+}
+
+Status CameraPipeline::extract(double pan_rad, double tilt_rad, VectorRef<algo::Feature>& out,
+                               VectorRef<std::uint16_t>* keypoint_of) {
+  if (!ready_) return Status::kInvalidArgument;
   const hal::StereoFrameRef* frame = &raw_;
   if (rectify_) {
     if (raw_.left().width_px() != rectify_left_.width_px() ||

@@ -61,14 +61,6 @@ void LocalizationService::boot(Board& board, const ServiceConfig& config, const 
   start_pan_tilt();
 }
 
-Status LocalizationService::view_features(FeatureCamera* fc, double pan_rad, double tilt_rad) {
-  view_features_.clear();
-  keypoint_of_.clear();
-  if (fc != nullptr) return fc->features(pan_rad, tilt_rad, view_features_);
-  return camera_.view(*board_->camera(), pan_rad, tilt_rad, config_.capture_timeout_ms, view_features_,
-                      sweep_records_ ? &keypoint_of_ : nullptr);
-}
-
 void LocalizationService::start_pan_tilt() {
   hal::PanTilt* pt = board_->pan_tilt();
   if (pt == nullptr) return;
@@ -240,32 +232,6 @@ void LocalizationService::note_degraded(const char* what) {
   (void)degraded_.push_back(what);
 }
 
-Status LocalizationService::move_and_settle(double pan_rad, double tilt_rad) {
-  hal::PanTilt& pt = *board_->pan_tilt();
-  const std::uint32_t failed_before = pt.status().counters.moves_failed;
-  HL_TRY(pt.move_to(pan_rad, tilt_rad));
-  const std::uint64_t deadline_us =
-      board_->now_us() + static_cast<std::uint64_t>(config_.move_timeout_ms) * 1000u;
-  while (pt.busy()) {
-    if (board_->now_us() >= deadline_us) return Status::kTimeout;
-    board_->pump(1);
-  }
-  // A drive that faulted or rebooted during the move may be back up already (auto recovery): the
-  // move counts as failed all the same.
-  if (pt.status().counters.moves_failed != failed_before) return Status::kDeviceFault;
-  if (pt.status().state != hal::PanTiltState::kReady) {
-    return pt.status().error != Status::kOk ? pt.status().error : Status::kDeviceFault;
-  }
-  const std::uint64_t settled_us = board_->now_us() + static_cast<std::uint64_t>(config_.settle_ms) * 1000u;
-  while (board_->now_us() < settled_us) board_->pump(1);
-  // The read-back after settling must be where we asked.
-  if (std::fabs(algo::wrap_angle_rad(pt.status().axes[0].position_rad - pan_rad)) > kReachedToleranceRad ||
-      std::fabs(pt.status().axes[1].position_rad - tilt_rad) > kReachedToleranceRad) {
-    return Status::kDeviceFault;
-  }
-  return Status::kOk;
-}
-
 Status LocalizationService::latest_scan(hal::LaserScanner& laser, hal::LaserScan* scan) {
   // The newest scan buffered (a failed read leaves *scan as it was), or the next one.
   bool got = false;
@@ -367,70 +333,12 @@ Status LocalizationService::merged_scan(bool fresh, bool allow_single) {
   return s;
 }
 
-void LocalizationService::collect_features() {
-  FeatureCamera* fc = board_->feature_camera();
-  hal::PanTilt* pt = board_->pan_tilt();
-  if (fc == nullptr && board_->camera() == nullptr) {
-    note_degraded("camera absent: no camera features");
-    return;
-  }
-  if (fc == nullptr && !camera_.ready()) {
-    note_degraded(camera_reason_[0] != '\0' ? camera_reason_ : "camera path not ready");
-    return;
-  }
-  if (pt != nullptr && pt->status().state != hal::PanTiltState::kReady) start_pan_tilt();  // recovery
-  bool mount_ok = pt != nullptr && pt->status().state == hal::PanTiltState::kReady;
-  if (!mount_ok) note_degraded("pan/tilt down: one view in the direction it points");
-  const BoardGeometry& g = board_->geometry();
-  const std::size_t n =
-      g.directions == 0 ? 1 : (g.directions > kMaxViewDirections ? kMaxViewDirections : g.directions);
-  for (std::size_t k = 0; k < n; ++k) {
-    if (mount_ok) {
-      double pan = 2.0 * kPi * static_cast<double>(k) / static_cast<double>(n);
-      while (pan >= config_.pan_min_rad + 2.0 * kPi) pan -= 2.0 * kPi;
-      while (pan < config_.pan_min_rad) pan += 2.0 * kPi;
-      if (move_and_settle(pan, g.tilt_rad) != Status::kOk) {
-        // Once more: a rebooted or reset drive is brought up again by the mount's own recovery.
-        ++counters_.moves_repeated;
-        const std::uint64_t deadline_us =
-            board_->now_us() + static_cast<std::uint64_t>(config_.enable_timeout_ms) * 1000u;
-        while (pt->status().state != hal::PanTiltState::kReady && board_->now_us() < deadline_us)
-          board_->pump(1);
-        if (pt->status().state == hal::PanTiltState::kReady &&
-            move_and_settle(pan, g.tilt_rad) == Status::kOk) {
-          note_degraded("pan/tilt: a move failed during the sweep and was repeated");
-        } else {
-          mount_ok = false;
-          note_degraded("pan/tilt failed during the sweep: the directions reached so far");
-          if (k > 0) break;
-        }
-      }
-    } else if (k > 0) {
-      break;
-    }
-    const double pan_rad = pt != nullptr ? pt->status().axes[0].position_rad : 0.0;
-    const double tilt_rad = pt != nullptr ? pt->status().axes[1].position_rad : 0.0;
-    const Status s = view_features(fc, pan_rad, tilt_rad);
-    if (s != Status::kOk && s != Status::kCapacityExceeded) {
-      ++counters_.views_failed;
-      note_degraded("camera down: no camera features");
-      break;
-    }
-    ++views_taken_;
-    if (sweep_records_) {
-      record_view(k, pan_rad, tilt_rad);
-      if (!recorder_.recording()) break;  // the file failed: the rest of the sweep is not recorded
-      continue;
-    }
-    for (const algo::Feature& f : view_features_) {
-      if (observation_.features.push_back(f) != Status::kOk) ++counters_.features_dropped;
-    }
-  }
-}
-
 void LocalizationService::localize(JsonWriter& out) {
+  if (!begin_sweep(out)) return;  // a bad "sweep" is refused (service_sweep.cpp)
   ++counters_.localizations;
   const std::uint64_t start_us = board_->now_us();
+  cpu_start_us_ = cpu_clock_ != nullptr ? cpu_clock_() : 0;
+  sim_cpu_start_us_ = board_->simulated_cpu_us();
   degraded_.clear();
   views_taken_ = 0;
   observation_.features.clear();
@@ -441,7 +349,8 @@ void LocalizationService::localize(JsonWriter& out) {
     o.status = Status::kMapNotFinalized;
   } else {
     collect();
-    o = run_localizer();
+    // A sweep cut short answered already: the localizer ran on what it saw (service_sweep.cpp).
+    o = sweep_.decided ? sweep_.outcome : run_localizer();
   }
   // Not localized: `reason` already says why (no map, no scan, the localizer's refusal).
   if (o.status == Status::kOk) o.answer = algo::classify_answer(o.status, result_, &o.reason);
@@ -488,6 +397,13 @@ void LocalizationService::count_answer(algo::PlaceAnswer answer) {
   }
 }
 
+std::uint64_t LocalizationService::cpu_used_us() const {
+  if (cpu_clock_ == nullptr) return 0;
+  const std::uint64_t used = cpu_clock_() - cpu_start_us_;
+  const std::uint64_t simulated = board_->simulated_cpu_us() - sim_cpu_start_us_;
+  return simulated < used ? used - simulated : 0;
+}
+
 void LocalizationService::write_answer(JsonWriter& out, const Outcome& o, std::uint64_t start_us) {
   out.begin_object();
   out.field("status", algo::place_answer_name(o.answer));
@@ -505,9 +421,20 @@ void LocalizationService::write_answer(JsonWriter& out, const Outcome& o, std::u
   for (const char* d : degraded_) out.string(d);
   out.end_array();
   out.field_int("views", views_taken_);
+  out.field_int("views_planned", sweep_.planned);   // the directions of a whole sweep
+  out.field_bool("stopped_early", sweep_.decided);  // the sweep was cut short: the answer was decided
   out.field_int("scene_features", static_cast<std::int64_t>(observation_.features.size()));
   out.field_int("scan_points", static_cast<std::int64_t>(observation_.scan_mm.size()));
-  out.field("ms", static_cast<double>(board_->now_us() - start_us) / 1000.0, 1);
+  // The robot's time (the board's clock from the request to the answer) and the CPU time apart.
+  const double robot_ms = static_cast<double>(board_->now_us() - start_us) / 1000.0;
+  out.field("ms", robot_ms, 1);
+  out.field("robot_ms", robot_ms, 1);
+  out.key("cpu_ms");
+  if (cpu_clock_ != nullptr) {
+    out.number(static_cast<double>(cpu_used_us()) / 1000.0, 1);
+  } else {
+    out.null();
+  }
   out.end_object();
 }
 

@@ -108,6 +108,9 @@ class Board {
   // Lets the devices make progress for about `ms` (serves the pan/tilt's bus; on the simulated
   // board also steps the simulated devices and their clock).
   virtual void pump(std::uint32_t ms) = 0;
+  // CPU time the board's simulated devices (a rendered camera, the feature-level camera) spent in the
+  // calling thread, microseconds, so that the service can report its own (0 on real devices).
+  virtual std::uint64_t simulated_cpu_us() const { return 0; }
 
   // The board's own odometry (odom frame -> base_link on the board's clock), nullptr when it has none
   // (the service then uses the poses of its `odom` command).

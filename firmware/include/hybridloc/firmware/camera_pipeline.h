@@ -72,6 +72,12 @@ class CameraPipeline {
   // keypoints().
   Status view(hal::StereoCamera& camera, double pan_rad, double tilt_rad, std::uint32_t timeout_ms,
               VectorRef<algo::Feature>& out, VectorRef<std::uint16_t>* keypoint_of = nullptr);
+  // view() in two steps, so that the mount can move on between them: capture() takes the frame (the
+  // camera's errors, kInvalidArgument when not ready); extract() rectifies it and appends its features
+  // (the other errors of view()).
+  Status capture(hal::StereoCamera& camera, std::uint32_t timeout_ms);
+  Status extract(double pan_rad, double tilt_rad, VectorRef<algo::Feature>& out,
+                 VectorRef<std::uint16_t>* keypoint_of = nullptr);
   // The last view's SIFT keypoints and the rectified pair it was taken from (valid until the next view).
   Span<const algo::Keypoint> keypoints() const { return sift_.keypoints(); }
   const hal::StereoFrameRef& last_frame() const {

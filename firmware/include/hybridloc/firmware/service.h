@@ -38,6 +38,14 @@ inline constexpr std::size_t kMaxStaleScans = 64;       // buffered scans droppe
 inline constexpr double kReachedToleranceRad = 0.0087;  // 0.5 deg: read-back vs target after a move
 inline constexpr std::size_t kLaserNoteCapacity = 96;   // "<units> down: <part> scan only", incl. the zero
 inline constexpr std::uint32_t kIdleBackoffCalls = 50;  // idle() calls skipped after a failed recorded scan
+// The sweep (service_sweep.cpp): it stops early when two answers in a row, each from the views taken
+// so far, are `localized` at the same node and place, and at least kSweepMinViews views are in.
+inline constexpr std::size_t kSweepMinViews = 3;        // views before a sweep may stop
+inline constexpr std::size_t kSweepFirstCheckView = 2;  // views before the first answer of the sweep
+inline constexpr double kSweepAgreeMm = 50.0;           // two answers agree: places this close (map frame)
+inline constexpr double kSweepAgreeRad = 0.035;         // ... and headings (2 deg)
+inline constexpr double kMoveStartedRad = 0.0035;       // 0.2 deg: the read-back shows the move under way
+inline constexpr std::uint32_t kMoveStartMaxMs = 50;    // at most this long for the move to get going
 
 struct ServiceConfig {
   algo::LocalizerConfig localizer;
@@ -94,6 +102,9 @@ class LocalizationService {
   void set_allocation_probe(std::uint64_t (*allocations)()) { allocation_probe_ = allocations; }
   // The command channel's counters for `health` (may be null: all 0).
   void set_channel_counters(const ChannelCounters* counters) { channel_counters_ = counters; }
+  // `cpu_us` (may be null: answers say cpu_ms null) returns the CPU time the calling thread has used,
+  // microseconds; the firmware program reads CLOCK_THREAD_CPUTIME_ID.
+  void set_cpu_clock(std::uint64_t (*cpu_us)()) { cpu_clock_ = cpu_us; }
 
   // Loads the map image (`map_error` non-empty: the file could not be read, say why) and starts
   // the board. Never fails as a whole: a missing map or device is reported in every answer.
@@ -138,6 +149,9 @@ class LocalizationService {
   void collect();
   Outcome run_localizer();
   void count_answer(algo::PlaceAnswer answer);
+  // The CPU time of this localization so far (the service thread's, less what the board's simulated
+  // devices spent in it), microseconds; 0 without a CPU clock.
+  std::uint64_t cpu_used_us() const;
   void write_answer(JsonWriter& out, const Outcome& o, std::uint64_t start_us);
   void write_place(JsonWriter& out);
   void write_covariance(JsonWriter& out);
@@ -172,11 +186,32 @@ class LocalizationService {
   void record_refused(JsonWriter& out, const char* detail);
 
   void start_pan_tilt();
-  // The sweep: every direction the mount reaches (or the one it points at when it is down).
+  // The sweep (service_sweep.cpp): every direction the mount reaches (or the one it points at when it
+  // is down). Localizing: the directions in the order of least travel from where the mount stands, the
+  // next move started before the view just taken is computed, cut short when the answer is decided
+  // (sweep_); recording a node: direction 0, 1, ... one after the other, every view.
   void collect_features();
-  // One view's features into view_features_: the feature camera's, or the image pipeline's.
-  Status view_features(FeatureCamera* fc, double pan_rad, double tilt_rad);
+  // The directions of the sweep (pan angles in [pan_min, pan_min + 2 pi)) in the order taken.
+  std::size_t plan_sweep(bool ordered, double (&pan_rad)[kMaxViewDirections]) const;
+  // The mount at pan_rad (the move under way when `started`), settled; repeats a failed move once.
+  // false: the mount failed (noted); the sweep goes on with the directions reached so far.
+  bool reach_direction(double pan_rad, bool started);
+  // One view: its features into view_features_ (the feature camera's, or the image pipeline's, in two
+  // steps: capture, then extract while the mount moves on).
+  Status capture_view(FeatureCamera* fc, double pan_rad, double tilt_rad);
+  Status extract_view(FeatureCamera* fc, double pan_rad, double tilt_rad);
+  void take_view_features();  // view_features_ into the observation
+  // Starts a move and pumps the board until the drive is under way (or kMoveStartMaxMs passed).
+  Status start_move(double pan_rad, double tilt_rad);
+  // Waits for a started move to end, settles, checks the read-back.
+  Status finish_move(double pan_rad, double tilt_rad);
   Status move_and_settle(double pan_rad, double tilt_rad);
+  void wait_move_end();  // a move under way when the sweep stops: waited out (no settle)
+  // After each view: the localizer on the views so far; true when the answer is decided (sweep_).
+  bool sweep_decided();
+  // The localize request's "sweep" ("fast", the default, or "full": the sweep as it was before it was
+  // ordered and cut short) into sweep_; false (the error answered) for anything else.
+  bool begin_sweep(JsonWriter& out);
   void collect_scan();
   // Reads a fresh scan of every laser (got[u]: unit u's is in scans_[u]); the number read.
   // fresh: measured after the call (fresh_scan); otherwise the newest one buffered (latest_scan).
@@ -197,6 +232,9 @@ class LocalizationService {
   ServiceConfig config_;
   std::uint64_t (*allocation_probe_)() = nullptr;
   const ChannelCounters* channel_counters_ = nullptr;
+  std::uint64_t (*cpu_clock_)() = nullptr;
+  std::uint64_t cpu_start_us_ = 0;      // the CPU clock when the localization began
+  std::uint64_t sim_cpu_start_us_ = 0;  // Board::simulated_cpu_us() then
 
   // The map and the localizer: megabytes, static with the service.
   algo::Map map_;
@@ -223,6 +261,21 @@ class LocalizationService {
   // Per-localization notes for the answer.
   StaticVector<const char*, 8> degraded_;
   std::uint8_t views_taken_ = 0;
+  // The sweep of the localization under way (service_sweep.cpp).
+  struct SweepState {
+    bool fast = false;      // "sweep":"fast": ordered, overlapped, cut short when decided
+    bool may_stop = false;  // fast, with a map
+    std::uint8_t planned = 0;
+    std::uint8_t answers = 0;  // localizer runs on the views so far
+    bool have_last = false;    // the last run answered localized: its node and place
+    std::uint16_t last_node = 0;
+    algo::Pose2 last_map_pose;
+    bool decided = false;  // cut short: `outcome` and result_ are the answer
+    Outcome outcome;
+    std::uint64_t move_started_us = 0;
+    std::uint32_t moves_failed_before = 0;  // the mount's count when the move started
+  };
+  SweepState sweep_;
   bool laser_ok_[kMaxLasers] = {};
   // Per unit: the degraded note when its scan is the only one used.
   char laser_only_note_[kMaxLasers][kLaserNoteCapacity] = {};
