@@ -32,8 +32,10 @@ std::size_t LocalizationService::plan_sweep(bool ordered, double (&pan_rad)[kMax
     return n;
   }
   // Sorted by angle (the mount turns within its limits, never across the wrap): from the direction
-  // nearest to the mount, on to the end of the side that has more directions, then back along the
-  // other side. A sweep that ran through ends at an end, and the next one starts there.
+  // nearest to the mount, on to the nearer end, then back along the other side: the least travel for
+  // the whole sweep (a sweep that ran through ends at an end, and the next one is one pass). When the
+  // nearer end is too close for the views a sweep needs at least (kSweepMinViews in a row, one step
+  // apart), the other side first.
   double sorted[kMaxViewDirections] = {};
   for (std::size_t k = 0; k < n; ++k) {
     std::size_t at = k;
@@ -48,7 +50,9 @@ std::size_t LocalizationService::plan_sweep(bool ordered, double (&pan_rad)[kMax
   for (std::size_t k = 1; k < n; ++k) {
     if (std::fabs(sorted[k] - now) < std::fabs(sorted[start] - now)) start = k;
   }
-  const bool up_first = n - 1 - start >= start;
+  const std::size_t below = start, above = n - 1 - start;
+  const std::size_t row = kSweepMinViews - 1;  // directions after the first for the fewest views
+  const bool up_first = (above < below && above >= row) || (above >= below && below < row && above >= row);
   std::size_t used = 0;
   pan_rad[used++] = sorted[start];
   if (up_first) {
@@ -120,9 +124,11 @@ bool LocalizationService::reach_direction(double pan_rad, bool started) {
   if (started) {
     s = finish_move(pan_rad, tilt_rad);
   } else {
-    // Standing at the direction already (the last sweep ended there): nothing to move or settle.
+    // Standing at the direction already (the last sweep ended there): nothing to move or settle (the
+    // old sweep, "full" and record_node's, moves and settles all the same).
     const hal::PanTiltStatus& st = pt->status();
-    if (std::fabs(algo::wrap_angle_rad(st.axes[0].position_rad - pan_rad)) <= kReachedToleranceRad &&
+    if (sweep_.fast && !sweep_records_ &&
+        std::fabs(algo::wrap_angle_rad(st.axes[0].position_rad - pan_rad)) <= kReachedToleranceRad &&
         std::fabs(st.axes[1].position_rad - tilt_rad) <= kReachedToleranceRad && !pt->busy()) {
       return true;
     }
@@ -190,8 +196,12 @@ void LocalizationService::collect_features() {
     const double pan_rad = pt != nullptr ? pt->status().axes[0].position_rad : 0.0;
     const double tilt_rad = pt != nullptr ? pt->status().axes[1].position_rad : 0.0;
     Status s = capture_view(fc, pan_rad, tilt_rad);
-    // The mount moves on while the view is computed (the localization's sweep).
-    if (localizing && mount_ok && k + 1 < n && (s == Status::kOk || s == Status::kCapacityExceeded)) {
+    // The mount moves on while the view is computed (the localization's sweep), unless this view may
+    // decide the answer (the last answer was localized): then the move waits for the decision, so that
+    // a sweep cut short does not wait for a move it no longer needs.
+    const bool move_on = localizing && mount_ok && k + 1 < n;
+    const bool may_decide = sweep_.may_stop && sweep_.have_last && views_taken_ + 1u >= kSweepMinViews;
+    if (move_on && !may_decide && (s == Status::kOk || s == Status::kCapacityExceeded)) {
       moving = start_move(plan[k + 1], board_->geometry().tilt_rad) == Status::kOk;
     }
     if (s == Status::kOk) s = extract_view(fc, pan_rad, tilt_rad);
@@ -208,6 +218,7 @@ void LocalizationService::collect_features() {
     }
     take_view_features();
     if (k + 1 < n && sweep_decided()) break;
+    if (move_on && may_decide) moving = start_move(plan[k + 1], board_->geometry().tilt_rad) == Status::kOk;
   }
   if (moving) wait_move_end();
 }

@@ -158,7 +158,8 @@ PlaceErrors twenty_places(Camera camera, int max_ambiguous) {
     const double dt = std::remainder(number(a, "map_theta_deg") - t.theta_rad * 180.0 / kPi, 360.0);
     const bool localized = has(a, "\"status\":\"localized\"");
     const bool right = localized && std::fabs(dx) <= 50.0 && std::fabs(dy) <= 50.0 && std::fabs(dt) <= 2.0 &&
-                       has(a, "\"views\":8") && has(a, "\"degraded\":[]") &&
+                       number(a, "views") >= 3.0 && has(a, "\"views_planned\":8") &&
+                       has(a, "\"degraded\":[]") &&
                        !has(a, "\"covariance\":[null");  // also after a hand-over
     if (!localized && has(a, "\"status\":\"ambiguous\"")) {
       ++ambiguous;
@@ -244,7 +245,9 @@ TEST(FirmwareEndToEnd, FaultsAreNamedInTheAnswerAndTheServiceRecovers) {
   const std::string living = place(6500.0, 1500.0, 30.0);
   const Run r =
       run_fw(home_map_path(), {living, "{\"cmd\":\"sim_fault\",\"fault\":\"reboot_pan_mid_sweep\"}",
-                               kLocalize,  // 2: a move fails, the drive comes back, the move is repeated
+                               // 2: a move fails, the drive comes back, the move is repeated (the
+                               // whole sweep, so that the third move is one of a view)
+                               "{\"cmd\":\"localize\",\"sweep\":\"full\"}",
                                kLocalize,  // 3: nothing to say
                                "{\"cmd\":\"sim_fault\",\"fault\":\"unplug_laser_back\"}",
                                kLocalize,  // 5: the front half scan only

@@ -311,7 +311,9 @@ std::string place_request(const algo::Pose2& p) {
   return buf;
 }
 
-const char* kLocalize = "{\"cmd\":\"localize\"}";
+// The whole sweep, every direction in order: a replayed mark answers the same twice, whatever
+// direction the mount stood at (a sweep cut short depends on where it starts).
+const char* kLocalize = "{\"cmd\":\"localize\",\"sweep\":\"full\"}";
 const char* kHealth = "{\"cmd\":\"health\"}";
 const char* kStop = "{\"cmd\":\"stop\"}";
 

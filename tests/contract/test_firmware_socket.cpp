@@ -372,5 +372,5 @@ TEST(FirmwareSocket, ClosedStdoutDoesNotSendAnswersIntoTheCanBus) {
     STRCMP_EQUAL("/dev/null", t);
   }
   const std::string answer = ask(s.fd, "{\"cmd\":\"localize\"}", 20.0);
-  CHECK_TEXT(has(answer, "\"status\":\"localized\"") && has(answer, "\"views\":8"), answer.c_str());
+  CHECK_TEXT(has(answer, "\"status\":\"localized\"") && has(answer, "\"views_planned\":8"), answer.c_str());
 }
