@@ -2,9 +2,9 @@
 // overlapped, cut short"). The directions are taken in the order of least travel from where the mount
 // stands; after each view the next move is started before the view just taken is computed, and the
 // sweep stops as soon as the answer is decided: two answers in a row, each from the views so far, are
-// `localized` at the same node and place (kSweepAgreeMm, kSweepAgreeRad), with at least kSweepMinViews
-// views. Recording a node (record_node) keeps the old sweep: direction 0, 1, ..., every view, one
-// after the other.
+// `localized` at the same node and place (kSweepAgreeMm, kSweepAgreeRad), the last one's recognition
+// decisive (recognition_decisive()), with at least kSweepMinViews views. Recording a node (record_node) keeps
+// the old sweep: direction 0, 1, ..., every view, one after the other.
 #include <cmath>
 #include <cstring>
 
@@ -249,10 +249,25 @@ bool LocalizationService::sweep_decided() {
   sweep_.have_last = true;
   sweep_.last_node = result_.node;
   sweep_.last_map_pose = m;
-  if (!agree || views_taken_ < kSweepMinViews) return false;
+  if (!agree || views_taken_ < kSweepMinViews || !recognition_decisive()) return false;
   sweep_.decided = true;
   sweep_.outcome = o;
   return true;
+}
+
+bool LocalizationService::recognition_decisive() const {
+  std::uint16_t own = 0, other = 0;
+  bool candidate = false;
+  for (const algo::CandidateReport& c : result_.candidates) {
+    if (c.node == result_.node) {
+      own = c.matched_points;
+      candidate = c.candidate;
+    } else if (c.matched_points > other) {
+      other = c.matched_points;
+    }
+  }
+  return candidate && own >= kSweepMinMatchedPoints && own >= other &&
+         result_.confidence >= kSweepMinConfidence;
 }
 
 bool LocalizationService::begin_sweep(JsonWriter& out) {

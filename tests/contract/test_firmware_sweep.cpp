@@ -8,9 +8,16 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <string>
 #include <vector>
 
+#include "hybridloc/algo/map_image.h"
+#include "hybridloc/algo/map_model.h"
+#include "hybridloc/sim/map_builder.h"
+#include "hybridloc/sim/simulator.h"
+#include "hybridloc/sim/world.h"
+#include "hybridloc/sim/world_generator.h"
 #include "home_map_file.h"
 #include "support/run_tool.h"
 
@@ -19,9 +26,48 @@
 
 namespace {
 
-// The answers of hybridloc-fw (sim board, the home, the feature-level camera unless `rendered`) to
-// `requests`, one line each.
-std::vector<std::string> fw_answers(const std::vector<std::string>& requests, bool rendered = false) {
+// A generated world and its feature-level map in temporary files (removed by the caller).
+struct WorldFiles {
+  std::string world;
+  std::string map;
+};
+
+hybridloc::algo::Map g_generated_map;  // megabytes: static
+
+WorldFiles generated_world(hybridloc::sim::WorldKind kind, std::uint64_t seed) {
+  using namespace hybridloc;
+  sim::GeneratorOptions g;
+  g.kind = kind;
+  g.seed = seed;
+  sim::World world;
+  std::string error;
+  CHECK_TEXT(sim::generate_world(g, &world, &error), error.c_str());
+  WorldFiles f;
+  char world_tmpl[] = "/tmp/hybridloc-fw-sweep-world-XXXXXX";
+  const int world_fd = mkstemp(world_tmpl);
+  CHECK(world_fd >= 0);
+  close(world_fd);
+  f.world = world_tmpl;
+  std::ofstream(f.world) << sim::format_world(world);
+  const sim::Simulator simulator(world);
+  CHECK(sim::build_map(simulator, sim::MapBuildOptions(), &g_generated_map) == Status::kOk);
+  std::vector<std::uint8_t> bytes(algo::map_image_bytes(g_generated_map));
+  std::size_t written = 0;
+  CHECK(algo::encode_map_image(g_generated_map, Span<std::uint8_t>(bytes.data(), bytes.size()), &written) ==
+        Status::kOk);
+  char map_tmpl[] = "/tmp/hybridloc-fw-sweep-map-XXXXXX";
+  const int map_fd = mkstemp(map_tmpl);
+  CHECK(map_fd >= 0);
+  CHECK(write(map_fd, bytes.data(), written) == static_cast<ssize_t>(written));
+  close(map_fd);
+  f.map = map_tmpl;
+  return f;
+}
+
+// The answers of hybridloc-fw (sim board, the home unless `world`, the feature-level camera unless
+// `rendered`) to `requests`, one line each.
+std::vector<std::string> fw_answers(const std::vector<std::string>& requests, bool rendered = false,
+                                    const WorldFiles* world = nullptr) {
   std::vector<std::string> answers;
 #ifdef HYBRIDLOC_FW_BINARY
   char in_tmpl[] = "/tmp/hybridloc-fw-sweep-XXXXXX";
@@ -31,11 +77,13 @@ std::vector<std::string> fw_answers(const std::vector<std::string>& requests, bo
   for (const std::string& q : requests) text += q + "\n";
   CHECK(write(in_fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()));
   close(in_fd);
-  const std::string map = hybridloc::test::home_map_file(
-      rendered ? hybridloc::test::HomeMapCamera::kRendered : hybridloc::test::HomeMapCamera::kFeatures);
-  const std::string cmd = std::string(HYBRIDLOC_FW_BINARY) + " --board sim --map " + map +
-                          " --sim-world home --sim-camera " + (rendered ? "rendered" : "features") +
-                          " --stdio < " + in_tmpl + " 2>/dev/null";
+  const std::string map =
+      world != nullptr ? world->map
+                       : hybridloc::test::home_map_file(rendered ? hybridloc::test::HomeMapCamera::kRendered
+                                                                 : hybridloc::test::HomeMapCamera::kFeatures);
+  const std::string cmd = std::string(HYBRIDLOC_FW_BINARY) + " --board sim --map " + map + " --sim-world " +
+                          (world != nullptr ? world->world : "home") + " --sim-camera " +
+                          (rendered ? "rendered" : "features") + " --stdio < " + in_tmpl + " 2>/dev/null";
   int exit_code = -1;
   answers = hybridloc::test::run_lines(cmd, &exit_code);
   unlink(in_tmpl);
@@ -44,6 +92,7 @@ std::vector<std::string> fw_answers(const std::vector<std::string>& requests, bo
 #else
   (void)requests;
   (void)rendered;
+  (void)world;
   FAIL("HYBRIDLOC_FW_BINARY is not defined: the end-to-end test cannot find hybridloc-fw");
 #endif
   return answers;
@@ -115,4 +164,29 @@ TEST(FirmwareSweep, ABadSweepIsRefused) {
       fw_answers({"{\"cmd\":\"localize\",\"sweep\":\"slow\"}", kHealth, "{\"cmd\":\"stop\"}"});
   CHECK_TEXT(has(a[0], "bad localize: \\\"sweep\\\" must be \\\"fast\\\" or \\\"full\\\""), a[0].c_str());
   CHECK_TEXT(has(a[1], "\"localizations\":0"), a[1].c_str());
+}
+
+TEST(FirmwareSweep, AnAmbiguousSceneTakesTheWholeSweep) {
+  // Apartment 4244 (hybridloc-sim generate --kind apartment --seed 4244): at (907, 3485) no object is
+  // recognized well enough for a pose, and the laser's best guess stays ambiguous: every direction is
+  // looked at, as in the old sweep. Beside it, a decisive place of the same world stops early.
+  const WorldFiles w = generated_world(hybridloc::sim::WorldKind::kApartment, 4244);
+  const std::vector<std::string> a =
+      fw_answers({place(907.1, 3484.7, 121.71), kFast, kFull, place(7647.2, 2130.7, -157.15), kFast, kHealth,
+                  "{\"cmd\":\"stop\"}"},
+                 false, &w);
+  unlink(w.world.c_str());
+  unlink(w.map.c_str());
+  const std::string& fast = a[1];
+  const std::string& full = a[2];
+  CHECK_TEXT(has(fast, "\"status\":\"ambiguous\""), fast.c_str());
+  CHECK_TEXT(has(fast, "\"views\":8,\"views_planned\":8,\"stopped_early\":false"), fast.c_str());
+  CHECK_TEXT(has(full, "\"status\":\"ambiguous\""), full.c_str());
+  // The ordered sweep turns less than the old one.
+  CHECK_TEXT(number(fast, "robot_ms") < number(full, "robot_ms"), (fast + "\nfull: " + full).c_str());
+  const std::string& decisive = a[4];
+  CHECK_TEXT(has(decisive, "\"status\":\"localized\""), decisive.c_str());
+  CHECK_TEXT(has(decisive, "\"stopped_early\":true"), decisive.c_str());
+  CHECK_TEXT(number(decisive, "views") <= 5.0, decisive.c_str());
+  CHECK_TEXT(has(a[5], "\"allocations_after_boot\":0}"), a[5].c_str());
 }

@@ -39,13 +39,17 @@ inline constexpr double kReachedToleranceRad = 0.0087;  // 0.5 deg: read-back vs
 inline constexpr std::size_t kLaserNoteCapacity = 96;   // "<units> down: <part> scan only", incl. the zero
 inline constexpr std::uint32_t kIdleBackoffCalls = 50;  // idle() calls skipped after a failed recorded scan
 // The sweep (service_sweep.cpp): it stops early when two answers in a row, each from the views taken
-// so far, are `localized` at the same node and place, and at least kSweepMinViews views are in.
-inline constexpr std::size_t kSweepMinViews = 3;        // views before a sweep may stop
-inline constexpr std::size_t kSweepFirstCheckView = 2;  // views before the first answer of the sweep
-inline constexpr double kSweepAgreeMm = 50.0;           // two answers agree: places this close (map frame)
-inline constexpr double kSweepAgreeRad = 0.035;         // ... and headings (2 deg)
-inline constexpr double kMoveStartedRad = 0.0035;       // 0.2 deg: the read-back shows the move under way
-inline constexpr std::uint32_t kMoveStartMaxMs = 50;    // at most this long for the move to get going
+// so far, are `localized` at the same node and place, the last one decisive (its node a recognition
+// candidate with at least kSweepMinMatchedPoints matched points, no other node more, confidence at least
+// kSweepMinConfidence), and at least kSweepMinViews views are in.
+inline constexpr std::size_t kSweepMinViews = 3;             // views before a sweep may stop
+inline constexpr std::uint16_t kSweepMinMatchedPoints = 10;  // of the answer's node
+inline constexpr float kSweepMinConfidence = 0.5f;           // of the answer
+inline constexpr std::size_t kSweepFirstCheckView = 2;       // views before the first answer of the sweep
+inline constexpr double kSweepAgreeMm = 50.0;         // two answers agree: places this close (map frame)
+inline constexpr double kSweepAgreeRad = 0.035;       // ... and headings (2 deg)
+inline constexpr double kMoveStartedRad = 0.0035;     // 0.2 deg: the read-back shows the move under way
+inline constexpr std::uint32_t kMoveStartMaxMs = 50;  // at most this long for the move to get going
 
 struct ServiceConfig {
   algo::LocalizerConfig localizer;
@@ -209,6 +213,9 @@ class LocalizationService {
   void wait_move_end();  // a move under way when the sweep stops: waited out (no settle)
   // After each view: the localizer on the views so far; true when the answer is decided (sweep_).
   bool sweep_decided();
+  // result_'s node is a recognition candidate with at least kSweepMinMatchedPoints matched points, no
+  // other node has more, and its confidence is at least kSweepMinConfidence.
+  bool recognition_decisive() const;
   // The localize request's "sweep" ("fast", the default, or "full": the sweep as it was before it was
   // ordered and cut short) into sweep_; false (the error answered) for anything else.
   bool begin_sweep(JsonWriter& out);
