@@ -3,8 +3,9 @@
 // stands; after each view the next move is started before the view just taken is computed, and the
 // sweep stops as soon as the answer is decided: two answers in a row, each from the views so far, are
 // `localized` at the same node and place (kSweepAgreeMm, kSweepAgreeRad), the last one's recognition
-// decisive (recognition_decisive()), with at least kSweepMinViews views. Recording a node (record_node) keeps
-// the old sweep: direction 0, 1, ..., every view, one after the other.
+// decisive (recognition_decisive()), with at least kSweepMinViews views; a view that may decide is
+// decided before the mount moves on. Recording a node (record_node) keeps the old sweep: direction 0, 1,
+// ..., every view, one after the other; so does "sweep":"full".
 #include <cmath>
 #include <cstring>
 
