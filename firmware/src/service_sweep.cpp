@@ -226,18 +226,17 @@ void LocalizationService::collect_features() {
 
 bool LocalizationService::sweep_decided() {
   if (!sweep_.may_stop || views_taken_ < kSweepFirstCheckView || observation_.scan_mm.empty()) return false;
-  algo::Localizer::Fallback fallback = algo::Localizer::Fallback::kNone;
+  // Recognition, coarse and fine pose, without the laser-alone fallbacks of the final answer: only a
+  // recognized place can stop the sweep (and the laser's search over every node is the dearest part).
+  // When it answers kOk, localize_with_fallback() answers the same.
   Outcome o;
-  o.status =
-      localizer_.localize_with_fallback(map_, observation_, config_.localizer,
-                                        Span<algo::ParticleSnapshot>(final_samples_), &result_, &fallback);
+  o.status = localizer_.localize(map_, observation_, config_.localizer,
+                                 Span<algo::ParticleSnapshot>(final_samples_), &result_);
   o.ran_localizer = true;
   ++sweep_.answers;
-  if (o.status != Status::kOk) o.reason = status_message(o.status);
   if (o.status == Status::kOk) o.answer = algo::classify_answer(o.status, result_, &o.reason);
   const bool localized = o.status == Status::kOk && o.answer == algo::PlaceAnswer::kLocalized &&
-                         result_.converged && !result_.laser_only &&
-                         fallback == algo::Localizer::Fallback::kNone;
+                         result_.converged && !result_.laser_only;
   if (!localized) {
     sweep_.have_last = false;
     return false;
