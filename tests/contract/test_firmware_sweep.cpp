@@ -146,11 +146,12 @@ TEST(FirmwareSweep, ADecisiveSceneStopsEarlyAndAnswersAsTheWholeSweep) {
     const std::string& fast = a[static_cast<std::size_t>(i)];
     CHECK_TEXT(right(fast, 6500.0, 1500.0, 30.0), fast.c_str());
     CHECK_TEXT(has(fast, "\"views_planned\":8,\"stopped_early\":true"), fast.c_str());
-    // Two answers in a row agree after three views. Measured: 3 views, 2054 ms after the old sweep (the
-    // mount at -45 deg: a move to the nearest direction first), then 2054 ms again.
-    DOUBLES_EQUAL_TEXT(3.0, number(fast, "views"), 1.0, fast.c_str());
-    CHECK_TEXT(number(fast, "robot_ms") < 3000.0, fast.c_str());
-    CHECK_TEXT(number(fast, "robot_ms") < 0.4 * number(full, "robot_ms"), fast.c_str());
+    // Two answers in a row agree after three views. Measured: 3 views in 1436 ms after the old sweep
+    // (the mount stands at -45 deg, a direction: two moves of 45 deg, each about 0.62 s and a 0.1 s
+    // settle), then 4 views in 2154 ms (one more move).
+    CHECK_TEXT(number(fast, "views") >= 3.0 && number(fast, "views") <= 4.0, fast.c_str());
+    CHECK_TEXT(number(fast, "robot_ms") > 1000.0 && number(fast, "robot_ms") < 2500.0, fast.c_str());
+    CHECK_TEXT(number(fast, "robot_ms") < 0.35 * number(full, "robot_ms"), fast.c_str());
     // The CPU time is the service's own, apart from the robot's time.
     CHECK_TEXT(number(fast, "cpu_ms") >= 0.0 && number(fast, "cpu_ms") < number(fast, "robot_ms"),
                fast.c_str());
@@ -182,11 +183,17 @@ TEST(FirmwareSweep, AnAmbiguousSceneTakesTheWholeSweep) {
   CHECK_TEXT(has(fast, "\"status\":\"ambiguous\""), fast.c_str());
   CHECK_TEXT(has(fast, "\"views\":8,\"views_planned\":8,\"stopped_early\":false"), fast.c_str());
   CHECK_TEXT(has(full, "\"status\":\"ambiguous\""), full.c_str());
-  // The ordered sweep turns less than the old one.
+  // The ordered sweep turns less than the old one: measured 6204 ms from the mount's home (0, 45, 90,
+  // 135 deg, then -45 ... -180 deg), the old sweep 9278 ms from where it ended (-180 deg). The answers on
+  // the views so far take no laser-alone search: measured 261 ms of CPU (the old sweep 279 ms).
+  DOUBLES_EQUAL_TEXT(6204.0, number(fast, "robot_ms"), 300.0, fast.c_str());
   CHECK_TEXT(number(fast, "robot_ms") < number(full, "robot_ms"), (fast + "\nfull: " + full).c_str());
+  CHECK_TEXT(number(fast, "cpu_ms") < 3.0 * number(full, "cpu_ms"), (fast + "\nfull: " + full).c_str());
   const std::string& decisive = a[4];
   CHECK_TEXT(has(decisive, "\"status\":\"localized\""), decisive.c_str());
   CHECK_TEXT(has(decisive, "\"stopped_early\":true"), decisive.c_str());
-  CHECK_TEXT(number(decisive, "views") <= 5.0, decisive.c_str());
+  // Measured: 3 views, 1436 ms.
+  CHECK_TEXT(number(decisive, "views") <= 4.0, decisive.c_str());
+  CHECK_TEXT(number(decisive, "robot_ms") < 2500.0, decisive.c_str());
   CHECK_TEXT(has(a[5], "\"allocations_after_boot\":0}"), a[5].c_str());
 }
