@@ -70,8 +70,11 @@ void LocalizationService::localize_continue(JsonWriter& out) {
     error(out, "cannot continue", why);  // the state stays: the next request may give the motion
     return;
   }
+  sweep_.may_stop = false;  // the whole sweep: the look weighs every view (begin_sweep ran in localize)
   ++counters_.localizations;
   const std::uint64_t start_us = board_->now_us();
+  cpu_start_us_ = cpu_clock_ != nullptr ? cpu_clock_() : 0;
+  sim_cpu_start_us_ = board_->simulated_cpu_us();
   degraded_.clear();
   views_taken_ = 0;
   observation_.features.clear();

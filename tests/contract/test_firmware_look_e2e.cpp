@@ -118,7 +118,9 @@ TEST(FirmwareLookAgain, AnAmbiguousAnswerIsContinuedAfterTheSuggestedMoveWithout
   LONGS_EQUAL(12, r.answers.size());
   CHECK_TEXT(has(r.answers[0], "cannot continue: no earlier answer to continue: localize first"),
              r.answers[0].c_str());
-  CHECK_TEXT(r.answers[3] == a, r.answers[3].c_str());  // the same board, the same answer
+  // The same board, the same answer (but the CPU time).
+  CHECK_TEXT(r.answers[3].substr(0, r.answers[3].find("\"cpu_ms\"")) == a.substr(0, a.find("\"cpu_ms\"")),
+             r.answers[3].c_str());
   // The second look, laser alone, the motion from the board's drifting odometry.
   const std::string& c = r.answers[5];
   CHECK_TEXT(has(c, "\"look\":{\"continued\":true,\"look\":1,\"looks_left\":1"), c.c_str());
