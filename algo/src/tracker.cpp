@@ -78,6 +78,8 @@ void Tracker::subsample(Span<const Point2> scan_mm) {
 bool Tracker::nearest(float qx, float qy, float* d2, float* mx, float* my, float* nx, float* ny,
                       bool* line) const {
   bool found = false;
+  bool current_explains = false;
+  const float prefer2 = config_.fit_mm * config_.fit_mm;
   for (std::uint8_t k = 0; k < layout_count_; ++k) {
     const Layout& l = layouts_[k];
     const float c = static_cast<float>(std::cos(l.in_current.theta_rad)),
@@ -92,7 +94,10 @@ bool Tracker::nearest(float qx, float qy, float* d2, float* mx, float* my, float
     const float r2 = dx * dx + dy * dy;
     const bool on_line = m.slack2_mm2 > 0.0f && dn * dn >= r2 - m.slack2_mm2;
     const float dist2 = on_line ? dn * dn : r2;
-    if (found && dist2 >= *d2) continue;
+    // The current node's layout first: the others are in its frame through the arcs, whose error
+    // would pull the pose; they explain what the current layout does not (beyond fit_mm).
+    if (found && (dist2 >= *d2 || (k > 0 && current_explains))) continue;
+    if (k == 0) current_explains = dist2 < prefer2;
     found = true;
     *d2 = dist2;
     *mx = c * m.x_mm - s * m.y_mm + tx;

@@ -14,6 +14,7 @@
 
 #include "hybridloc/algo/ablation.h"
 #include "hybridloc/algo/rng.h"
+#include "hybridloc/sim/experiment5.h"
 #include "hybridloc/sim/map_builder.h"
 #include "hybridloc/sim/rendered_camera.h"
 #include "hybridloc/sim/renderer.h"
@@ -460,6 +461,15 @@ bool run_experiments(const ExperimentOptions& opt, std::ostream& log, std::strin
       log << "experiment 3: " << i + 1 << " positions\n" << std::flush;
   }
   if (b.rendered != nullptr) b.rendered->set_renderer(*b.rig.renderer);
+  // Experiment 5: tracking after the answer, kidnappings (experiment5.h).
+  {
+    Experiment5Options o5;
+    o5.seed = opt.seed;
+    rep.exp5 = run_experiment5(
+        sim, *b.map, *b.localizer, *b.obs, config_for(primary, opt.seed, b.ablations),
+        [&](const Pose2& p, algo::Rng& r, algo::Observation*) { return b.observe(sim, p, r); }, o5);
+    log << experiment5_summary(rep.exp5) << "\n";
+  }
   if (b.rendered != nullptr) {
     const RenderedCameraTiming& t = b.rendered->timing();
     const double dirs = std::max(1, t.images / 2);

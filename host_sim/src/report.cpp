@@ -619,10 +619,14 @@ bool write_report(const ReportData& r, std::string* error) {
   md << "\n![Fig. 12 analog: estimates](fig12_estimates.svg)\n\n![Fig. 12 analog: "
         "errors](fig12_errors.svg)\n";
 
+  md << "\n## Experiment 5: tracking after the answer, kidnappings\n\n"
+     << experiment5_summary(r.exp5)
+     << ". Random walks with the mapper's drifting odometry, a static scene (experiment5.h).\n";
   if (!save(dir + "/report.md", md.str(), error)) return false;
   const std::string json = "{\"variant\": \"" + vp + "\", \"experiment1\": " + json_single(r.exp1[0]) +
                            ", \"experiment2\": " + json_single(r.exp2[0]) +
                            ", \"experiment3\": " + json_exp3(r.exp3[0]) +
+                           ", \"experiment5\": " + experiment5_json(r.exp5) +
                            ", \"experiment3_people\": " + std::to_string(r.exp3_people) +
                            ", \"experiment3_objects_removed\": " + std::to_string(r.exp3_removed) +
                            ", \"seed\": " + std::to_string(r.options.seed) + ", \"camera\": \"" +

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "hybridloc/algo/localizer.h"
+#include "hybridloc/sim/experiment5.h"
 #include "hybridloc/sim/experiments.h"
 #include "hybridloc/sim/map_builder.h"
 #include "hybridloc/sim/world.h"
@@ -41,6 +42,7 @@ struct ReportData {
   algo::LocalizationResult exp2_result[2];
 
   std::vector<Trial> exp3[2];
+  Experiment5Result exp5;   // tracking (experiment5.h)
   std::string camera_note;  // how the camera ran (rendered: images, time per stage)
   double run_s = 0.0;       // wall time of the whole run up to the report
 };
