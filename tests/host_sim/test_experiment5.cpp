@@ -36,7 +36,8 @@ TEST_GROUP(Experiment5){};
 
 TEST(Experiment5, ResultsJsonHasTheTrackingKeys) {
   const std::string dir =
-      (std::filesystem::temp_directory_path() / ("hybridloc_exp5_test_" + std::to_string(::getpid()))).string();
+      (std::filesystem::temp_directory_path() / ("hybridloc_exp5_test_" + std::to_string(::getpid())))
+          .string();
   sim::ExperimentOptions opt;
   opt.positions = 2;
   opt.camera = sim::CameraMode::kFeatures;
@@ -45,8 +46,9 @@ TEST(Experiment5, ResultsJsonHasTheTrackingKeys) {
   std::string error;
   CHECK_TEXT(sim::run_experiments(opt, log, &error), error.c_str());
   const std::string j = slurp(dir + "/results.json");
-  for (const char* key : {"\"experiment5\": {", "\"p95_error_mm\"", "\"p95_error_deg\"", "\"wrong_place_rate\"",
-                          "\"lost_within_5_scans_rate\"", "\"relocalized_rate\"", "\"kidnaps\""}) {
+  for (const char* key :
+       {"\"experiment5\": {", "\"p95_error_mm\"", "\"p95_error_deg\"", "\"wrong_place_rate\"",
+        "\"lost_within_5_scans_rate\"", "\"relocalized_rate\"", "\"kidnaps\""}) {
     CHECK_TEXT(j.find(key) != std::string::npos, key);
   }
   CHECK(log.str().find("experiment 5 (tracking)") != std::string::npos);
@@ -65,7 +67,9 @@ TEST(Experiment5, TheHomeIsTrackedWithinCentimetresAndEveryKidnappingIsLost) {
   sim::Experiment5Options o;
   const sim::Experiment5Result r = sim::run_experiment5(
       simulator, map, localizer, obs, cfg,
-      [&](const algo::Pose2& p, algo::Rng& rng, algo::Observation* out) { return simulator.observe(p, rng, out); },
+      [&](const algo::Pose2& p, algo::Rng& rng, algo::Observation* out) {
+        return simulator.observe(p, rng, out);
+      },
       o);
   std::printf("\n%s\n", sim::experiment5_summary(r).c_str());
   LONGS_EQUAL(4, r.walks);
