@@ -111,6 +111,8 @@ void LocalizationService::answer(JsonWriter& out) {
     error(out, "malformed request", "no \"cmd\" string");
   } else if (std::strcmp(cmd, "localize") == 0) {
     localize(out);
+  } else if (std::strcmp(cmd, "track") == 0) {
+    track(out);
   } else if (std::strcmp(cmd, "health") == 0) {
     health(out);
   } else if (std::strcmp(cmd, "stop") == 0) {
@@ -446,6 +448,7 @@ void LocalizationService::localize(JsonWriter& out) {
   // Not localized: `reason` already says why (no map, no scan, the localizer's refusal).
   if (o.status == Status::kOk) o.answer = algo::classify_answer(o.status, result_, &o.reason);
   count_answer(o.answer);
+  start_tracking(o.answer);  // a localized answer starts tracking; any other stops it
   write_answer(out, o, start_us);
 }
 
@@ -690,6 +693,8 @@ void LocalizationService::write_counters(JsonWriter& out) {
   out.field_int("scans_failed", counters_.scans_failed);
   out.field_int("scans_skewed", counters_.scans_skewed);
   out.field_int("features_dropped", counters_.features_dropped);
+  out.field_int("track_updates", counters_.track_updates);
+  out.field_int("track_lost", counters_.track_lost);
   out.field_int("answers_too_long", counters_.answers_too_long);
   out.field_int("map_refusals", decoder_.refusal_count());
   const ChannelCounters ch = channel_counters_ != nullptr ? *channel_counters_ : ChannelCounters();

@@ -15,6 +15,7 @@
 #include "hybridloc/algo/map_model.h"
 #include "hybridloc/algo/observation.h"
 #include "hybridloc/algo/place_answer.h"
+#include "hybridloc/algo/tracker.h"
 #include "hybridloc/base/math.h"
 #include "hybridloc/base/span.h"
 #include "hybridloc/base/static_vector.h"
@@ -67,6 +68,8 @@ struct ServiceCounters {
   std::uint32_t scans_failed = 0;      // laser reads that failed
   std::uint32_t scans_skewed = 0;      // scan sets still too far apart in time after the re-reads
   std::uint32_t features_dropped = 0;  // scene features beyond kMaxSceneFeatures
+  std::uint32_t track_updates = 0;     // `track` answers with a tracker update
+  std::uint32_t track_lost = 0;        // of those, the ones that said `lost`
 };
 
 // Counters of the socket command channel (firmware/app/socket_server.h), reported in `health`.
@@ -151,6 +154,13 @@ class LocalizationService {
   void replay_goto(JsonWriter& out);
   void error(JsonWriter& out, const char* what, const char* detail);
 
+  // Tracking after a localized answer (service_track.cpp).
+  void start_tracking(algo::PlaceAnswer answer);
+  void track(JsonWriter& out);
+  bool track_motion(algo::Pose2* motion, const char** source, const char** problem);
+  void write_track(JsonWriter& out, const algo::Pose2& motion, const char* source, std::uint64_t start_us);
+  void write_lost(JsonWriter& out, const char* reason, std::uint64_t start_us);
+
   // Record mode (recorder_service.cpp).
   void record_start(JsonWriter& out);
   void record_node(JsonWriter& out);
@@ -209,6 +219,11 @@ class LocalizationService {
   algo::Observation observation_;
   algo::LocalizationResult result_;
   algo::ParticleSnapshot final_samples_[1];
+  // Tracking (service_track.cpp): a few KB.
+  algo::Tracker tracker_;
+  algo::TrackResult track_result_;
+  hal::OdometryPose track_odometry_;  // the odometry pose at the last localized or track answer
+  bool track_has_odometry_ = false;
 
   hal::ScanMerger merger_;
   hal::LaserScan scans_[kMaxLasers];
