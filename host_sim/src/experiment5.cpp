@@ -62,10 +62,11 @@ struct Walk {
   std::vector<double> err_mm, err_deg, track_ms;
   Pose2 truth;
   double walked_mm = 0.0;
-  bool fresh = true;        // the next global localization is a walk's first
-  bool after_lost = false;  // the next global localization follows a `lost` after a kidnapping
-  int since_kidnap = -1;    // scans since the last kidnapping (-1: none pending)
-  bool undetected = false;  // a kidnapping not `lost` within 5 scans (its window closed)
+  bool fresh = true;           // the next global localization is a walk's first
+  bool after_lost = false;     // the next global localization follows a `lost` after a kidnapping
+  int since_kidnap = -1;       // scans since the last kidnapping (-1: none pending)
+  bool started_wrong = false;  // the tracker started from a global localization at a wrong place
+  bool undetected = false;     // a kidnapping not `lost` within 5 scans (its window closed)
 
   // The odometry step of the true step a -> b (the mapper walk's noise model).
   Pose2 odometry_step(const Pose2& a, const Pose2& b) {
@@ -93,6 +94,7 @@ struct Walk {
     const bool localized = algo::classify_answer(s, *answer, &reason) == algo::PlaceAnswer::kLocalized;
     const bool right = localized && !wrong(node_to_world(answer->node, answer->pose), truth);
     if (localized && !right) ++res.global_wrong;
+    started_wrong = localized && !right;
     if (fresh) {
       ++res.fresh_globals;
       res.fresh_right += right ? 1 : 0;
@@ -133,6 +135,8 @@ struct Walk {
         ++res.lost_within_5;
         if (since_kidnap > res.lost_scans_max) res.lost_scans_max = since_kidnap;
         after_lost = true;
+      } else if (started_wrong) {
+        ++res.wrong_start_lost;  // the tracker caught a global localization's wrong place
       } else if (undetected) {
         ++res.lost_late;
         after_lost = true;
@@ -149,6 +153,7 @@ struct Walk {
     const Pose2 est = node_to_world(r.node, r.pose);
     ++res.tracked_scans;
     res.wrong_scans += wrong(est, truth) ? 1 : 0;
+    res.wrong_scans_after_wrong_start += wrong(est, truth) && started_wrong ? 1 : 0;
     err_mm.push_back(world_error_mm(est, truth));
     err_deg.push_back(world_error_deg(est, truth));
   }
@@ -216,7 +221,8 @@ struct Walk {
     global();
     walked_mm = 0.0;
     int stuck = 0;
-    while (walked_mm < o.walk_mm && stuck < 50) {
+    // A kidnapping near the end is followed until it is lost (or its 5 scans pass) and relocalized.
+    while ((walked_mm < o.walk_mm || since_kidnap >= 0 || after_lost) && stuck < 50) {
       Pose2 to;
       if (!pick(truth, true, 0.0, &to)) {
         ++stuck;
@@ -255,11 +261,11 @@ std::string experiment5_json(const Experiment5Result& r) {
       "%.4f, \"median_error_mm\": %.2f, \"median_error_deg\": %.3f, \"max_error_mm\": %.1f, "
       "\"walks\": %d, \"walked_m\": %.1f, \"scans\": %d, \"tracked_scans\": %d, \"kidnaps\": %d, "
       "\"lost_scans_max\": %d, \"lost_late\": %d, \"false_lost\": %d, \"relocalization_tries\": %d, "
-      "\"global_wrong_place\": %d}",
+      "\"global_wrong_place\": %d, \"wrong_start_lost\": %d, \"wrong_scans_after_wrong_start\": %d}",
       r.p95_error_mm, r.p95_error_deg, r.wrong_place_rate(), r.lost_within_5_rate(), r.relocalized_rate(),
       r.fresh_rate(), r.median_error_mm, r.median_error_deg, r.max_error_mm, r.walks, r.walked_mm / 1000.0,
       r.scans, r.tracked_scans, r.kidnaps, r.lost_scans_max, r.lost_late, r.false_lost,
-      r.relocalization_tries, r.global_wrong);
+      r.relocalization_tries, r.global_wrong, r.wrong_start_lost, r.wrong_scans_after_wrong_start);
   return buf;
 }
 
@@ -269,10 +275,11 @@ std::string experiment5_summary(const Experiment5Result& r) {
       buf, sizeof buf,
       "experiment 5 (tracking): %d walks, %.1f m, %d scans; p95 error %.1f mm, %.2f deg; wrong place "
       "%.2f %%; kidnaps %d, lost within 5 scans %.1f %% (at most %d scans), relocalized %.1f %% of %d "
-      "(fresh %.1f %% of %d); false lost %d; %.2f ms an update",
+      "(fresh %.1f %% of %d); false lost %d; global wrong places %d (%d caught lost); %.2f ms an update",
       r.walks, r.walked_mm / 1000.0, r.scans, r.p95_error_mm, r.p95_error_deg, 100.0 * r.wrong_place_rate(),
       r.kidnaps, 100.0 * r.lost_within_5_rate(), r.lost_scans_max, 100.0 * r.relocalized_rate(),
-      r.relocalization_tries, 100.0 * r.fresh_rate(), r.fresh_globals, r.false_lost, r.track_ms_median);
+      r.relocalization_tries, 100.0 * r.fresh_rate(), r.fresh_globals, r.false_lost, r.global_wrong,
+      r.wrong_start_lost, r.track_ms_median);
   return buf;
 }
 

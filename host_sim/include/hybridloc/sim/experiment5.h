@@ -49,12 +49,14 @@ struct Experiment5Result {
   int lost_scans_max = 0;  // the most scans a detected kidnapping took to be `lost`
   int relocalized = 0;     // kidnappings whose first global localization after `lost` was right
   int relocalization_tries = 0;
-  int lost_late = 0;             // kidnappings answered `lost` later than 5 scans after
-  int false_lost = 0;            // `lost` without a kidnapping
-  int fresh_globals = 0;         // global localizations at a walk's start
-  int fresh_right = 0;           // of those, localized and right
-  int global_wrong = 0;          // global localizations answered localized at a wrong place
-  double track_ms_median = 0.0;  // CPU of one tracker update
+  int lost_late = 0;         // kidnappings answered `lost` later than 5 scans after
+  int false_lost = 0;        // `lost` without a kidnapping
+  int fresh_globals = 0;     // global localizations at a walk's start
+  int fresh_right = 0;       // of those, localized and right
+  int global_wrong = 0;      // global localizations answered localized at a wrong place
+  int wrong_start_lost = 0;  // of those, tracked from there and then `lost` (the tracker caught it)
+  int wrong_scans_after_wrong_start = 0;  // wrong_scans tracked from such a wrong start
+  double track_ms_median = 0.0;           // CPU of one tracker update
   double wrong_place_rate() const {
     return tracked_scans > 0 ? static_cast<double>(wrong_scans) / tracked_scans : 0.0;
   }
