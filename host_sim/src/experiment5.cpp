@@ -242,6 +242,13 @@ Experiment5Result run_experiment5(const Simulator& sim, const algo::Map& map, al
                                   const ObserveFn& observe, const Experiment5Options& options) {
   Experiment5Result res;
   Walk w(sim, map, localizer, obs, config, observe, options, res, options.seed * 2654435761u + 55u);
+  // Fresh global localizations at random free places of the same (static) scene, to compare the
+  // relocalizations after `lost` with.
+  for (int i = 0; i < options.fresh_trials; ++i) {
+    if (!random_free_pose(sim, w.rng, &w.truth, nullptr, options.clearance_mm)) break;
+    w.fresh = true;
+    w.global();
+  }
   for (int i = 0; i < options.walks; ++i) w.run_one();
   res.p95_error_mm = percentile(w.err_mm, 0.95);
   res.p95_error_deg = percentile(w.err_deg, 0.95);

@@ -31,6 +31,7 @@ struct Experiment5Options {
   double kidnap_min_mm = 2000.0;    // a kidnapping carries the robot at least this far
   double clearance_mm = 350.0;      // the robot's radius and a margin, for the free path
   double segment_max_mm = 4000.0;   // one straight leg of the walk at most
+  int fresh_trials = 50;  // fresh global localizations at random free places, besides the walks' starts
 };
 
 struct Experiment5Result {
@@ -51,7 +52,7 @@ struct Experiment5Result {
   int relocalization_tries = 0;
   int lost_late = 0;         // kidnappings answered `lost` later than 5 scans after
   int false_lost = 0;        // `lost` without a kidnapping
-  int fresh_globals = 0;     // global localizations at a walk's start
+  int fresh_globals = 0;     // global localizations at random free places and at the walks' starts
   int fresh_right = 0;       // of those, localized and right
   int global_wrong = 0;      // global localizations answered localized at a wrong place
   int wrong_start_lost = 0;  // of those, tracked from there and then `lost` (the tracker caught it)
