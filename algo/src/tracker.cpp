@@ -75,8 +75,8 @@ void Tracker::subsample(Span<const Point2> scan_mm) {
   }
 }
 
-bool Tracker::nearest(float qx, float qy, float* d2, float* mx, float* my, float* nx, float* ny,
-                      bool* line) const {
+bool Tracker::nearest(float qx, float qy, float rx, float ry, bool same_face, float* d2, float* mx, float* my,
+                      float* nx, float* ny, bool* line) const {
   bool found = false;
   bool current_explains = false;
   const float prefer2 = config_.fit_mm * config_.fit_mm;
@@ -89,6 +89,18 @@ bool Tracker::nearest(float qx, float qy, float* d2, float* mx, float* my, float
     const float lx = c * (qx - tx) + s * (qy - ty), ly = -s * (qx - tx) + c * (qy - ty);
     const GridPoint& m = l.view.nearest_point(lx, ly);
     if (&m == l.view.points + l.view.point_count) continue;  // the far sentinel: nothing near
+    // A wall's face seen from the node point (the layout's origin) explains only points seen on the
+    // same face: the back of a cupboard is not its front.
+    if (same_face && m.slack2_mm2 > 0.0f) {
+      const float rlx = c * (rx - tx) + s * (ry - ty), rly = -s * (rx - tx) + c * (ry - ty);
+      const float seen = m.nx * m.x_mm + m.ny * m.y_mm;          // n · (m - node point)
+      const float sees = m.nx * (lx - rlx) + m.ny * (ly - rly);  // n · (q - robot)
+      const float seen_len = std::sqrt(m.x_mm * m.x_mm + m.y_mm * m.y_mm);
+      const float sees_len = std::sqrt((lx - rlx) * (lx - rlx) + (ly - rly) * (ly - rly));
+      if (seen * sees < 0.0f && std::fabs(seen) > kTrackFaceGrazing * seen_len &&
+          std::fabs(sees) > kTrackFaceGrazing * sees_len)
+        continue;
+    }
     const float dx = lx - m.x_mm, dy = ly - m.y_mm;
     const float dn = m.nx * dx + m.ny * dy;
     const float r2 = dx * dx + dy * dy;
@@ -120,7 +132,10 @@ float Tracker::fit_at(const Pose2& pose) const {
     const float qy = s * points_[i].x_mm + c * points_[i].y_mm + static_cast<float>(pose.y_mm);
     float d2 = 0.0f, mx = 0.0f, my = 0.0f, nx = 0.0f, ny = 0.0f;
     bool line = false;
-    if (nearest(qx, qy, &d2, &mx, &my, &nx, &ny, &line) && d2 < r2) ++explained;
+    if (nearest(qx, qy, static_cast<float>(pose.x_mm), static_cast<float>(pose.y_mm), false, &d2, &mx, &my,
+                &nx, &ny, &line) &&
+        d2 < r2)
+      ++explained;
   }
   return static_cast<float>(explained) / static_cast<float>(point_count_);
 }
@@ -145,7 +160,9 @@ Pose2 Tracker::match(const Pose2& start, TrackResult* out) const {
       const double qx = c * px - s * py + pose.x_mm, qy = s * px + c * py + pose.y_mm;
       float d2 = 0.0f, mx = 0.0f, my = 0.0f, nx = 0.0f, ny = 0.0f;
       bool line = false;
-      if (!nearest(static_cast<float>(qx), static_cast<float>(qy), &d2, &mx, &my, &nx, &ny, &line)) continue;
+      if (!nearest(static_cast<float>(qx), static_cast<float>(qy), static_cast<float>(pose.x_mm),
+                   static_cast<float>(pose.y_mm), true, &d2, &mx, &my, &nx, &ny, &line))
+        continue;
       if (d2 >= r2max) continue;
       ++used;
       const double ax = -s * px - c * py, ay = c * px - s * py;  // d(R p)/dθ

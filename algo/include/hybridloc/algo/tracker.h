@@ -34,7 +34,11 @@ inline constexpr float kTrackLostFit = 0.55f;       // a fit below this is a col
 inline constexpr std::uint8_t kTrackLostScans = 3;  // collapsed scans in a row: lost
 inline constexpr double kTrackMaxStepMm = 150.0;    // one Gauss-Newton step at most
 inline constexpr double kTrackMaxStepRad = 0.06;
-inline constexpr double kTrackMaxMotionMm = 5000.0;  // an odometry step beyond this is refused
+inline constexpr double kTrackMaxMotionMm = 5000.0;
+// The match pairs a scan point with a layout line point only when both see the same face of it (the
+// node point's ray and the robot's ray on the same side of the line), unless either ray grazes the
+// line (|cos| to its normal below this).
+inline constexpr float kTrackFaceGrazing = 0.1f;  // an odometry step beyond this is refused
 static_assert(kTrackLostScans >= 1, "lost needs at least one collapsed scan");
 static_assert(kTrackInlierDecay > 0.0f && kTrackInlierDecay < 1.0f, "the inlier radius must shrink");
 
@@ -88,7 +92,9 @@ class Tracker {
   void subsample(Span<const Point2> scan_mm);
   // Squared distance of q (current frame) to the nearest layout; its point and normal in the current
   // frame. False when no layout has a point within reach.
-  bool nearest(float qx, float qy, float* d2, float* mx, float* my, float* nx, float* ny, bool* line) const;
+  // same_face: a line point explains q only when the robot at (rx, ry) sees the face the node point saw.
+  bool nearest(float qx, float qy, float rx, float ry, bool same_face, float* d2, float* mx, float* my,
+               float* nx, float* ny, bool* line) const;
   Pose2 match(const Pose2& start, TrackResult* out) const;
   float fit_at(const Pose2& pose) const;
   void hand_over(const Map& map, TrackResult* out);
