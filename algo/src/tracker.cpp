@@ -91,7 +91,7 @@ bool Tracker::nearest(float qx, float qy, float rx, float ry, bool same_face, fl
     if (&m == l.view.points + l.view.point_count) continue;  // the far sentinel: nothing near
     // A wall's face seen from the node point (the layout's origin) explains only points seen on the
     // same face: the back of a cupboard is not its front.
-    if (same_face && m.slack2_mm2 > 0.0f) {
+    if (same_face && config_.same_face && m.slack2_mm2 > 0.0f) {
       const float rlx = c * (rx - tx) + s * (ry - ty), rly = -s * (rx - tx) + c * (ry - ty);
       const float seen = m.nx * m.x_mm + m.ny * m.y_mm;          // n · (m - node point)
       const float sees = m.nx * (lx - rlx) + m.ny * (ly - rly);  // n · (q - robot)
@@ -263,8 +263,12 @@ Status Tracker::update(const Map& map, const Pose2& motion, Span<const Point2> s
   const Pose2 matched = match(predicted, out);
   const float fit = fit_at(matched);
   ++updates_;
-  if (fit < config_.lost_fit) {
-    // A collapse: the match is not trusted, the pose goes on by the odometry alone.
+  out->correction_mm =
+      static_cast<float>(std::hypot(matched.x_mm - predicted.x_mm, matched.y_mm - predicted.y_mm));
+  out->jumped = out->correction_mm > config_.jump_mm;
+  if (fit < config_.lost_fit || out->jumped) {
+    // A collapse: the match is not trusted (it explains too little, or it would move the pose farther
+    // than the odometry errs: a look-alike place elsewhere), the pose goes on by the odometry alone.
     ++collapsed_;
     const float predicted_fit = fit_at(predicted);
     out->fit = predicted_fit > fit ? predicted_fit : fit;

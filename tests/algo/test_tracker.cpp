@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "hybridloc/algo/observation.h"
 #include "hybridloc/algo/rng.h"
@@ -284,4 +285,101 @@ TEST(Tracker, AWalkThroughTwoRegionsIsHandedOverThroughTheArc) {
   LONGS_EQUAL(1, handed);
   LONGS_EQUAL(1, g_tracker.node());
   CHECK(max_mm < 20.0);  // measured 7.5 mm
+}
+
+TEST(Tracker, ALookAlikeKidnappingIsLostByTheJump) {
+  // Rooms 0 and 2 have the same layout: carried from room 0 into room 2, 400 mm from where the
+  // odometry puts it, the scan fits room 0's layout 400 mm away as well as it fitted before. The match
+  // would jump farther than the odometry errs: not taken, and lost after kTrackLostScans such scans.
+  Rng rng(13);
+  Pose2 truth{-1300.0, -900.0, 0.0};
+  CHECK(g_tracker.start(g_map, 0, truth) == Status::kOk);
+  WalkErrors e;
+  drive(0, &truth, kLap[0], 200.0, rng, &e);
+  CHECK(e.always_tracking);
+  const Pose2 twin{truth.x_mm - 400.0, truth.y_mm + 100.0, truth.theta_rad};
+  int lost_after = 0;
+  for (int k = 1; k <= 5 && lost_after == 0; ++k) {
+    test::make_synthetic_observation(g_map, 2, twin, rng.next_u64(), 0, &g_obs);
+    TrackResult r;
+    CHECK(g_tracker.update(g_map, Pose2{}, g_obs.scan_mm.span(), &r) == Status::kOk);
+    CHECK(r.jumped);
+    CHECK(r.correction_mm > 350.0f && r.correction_mm < 450.0f);
+    CHECK(r.fit > kTrackLostFit);  // the layout explains the scan: only the jump tells
+    if (r.status == TrackStatus::kLost) lost_after = k;
+  }
+  LONGS_EQUAL(kTrackLostScans, lost_after);
+}
+
+namespace {
+
+// A 100 mm thick panel stands in the 10 x 4 m room: [4000, 6000] x [1950, 2050] (world frame).
+double cast_panel(double ox, double oy, double a) {
+  const double dx = std::cos(a), dy = std::sin(a);
+  double t_in = -1e12, t_out = 1e12;
+  const double lo[2] = {4000.0, 1950.0}, hi[2] = {6000.0, 2050.0}, o[2] = {ox, oy}, d[2] = {dx, dy};
+  for (int k = 0; k < 2; ++k) {
+    if (std::fabs(d[k]) < 1e-12) {
+      if (o[k] < lo[k] || o[k] > hi[k]) return 1e12;
+      continue;
+    }
+    double t0 = (lo[k] - o[k]) / d[k], t1 = (hi[k] - o[k]) / d[k];
+    if (t0 > t1) std::swap(t0, t1);
+    t_in = std::fmax(t_in, t0);
+    t_out = std::fmin(t_out, t1);
+  }
+  return t_in <= t_out && t_in > 0.0 ? t_in : 1e12;
+}
+
+void scan_panel_room(const Pose2& robot_in_world, Rng& rng) {
+  g_scan.clear();
+  for (int i = 0; i < 720; ++i) {
+    const double a = deg_to_rad(-180.0 + 0.5 * i) + robot_in_world.theta_rad;
+    const double r = std::fmin(cast_box(robot_in_world.x_mm, robot_in_world.y_mm, a),
+                               cast_panel(robot_in_world.x_mm, robot_in_world.y_mm, a)) +
+                     rng.normal(0.0, 10.0);
+    if (r > 8000.0) continue;
+    const double b = a - robot_in_world.theta_rad;
+    (void)g_scan.push_back(Point2{static_cast<float>(r * std::cos(b)), static_cast<float>(r * std::sin(b))});
+  }
+}
+
+// Drives along the far side of the panel (the node point saw its near face) and returns the worst
+// error.
+double behind_the_panel(bool same_face) {
+  g_map.clear();
+  Rng rng(6);
+  const Pose2 node_in_world{5000.0, 1000.0, 0.0};
+  scan_panel_room(node_in_world, rng);
+  CHECK(g_map.add_node("panel", g_scan.span()) == Status::kOk);
+  CHECK(g_map.finalize() == Status::kOk);
+  TrackConfig config;
+  config.same_face = same_face;
+  Pose2 truth{4200.0, 2700.0, 0.0};
+  CHECK(g_tracker.start(g_map, 0, compose(inverse(node_in_world), truth), config) == Status::kOk);
+  double worst = 0.0;
+  for (int k = 1; k <= 8; ++k) {
+    const Pose2 next{4200.0 + 200.0 * k, 2700.0, 0.0};
+    const Pose2 motion = noisy_step(truth, next, rng);
+    truth = next;
+    scan_panel_room(truth, rng);
+    TrackResult r;
+    CHECK(g_tracker.update(g_map, motion, g_scan.span(), &r) == Status::kOk);
+    worst = std::fmax(worst, error_mm(compose(node_in_world, r.pose), truth));
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST(Tracker, TheFarFaceOfAPanelDoesNotPullThePose) {
+  // Behind a panel the node point saw from the other side, the scan sees its far face 100 mm from the
+  // near face in the layout: paired with it (without the face rule) it pulls the pose toward the
+  // panel.
+  const double with_rule = behind_the_panel(true);
+  const double without_rule = behind_the_panel(false);
+  std::printf("\ntracker behind a panel: worst error %.1f mm with the face rule, %.1f mm without\n",
+              with_rule, without_rule);
+  CHECK(with_rule < 20.0);
+  CHECK(without_rule > 2.0 * with_rule);
 }

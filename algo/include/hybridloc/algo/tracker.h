@@ -6,8 +6,9 @@
 // pose leaves the current node's region, it is handed to the node whose region holds it
 // (Map::node_holding). Each update answers the pose, its covariance (from the match's normal
 // equations) and the fit: the fraction of the scan the layouts explain. When the fit stays below
-// kTrackLostFit for kTrackLostScans scans in a row (the robot was carried away, the view is blocked)
-// the tracker says kLost and keeps no pose: a global localization must start it again.
+// kTrackLostFit, or the match would jump farther than kTrackJumpMm from the prediction, for
+// kTrackLostScans scans in a row (the robot was carried away, the view is blocked) the tracker says
+// kLost: a global localization must start it again.
 // All state is inline (a few KB): keep it in static storage. No heap.
 #pragma once
 
@@ -32,7 +33,11 @@ inline constexpr float kTrackInlierDecay = 0.7f;
 inline constexpr float kTrackFitMm = 100.0f;        // fit: a scan point within this of a layout is explained
 inline constexpr float kTrackLostFit = 0.55f;       // a fit below this is a collapse
 inline constexpr std::uint8_t kTrackLostScans = 3;  // collapsed scans in a row: lost
-inline constexpr double kTrackMaxStepMm = 150.0;    // one Gauss-Newton step at most
+// A match that would move the pose farther than this from the odometry's prediction is a collapse too:
+// the odometry errs by a few centimetres a step, so the layouts fit somewhere else (a look-alike place:
+// the robot was carried into a twin room, or the view is blocked by something that looks like a wall).
+inline constexpr float kTrackJumpMm = 250.0f;
+inline constexpr double kTrackMaxStepMm = 150.0;  // one Gauss-Newton step at most
 inline constexpr double kTrackMaxStepRad = 0.06;
 inline constexpr double kTrackMaxMotionMm = 5000.0;
 // The match pairs a scan point with a layout line point only when both see the same face of it (the
@@ -49,6 +54,8 @@ struct TrackConfig {
   float fit_mm = kTrackFitMm;
   float lost_fit = kTrackLostFit;
   std::uint8_t lost_scans = kTrackLostScans;
+  float jump_mm = kTrackJumpMm;
+  bool same_face = true;  // the match's face rule (kTrackFaceGrazing); off only to measure what it does
 };
 
 struct TrackResult {
@@ -60,6 +67,8 @@ struct TrackResult {
   // by the residuals' variance. Not valid when too few points matched.
   AnswerCovariance covariance;
   float fit = 0.0f;                  // fraction of the scan within fit_mm of a layout at `pose`
+  float correction_mm = 0.0f;        // how far the match moved the pose from the prediction
+  bool jumped = false;               // correction_mm beyond jump_mm: the match was not taken
   std::uint8_t collapsed_scans = 0;  // updates in a row whose fit was below lost_fit
   std::uint16_t points_used = 0;     // scan points matched
   std::uint8_t layouts = 0;          // layouts matched against
