@@ -95,10 +95,11 @@ void LocalizationService::track(JsonWriter& out) {
   }
   if (track_result_.status == algo::TrackStatus::kLost) {
     ++counters_.track_lost;
-    write_lost(out,
-               "lost: the layouts explain too little of the scan (the robot was moved, or the view is "
-               "blocked); send localize to start a global localization",
-               start_us);
+    write_lost(
+        out,
+        "lost: the layouts explain too little of the scan, or fit it only far from the odometry's pose "
+        "(the robot was moved, or the view is blocked); send localize to start a global localization",
+        start_us);
     return;
   }
   write_track(out, motion, source, start_us);
@@ -111,9 +112,14 @@ void LocalizationService::write_track(JsonWriter& out, const algo::Pose2& motion
   const algo::Pose2 m = algo::compose(node.pose_in_map, r.pose);
   out.begin_object();
   out.field("status", algo::track_status_name(r.status));
-  out.field("reason", r.collapsed_scans > 0
-                          ? "the layouts explain little of this scan: the pose follows the odometry"
-                          : "");
+  const char* reason = "";
+  if (r.collapsed_scans > 0) {
+    reason = r.jumped
+                 ? "the layouts fit this scan only far from where the odometry puts the robot (a look-alike "
+                   "place?): the pose follows the odometry"
+                 : "the layouts explain little of this scan: the pose follows the odometry";
+  }
+  out.field("reason", reason);
   out.field("node", node.name.text);
   out.field("x_mm", r.pose.x_mm, 1);
   out.field("y_mm", r.pose.y_mm, 1);
@@ -131,6 +137,8 @@ void LocalizationService::write_track(JsonWriter& out, const algo::Pose2& motion
   }
   out.end_array();
   out.field("fit", r.fit, 3);
+  out.field("correction_mm", r.correction_mm, 1);
+  out.field_bool("jumped", r.jumped);
   out.field_int("collapsed_scans", r.collapsed_scans);
   out.field_bool("node_changed", r.node_changed);
   out.field_int("layouts", r.layouts);
