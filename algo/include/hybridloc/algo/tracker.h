@@ -30,8 +30,10 @@ inline constexpr std::size_t kTrackIterations = 25;   // Gauss-Newton steps per 
 inline constexpr float kTrackStartInlierMm = 400.0f;  // first iteration's inlier radius (shrinks)
 inline constexpr float kTrackMinInlierMm = 60.0f;     // the radius it shrinks to
 inline constexpr float kTrackInlierDecay = 0.7f;
-inline constexpr float kTrackFitMm = 100.0f;        // fit: a scan point within this of a layout is explained
-inline constexpr float kTrackLostFit = 0.55f;       // a fit below this is a collapse
+inline constexpr float kTrackFitMm = 100.0f;  // fit: a scan point within this of a layout is explained
+// A fit below this is a collapse. Measured (experiment 5, docs/tracking.md): tracked scans at least
+// 0.61-0.72 a world, a kidnapped robot's first three scans at most about 0.5.
+inline constexpr float kTrackLostFit = 0.55f;
 inline constexpr std::uint8_t kTrackLostScans = 3;  // collapsed scans in a row: lost
 // A match that would move the pose farther than this from the odometry's prediction is a collapse too:
 // the odometry errs by a few centimetres a step, so the layouts fit somewhere else (a look-alike place:
@@ -39,11 +41,11 @@ inline constexpr std::uint8_t kTrackLostScans = 3;  // collapsed scans in a row:
 inline constexpr float kTrackJumpMm = 250.0f;
 inline constexpr double kTrackMaxStepMm = 150.0;  // one Gauss-Newton step at most
 inline constexpr double kTrackMaxStepRad = 0.06;
-inline constexpr double kTrackMaxMotionMm = 5000.0;
+inline constexpr double kTrackMaxMotionMm = 5000.0;  // an odometry step beyond this is refused
 // The match pairs a scan point with a layout line point only when both see the same face of it (the
 // node point's ray and the robot's ray on the same side of the line), unless either ray grazes the
 // line (|cos| to its normal below this).
-inline constexpr float kTrackFaceGrazing = 0.1f;  // an odometry step beyond this is refused
+inline constexpr float kTrackFaceGrazing = 0.1f;
 static_assert(kTrackLostScans >= 1, "lost needs at least one collapsed scan");
 static_assert(kTrackInlierDecay > 0.0f && kTrackInlierDecay < 1.0f, "the inlier radius must shrink");
 
