@@ -259,24 +259,45 @@ Experiment5Result run_experiment5(const Simulator& sim, const algo::Map& map, al
   return res;
 }
 
-std::string experiment5_json(const Experiment5Result& r) {
-  char buf[1024];
-  std::snprintf(
-      buf, sizeof buf,
-      "{\"p95_error_mm\": %.2f, \"p95_error_deg\": %.3f, \"wrong_place_rate\": %.4f, "
-      "\"lost_within_5_scans_rate\": %.4f, \"relocalized_rate\": %.4f, \"fresh_localized_right_rate\": "
-      "%.4f, \"median_error_mm\": %.2f, \"median_error_deg\": %.3f, \"max_error_mm\": %.1f, "
-      "\"walks\": %d, \"walked_m\": %.1f, \"scans\": %d, \"tracked_scans\": %d, \"kidnaps\": %d, "
-      "\"lost_scans_max\": %d, \"lost_late\": %d, \"false_lost\": %d, \"relocalization_tries\": %d, "
-      "\"global_wrong_place\": %d, \"wrong_start_lost\": %d, \"wrong_scans_after_wrong_start\": %d}",
-      r.p95_error_mm, r.p95_error_deg, r.wrong_place_rate(), r.lost_within_5_rate(), r.relocalized_rate(),
-      r.fresh_rate(), r.median_error_mm, r.median_error_deg, r.max_error_mm, r.walks, r.walked_mm / 1000.0,
-      r.scans, r.tracked_scans, r.kidnaps, r.lost_scans_max, r.lost_late, r.false_lost,
-      r.relocalization_tries, r.global_wrong, r.wrong_start_lost, r.wrong_scans_after_wrong_start);
+namespace {
+
+// A figure, or null when nothing was measured for it (docs/bad-input.md: no statistic over nothing).
+std::string figure(bool measured, double value, int decimals) {
+  if (!measured) return "null";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
   return buf;
 }
 
+}  // namespace
+
+std::string experiment5_json(const Experiment5Result& r) {
+  const bool tracked = r.tracked_scans > 0;
+  char counts[512];
+  std::snprintf(
+      counts, sizeof counts,
+      "\"walks\": %d, \"walked_m\": %.1f, \"scans\": %d, \"tracked_scans\": %d, \"kidnaps\": %d, "
+      "\"lost_scans_max\": %d, \"lost_late\": %d, \"false_lost\": %d, \"relocalization_tries\": %d, "
+      "\"global_wrong_place\": %d, \"wrong_start_lost\": %d, \"wrong_scans_after_wrong_start\": %d",
+      r.walks, r.walked_mm / 1000.0, r.scans, r.tracked_scans, r.kidnaps, r.lost_scans_max, r.lost_late,
+      r.false_lost, r.relocalization_tries, r.global_wrong, r.wrong_start_lost,
+      r.wrong_scans_after_wrong_start);
+  return "{\"p95_error_mm\": " + figure(tracked, r.p95_error_mm, 2) +
+         ", \"p95_error_deg\": " + figure(tracked, r.p95_error_deg, 3) +
+         ", \"wrong_place_rate\": " + figure(tracked, r.wrong_place_rate(), 4) +
+         ", \"lost_within_5_scans_rate\": " + figure(r.kidnaps > 0, r.lost_within_5_rate(), 4) +
+         ", \"relocalized_rate\": " + figure(r.relocalization_tries > 0, r.relocalized_rate(), 4) +
+         ", \"fresh_localized_right_rate\": " + figure(r.fresh_globals > 0, r.fresh_rate(), 4) +
+         ", \"median_error_mm\": " + figure(tracked, r.median_error_mm, 2) +
+         ", \"median_error_deg\": " + figure(tracked, r.median_error_deg, 3) +
+         ", \"max_error_mm\": " + figure(tracked, r.max_error_mm, 1) + ", " + counts + "}";
+}
+
 std::string experiment5_summary(const Experiment5Result& r) {
+  if (r.tracked_scans == 0) {
+    return "experiment 5 (tracking): nothing tracked (" + std::to_string(r.walks) + " walks, " +
+           std::to_string(r.fresh_globals) + " global localizations, none localized and right to start from)";
+  }
   char buf[512];
   std::snprintf(
       buf, sizeof buf,

@@ -83,3 +83,19 @@ TEST(Experiment5, TheHomeIsTrackedWithinCentimetresAndEveryKidnappingIsLost) {
   LONGS_EQUAL(0, r.false_lost);
   CHECK(r.relocalized_rate() >= 0.85);
 }
+
+TEST(Experiment5, NothingTrackedIsNullNotZero) {
+  // No statistic over nothing (docs/bad-input.md): with no tracked scan and no kidnapping, the figures
+  // are null and the summary says nothing was tracked.
+  sim::Experiment5Result r;
+  r.walks = 4;
+  const std::string j = sim::experiment5_json(r);
+  CHECK_TEXT(j.find("\"p95_error_mm\": null") != std::string::npos, j.c_str());
+  CHECK_TEXT(j.find("\"wrong_place_rate\": null") != std::string::npos, j.c_str());
+  CHECK_TEXT(j.find("\"lost_within_5_scans_rate\": null") != std::string::npos, j.c_str());
+  CHECK_TEXT(j.find("\"relocalized_rate\": null") != std::string::npos, j.c_str());
+  CHECK(sim::experiment5_summary(r).find("nothing tracked") != std::string::npos);
+  r.tracked_scans = 10;
+  r.p95_error_mm = 12.5;
+  CHECK(sim::experiment5_json(r).find("\"p95_error_mm\": 12.50") != std::string::npos);
+}
