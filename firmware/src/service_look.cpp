@@ -27,12 +27,12 @@ void LocalizationService::drop_look(const char* why) {
 
 bool LocalizationService::look_motion(algo::Pose2* motion, const char** source, const char** why) {
   double x = 0.0, y = 0.0, theta_deg = 0.0;
-  const Status sx = request_.number("motion_x_mm", &x);
-  const Status sy = request_.number("motion_y_mm", &y);
-  const Status st = request_.number("motion_theta_deg", &theta_deg);
+  const Status sx = request_.number("dx_mm", &x);
+  const Status sy = request_.number("dy_mm", &y);
+  const Status st = request_.number("dtheta_deg", &theta_deg);
   if (sx != Status::kEmptyInput || sy != Status::kEmptyInput || st != Status::kEmptyInput) {
     if (sx != Status::kOk || sy != Status::kOk || st != Status::kOk) {
-      *why = "needs all three numbers motion_x_mm, motion_y_mm and motion_theta_deg (or none: the odometry)";
+      *why = "needs all three numbers dx_mm, dy_mm and dtheta_deg (or none: the odometry)";
       return false;
     }
     if (!(std::fabs(x) <= algo::kLookMaxMotionMm && std::fabs(y) <= algo::kLookMaxMotionMm &&
@@ -46,7 +46,7 @@ bool LocalizationService::look_motion(algo::Pose2* motion, const char** source, 
   }
   hal::OdometryPose now;
   if (!look_has_odometry_ || !odometry_at(board_->now_us(), &now)) {
-    *why = "no odometry since the last answer: give motion_x_mm, motion_y_mm and motion_theta_deg";
+    *why = "no odometry since the last answer: give dx_mm, dy_mm and dtheta_deg";
     return false;
   }
   const algo::Pose2 before{look_odometry_.x_mm, look_odometry_.y_mm, look_odometry_.theta_rad};
@@ -95,6 +95,7 @@ void LocalizationService::localize_continue(JsonWriter& out) {
   count_answer(o.answer);
   continued_ = o.status == Status::kOk;
   keep_look(o, true);
+  start_tracking(o.answer);  // as after a plain localize: a localized answer starts tracking
   write_answer(out, o, start_us);
   continued_ = false;
 }

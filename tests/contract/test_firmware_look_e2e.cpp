@@ -110,9 +110,9 @@ TEST(FirmwareLookAgain, AnAmbiguousAnswerIsContinuedAfterTheSuggestedMoveWithout
   const double x2 = kX + mx * std::cos(t) - my * std::sin(t), y2 = kY + mx * std::sin(t) + my * std::cos(t);
 
   const Run r = run_fw({kContinue, kUnplug, place(kX, kY, kThetaDeg), kLocalize, place(x2, y2, kThetaDeg),
-                        kContinue, kReplug, "{\"cmd\":\"localize\",\"continue\":true,\"motion_x_mm\":5}",
-                        "{\"cmd\":\"localize\",\"continue\":true,\"motion_x_mm\":0,\"motion_y_mm\":0,"
-                        "\"motion_theta_deg\":0}",
+                        kContinue, kReplug, "{\"cmd\":\"localize\",\"continue\":true,\"dx_mm\":5}",
+                        "{\"cmd\":\"localize\",\"continue\":true,\"dx_mm\":0,\"dy_mm\":0,"
+                        "\"dtheta_deg\":0}",
                         kContinue, "{\"cmd\":\"health\"}", "{\"cmd\":\"stop\"}"});
   LONGS_EQUAL_TEXT(0, r.exit_code, r.errors.c_str());
   LONGS_EQUAL(12, r.answers.size());
@@ -131,7 +131,7 @@ TEST(FirmwareLookAgain, AnAmbiguousAnswerIsContinuedAfterTheSuggestedMoveWithout
   CHECK_TEXT(std::hypot(number(c, "map_x_mm") - x2, number(c, "map_y_mm") - y2) < 50.0, c.c_str());
   CHECK_TEXT(has(c, "\"earlier\":[{\"node\":\"bedroom1\""), c.c_str());
   // A motion must have all three numbers (the state stays).
-  CHECK_TEXT(has(r.answers[7], "cannot continue: needs all three numbers motion_x_mm"), r.answers[7].c_str());
+  CHECK_TEXT(has(r.answers[7], "cannot continue: needs all three numbers dx_mm"), r.answers[7].c_str());
   // With the camera back, the objects tell the rooms apart: bedroom 2 is ruled out.
   const std::string& d = r.answers[8];
   CHECK_TEXT(has(d, "\"status\":\"localized\""), d.c_str());
