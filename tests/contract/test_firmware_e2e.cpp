@@ -206,13 +206,13 @@ TEST(FirmwareEndToEnd, TwentyPlacesOfTheHomeAreLocalizedFromCameraImagesWithoutH
   const PlaceErrors e = twenty_places(Camera::kRendered, 0);
   std::printf("\nfirmware e2e, rendered camera, 20 places: %s\n", describe(e).c_str());
   // The error is in the map frame, against the floor plan: it holds the map's own error (node poses
-  // from scan matching, up to 34 mm and 0.62 deg off on the home). Measured with the sweep cut short
-  // (service_sweep.cpp; most answers from 3 or 4 views): median 20.1 mm, max 27.9 mm, worst 0.48 deg
-  // (the whole sweep: median 13.0 mm, max 27.9 mm, worst 0.78 deg). Place by place the error is the whole
-  // sweep's within a few mm (paired over 100 random places: median difference 0.0 mm, p10 -2.1, p90
-  // +2.7; docs/firmware.md); the median of these 20 jumps because the errors fall in two groups, about
-  // 4-16 mm (hall, bedrooms) and 20-28 mm (kitchen, living: the map's node error), and the median sits
-  // between them.
+  // from the scan graph's pose graph, up to 25 mm and 0.12 deg off on the home). Measured: median
+  // 20.1 mm, max 27.9 mm, worst 0.48 deg, with the sweep cut short (service_sweep.cpp) and without it
+  // (the track branch, on the same maps); with the chain's node poses it was 13.0 mm. The errors fall in
+  // two groups, about 4-16 mm (hall, bedrooms) and 20-28 mm (kitchen, living: the map's node error), and
+  // the median of these 20 sits between them. Place by place the sweep cut short gives the whole
+  // sweep's error within a few mm (paired over 100 random places: median difference 0.0 mm, p10 -2.1,
+  // p90 +2.7; docs/firmware.md).
   CHECK_TEXT(e.median_mm < 23.0, describe(e).c_str());
   CHECK_TEXT(e.max_mm < 32.0, describe(e).c_str());
   CHECK_TEXT(e.worst_deg < 1.0, describe(e).c_str());
@@ -221,8 +221,8 @@ TEST(FirmwareEndToEnd, TwentyPlacesOfTheHomeAreLocalizedFromCameraImagesWithoutH
 TEST(FirmwareEndToEnd, TwentyPlacesOfTheHomeAreLocalizedWithTheFeatureLevelCamera) {
   const PlaceErrors e = twenty_places(Camera::kFeatures, 0);
   std::printf("\nfirmware e2e, feature-level camera, 20 places: %s\n", describe(e).c_str());
-  // Measured over these 20 places, in the map frame (see above), the sweep cut short: median 20.1 mm,
-  // max 27.9 mm, worst 0.32 deg (the whole sweep: median 13.7 mm, max 28.5 mm, worst 0.68 deg).
+  // Measured over these 20 places, in the map frame (see above): median 20.1 mm, max 27.9 mm, worst
+  // 0.32 deg (with the chain's node poses and the whole sweep: median 13.7 mm, max 28.5 mm, 0.68 deg).
   CHECK_TEXT(e.median_mm < 23.0, describe(e).c_str());
   CHECK_TEXT(e.max_mm < 32.0, describe(e).c_str());
   CHECK_TEXT(e.worst_deg < 0.8, describe(e).c_str());
