@@ -336,12 +336,7 @@ Status LocalizationService::merged_scan(bool fresh, bool allow_single) {
   return s;
 }
 
-void LocalizationService::localize(JsonWriter& out) {
-  if (!begin_sweep(out)) return;  // a bad "sweep" is refused (service_sweep.cpp)
-  if (continues()) {
-    localize_continue(out);
-    return;
-  }
+std::uint64_t LocalizationService::begin_localization() {
   ++counters_.localizations;
   const std::uint64_t start_us = board_->now_us();
   cpu_start_us_ = cpu_clock_ != nullptr ? cpu_clock_() : 0;
@@ -350,6 +345,23 @@ void LocalizationService::localize(JsonWriter& out) {
   views_taken_ = 0;
   observation_.features.clear();
   observation_.scan_mm.clear();
+  return start_us;
+}
+
+const char* LocalizationService::no_scan_reason() const {
+  const std::size_t n = laser_count();
+  return n == 2   ? "no laser scan: both lasers are down"
+         : n == 1 ? "no laser scan: the laser is down"
+                  : "no laser scan: every laser is down";
+}
+
+void LocalizationService::localize(JsonWriter& out) {
+  if (!begin_sweep(out)) return;  // a bad "sweep" is refused (service_sweep.cpp)
+  if (continues()) {
+    localize_continue(out);
+    return;
+  }
+  const std::uint64_t start_us = begin_localization();
   Outcome o;
   if (!map_loaded_) {
     o.reason = map_reason_;
@@ -375,10 +387,7 @@ void LocalizationService::collect() {
 LocalizationService::Outcome LocalizationService::run_localizer() {
   Outcome o;
   if (observation_.scan_mm.empty()) {
-    const std::size_t n = laser_count();
-    o.reason = n == 2   ? "no laser scan: both lasers are down"
-               : n == 1 ? "no laser scan: the laser is down"
-                        : "no laser scan: every laser is down";
+    o.reason = no_scan_reason();
     o.status = Status::kDeviceUnavailable;
     return o;
   }

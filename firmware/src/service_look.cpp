@@ -71,18 +71,11 @@ void LocalizationService::localize_continue(JsonWriter& out) {
     return;
   }
   sweep_.may_stop = false;  // the whole sweep: the look weighs every view (begin_sweep ran in localize)
-  ++counters_.localizations;
-  const std::uint64_t start_us = board_->now_us();
-  cpu_start_us_ = cpu_clock_ != nullptr ? cpu_clock_() : 0;
-  sim_cpu_start_us_ = board_->simulated_cpu_us();
-  degraded_.clear();
-  views_taken_ = 0;
-  observation_.features.clear();
-  observation_.scan_mm.clear();
+  const std::uint64_t start_us = begin_localization();
   collect();
   Outcome o;
   if (observation_.scan_mm.empty()) {
-    o.reason = "no laser scan: every laser is down";
+    o.reason = no_scan_reason();
     o.status = Status::kDeviceUnavailable;
   } else {
     o.status = look_.look(map_, observation_, config_.localizer, motion, localizer_,

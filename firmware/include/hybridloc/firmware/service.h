@@ -155,6 +155,10 @@ class LocalizationService {
     algo::PlaceAnswer answer = algo::PlaceAnswer::kNotLocalized;
   };
   void localize(JsonWriter& out);
+  // What every localize (plain or continued) starts with: counts it, clears the last one's views,
+  // features and scan, starts the CPU clock; the board time it started.
+  std::uint64_t begin_localization();
+  const char* no_scan_reason() const;  // "no laser scan: ..." for the lasers this board has
   // The second look (service_look.cpp): `localize` with "continue":true.
   bool continues() const;
   void localize_continue(JsonWriter& out);
